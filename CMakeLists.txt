@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.20)
+project(raycast VERSION 1.0.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(RAYCAST_REAL "double" CACHE STRING "Scalar type of all computations: double or float")
+set_property(CACHE RAYCAST_REAL PROPERTY STRINGS double float)
+
+add_library(raycast_lib STATIC
+  src/bmp.cpp
+  src/camera.cpp
+  src/error.cpp
+  src/group.cpp
+  src/image.cpp
+  src/image_diff.cpp
+  src/mat4.cpp
+  src/material.cpp
+  src/mesh.cpp
+  src/obj_loader.cpp
+  src/output_file.cpp
+  src/parse_number.cpp
+  src/plane.cpp
+  src/renderer.cpp
+  src/scene_parser.cpp
+  src/sphere.cpp
+  src/tokenizer.cpp
+  src/transform.cpp
+  src/triangle.cpp
+)
+target_include_directories(raycast_lib PUBLIC include)
+target_compile_options(raycast_lib PUBLIC -Wall -Wextra)
+if(RAYCAST_REAL STREQUAL "float")
+  target_compile_definitions(raycast_lib PUBLIC RAYCAST_REAL_FLOAT)
+elseif(NOT RAYCAST_REAL STREQUAL "double")
+  message(FATAL_ERROR "RAYCAST_REAL must be double or float, not '${RAYCAST_REAL}'")
+endif()
+
+add_executable(raycast src/main.cpp)
+target_link_libraries(raycast PRIVATE raycast_lib)
+target_compile_definitions(raycast PRIVATE RAYCAST_VERSION="${PROJECT_VERSION}")
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

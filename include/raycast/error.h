@@ -1,0 +1,54 @@
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace raycast {
+
+// The process exit status for each way a run can end; README documents them.
+enum class ExitCode : int {
+    Success = 0,
+    Mismatch = 1,  // `raycast diff`: the images differ beyond the tolerance
+    Usage = 2,     // bad command line
+    Input = 3,     // malformed or impossible scene or mesh
+    Io = 4,        // a file could not be read or written
+};
+
+// A position in a text file, kept for every token so that later checks can
+// still point at what they reject (after pbrt-v4's FileLoc).
+struct FileLoc {
+    std::string_view file;  // outlives the parse: it views the tokenizer's copy
+    int line = 1;
+    int column = 1;
+
+    std::string str() const;
+};
+
+// Every failure is one of these; only main() catches, prints and exits.
+class Error : public std::runtime_error {
+public:
+    Error(ExitCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+    ExitCode code() const { return code_; }
+
+private:
+    ExitCode code_;
+};
+
+// "FILE:LINE:COL: error: MESSAGE"
+class InputError : public Error {
+public:
+    InputError(const FileLoc& loc, const std::string& message)
+        : Error(ExitCode::Input, loc.str() + ": error: " + message) {}
+};
+
+class IoError : public Error {
+public:
+    explicit IoError(const std::string& message) : Error(ExitCode::Io, "error: " + message) {}
+};
+
+class UsageError : public Error {
+public:
+    explicit UsageError(const std::string& message) : Error(ExitCode::Usage, "error: " + message) {}
+};
+
+}  // namespace raycast

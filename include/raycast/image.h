@@ -1,0 +1,34 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "raycast/vec3.h"
+
+namespace raycast {
+
+// Unclamped linear colours as the renderer computes them; row 0 is the bottom.
+struct Image {
+    int width = 0;
+    int height = 0;
+    std::vector<Vec3> pixels;  // row-major, width * height
+
+    Image(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h) {}
+    Vec3& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
+    const Vec3& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+};
+
+// 8-bit RGB triples, row 0 the bottom: what a BMP holds.
+struct RgbImage {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgb;  // 3 * width * height
+
+    const std::uint8_t* at(int x, int y) const { return &rgb[3 * (static_cast<std::size_t>(y) * width + x)]; }
+};
+
+// The course's quantization: int(c * 255) truncated, clamped to 0..255.
+// NaN maps to 0 so that nothing undefined reaches a byte.
+std::uint8_t quantize(Real channel);
+RgbImage quantize(const Image& image);
+
+}  // namespace raycast

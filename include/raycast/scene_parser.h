@@ -1,0 +1,55 @@
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "raycast/mesh.h"
+#include "raycast/scene.h"
+#include "raycast/tokenizer.h"
+
+namespace raycast {
+
+// Reads the course's scene format (README, "Scene format") into a validated
+// Scene. Throws InputError at the offending token for anything malformed or
+// impossible; warnings (ignored textures, dropped degenerate faces) are kept.
+class SceneParser {
+public:
+    // Deeper nesting of Groups and Transforms is refused rather than recursed into.
+    static constexpr int kMaxNesting = 1000;
+    static constexpr long long kMaxPixels = 1LL << 28;
+
+    // `sceneDir` is where relative obj_file paths are looked up first.
+    SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir);
+
+    Scene parse();
+    const std::vector<std::string>& warnings() const { return warnings_; }
+
+private:
+    PerspectiveCamera parseCamera();
+    void parseLights();
+    void parseBackground();
+    void parseMaterials();
+    std::unique_ptr<Group> parseGroup(int depth);
+    std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
+    std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
+    MeshData parseMesh();
+    int materialFor(const Token& object) const;
+    void warn(const FileLoc& loc, const std::string& message);
+
+    Tokenizer tokens_;
+    std::filesystem::path sceneDir_;
+    std::vector<std::unique_ptr<Light>> lights_;
+    std::vector<PhongMaterial> materials_;
+    Vec3 background_{0.5, 0.5, 0.5};
+    int currentMaterial_ = -1;
+    // MaterialIndex values, checked once Materials is known (it may come last).
+    std::vector<std::pair<int, FileLoc>> materialUses_;
+    std::vector<std::string> warnings_;
+};
+
+// Reads and parses the scene file at `path` (IoError when it cannot be read).
+Scene loadScene(const std::string& path, std::vector<std::string>& warnings);
+
+}  // namespace raycast

@@ -1,0 +1,26 @@
+#include "raycast/mesh.h"
+
+#include "raycast/intersect.h"
+
+namespace raycast {
+
+bool Mesh::intersect(const Ray& ray, Hit& hit) const {
+    const auto& v = data_.vertices;
+    int nearest = -1;
+    Real tMax = hit.t;
+    for (std::size_t i = 0; i < data_.faces.size(); ++i) {
+        const auto& f = data_.faces[i];
+        Real t = 0;
+        if (intersectTriangle(ray, v[f[0]], v[f[1]], v[f[2]], tMax, t)) {
+            tMax = t;
+            nearest = static_cast<int>(i);
+        }
+    }
+    if (nearest < 0) return false;
+    // The normal of the nearest face only: one normalization per ray, not per candidate.
+    const auto& f = data_.faces[nearest];
+    hit = {tMax, normalize(cross(v[f[1]] - v[f[0]], v[f[2]] - v[f[0]])), material_};
+    return true;
+}
+
+}  // namespace raycast

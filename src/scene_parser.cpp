@@ -1,0 +1,404 @@
+#include "raycast/scene_parser.h"
+
+#include <array>
+#include <optional>
+#include <system_error>
+
+#include "raycast/mesh.h"
+#include "raycast/obj_loader.h"
+#include "raycast/plane.h"
+#include "raycast/sphere.h"
+#include "raycast/transform.h"
+#include "raycast/triangle.h"
+
+namespace raycast {
+
+namespace {
+
+std::string inQuotes(std::string_view text) { return "'" + std::string(text) + "'"; }
+
+// Reads `{ name value name value ... }`: calls readField(name) for each name,
+// which consumes the value and returns false for a name the block lacks.
+// A name given twice is an error; returns the names seen.
+template <typename ReadField>
+std::vector<std::string_view> parseFields(Tokenizer& tokens, std::string_view block, ReadField readField) {
+    tokens.expect("{");
+    std::vector<std::string_view> seen;
+    while (tokens.peek().text != "}") {
+        const Token name = tokens.readWord("a field of " + std::string(block) + " or '}'");
+        for (const auto s : seen)
+            if (s == name.text) throw InputError(name.loc, inQuotes(name.text) + " given twice in " + std::string(block));
+        if (!readField(name.text))
+            throw InputError(name.loc, "unknown field " + inQuotes(name.text) + " in " + std::string(block));
+        seen.push_back(name.text);
+    }
+    tokens.next();
+    return seen;
+}
+
+void requireFields(const std::vector<std::string_view>& seen, std::initializer_list<std::string_view> required,
+                   std::string_view block, const FileLoc& loc) {
+    for (const auto name : required) {
+        bool found = false;
+        for (const auto s : seen) found |= s == name;
+        if (!found) throw InputError(loc, std::string(block) + " lacks " + inQuotes(name));
+    }
+}
+
+}  // namespace
+
+SceneParser::SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir)
+    : tokens_(std::move(text), std::move(fileName)), sceneDir_(std::move(sceneDir)) {}
+
+void SceneParser::warn(const FileLoc& loc, const std::string& message) {
+    warnings_.push_back(loc.str() + ": warning: " + message);
+}
+
+Scene SceneParser::parse() {
+    std::optional<PerspectiveCamera> camera;
+    std::unique_ptr<Group> group;
+    std::vector<std::string_view> blocksSeen;
+    while (!tokens_.atEnd()) {
+        const Token block = tokens_.readWord("a top-level block");
+        for (const auto s : blocksSeen)
+            if (s == block.text) throw InputError(block.loc, "block " + inQuotes(block.text) + " given twice");
+        if (block.text == "PerspectiveCamera") {
+            camera = parseCamera();
+        } else if (block.text == "Lights") {
+            parseLights();
+        } else if (block.text == "Background") {
+            parseBackground();
+        } else if (block.text == "Materials") {
+            parseMaterials();
+        } else if (block.text == "Group") {
+            group = parseGroup(1);
+        } else {
+            throw InputError(block.loc, "unknown top-level block " + inQuotes(block.text) +
+                                            " (expected PerspectiveCamera, Lights, Background, Materials or Group)");
+        }
+        blocksSeen.push_back(block.text);
+    }
+    const FileLoc end = tokens_.peek().loc;
+    if (!camera) throw InputError(end, "scene has no PerspectiveCamera");
+    if (!group) throw InputError(end, "scene has no Group");
+    for (const auto& [index, loc] : materialUses_)
+        if (index >= static_cast<int>(materials_.size()))
+            throw InputError(loc, "MaterialIndex " + std::to_string(index) + " out of range (" +
+                                      std::to_string(materials_.size()) + " materials)");
+    return Scene{*camera, std::move(lights_), background_, std::move(materials_), std::move(group)};
+}
+
+PerspectiveCamera SceneParser::parseCamera() {
+    const FileLoc start = tokens_.peek().loc;
+    Vec3 center, direction, up;
+    Real angle = 0;
+    int width = 0, height = 0;
+    FileLoc directionLoc, upLoc, angleLoc, sizeLoc;
+    const auto seen = parseFields(tokens_, "PerspectiveCamera", [&](std::string_view name) {
+        const FileLoc loc = tokens_.peek().loc;
+        if (name == "center") {
+            center = tokens_.readVec3("center");
+        } else if (name == "direction") {
+            directionLoc = loc;
+            direction = tokens_.readVec3("direction");
+        } else if (name == "up") {
+            upLoc = loc;
+            up = tokens_.readVec3("up");
+        } else if (name == "angle") {
+            angleLoc = loc;
+            angle = tokens_.readReal("angle");
+        } else if (name == "width") {
+            sizeLoc = loc;
+            width = tokens_.readCount("width");
+        } else if (name == "height") {
+            sizeLoc = loc;
+            height = tokens_.readCount("height");
+        } else {
+            return false;
+        }
+        return true;
+    });
+    requireFields(seen, {"center", "direction", "up", "angle", "width", "height"}, "PerspectiveCamera", start);
+    if (direction == Vec3{}) throw InputError(directionLoc, "camera direction is zero");
+    if (cross(normalize(direction), up) == Vec3{})
+        throw InputError(upLoc, "camera up is zero or parallel to the direction");
+    if (!(angle > 0 && angle < 180)) throw InputError(angleLoc, "camera angle must be in (0, 180) degrees");
+    if (width <= 0 || height <= 0) throw InputError(sizeLoc, "image width and height must be positive");
+    if (static_cast<long long>(width) * height > kMaxPixels)
+        throw InputError(sizeLoc, "image of " + std::to_string(width) + "x" + std::to_string(height) +
+                                      " pixels exceeds the limit of 2^28 pixels");
+    return PerspectiveCamera(center, direction, up, degreesToRadians(angle), width, height);
+}
+
+void SceneParser::parseLights() {
+    tokens_.expect("{");
+    tokens_.expect("numLights");
+    const int expected = tokens_.readCount("numLights");
+    while (tokens_.peek().text != "}") {
+        const Token kind = tokens_.readWord("DirectionalLight, PointLight or '}'");
+        if (kind.text != "DirectionalLight" && kind.text != "PointLight")
+            throw InputError(kind.loc, "unknown light " + inQuotes(kind.text));
+        if (static_cast<int>(lights_.size()) == expected)
+            throw InputError(kind.loc, "more lights than numLights " + std::to_string(expected));
+        const bool directional = kind.text == "DirectionalLight";
+        const std::string_view where = directional ? "direction" : "position";
+        Vec3 vector, color;
+        FileLoc vectorLoc;
+        const auto seen = parseFields(tokens_, kind.text, [&](std::string_view name) {
+            if (name == where) {
+                vectorLoc = tokens_.peek().loc;
+                vector = tokens_.readVec3(where);
+            } else if (name == "color") {
+                color = tokens_.readVec3("color");
+            } else {
+                return false;
+            }
+            return true;
+        });
+        requireFields(seen, {where, "color"}, kind.text, kind.loc);
+        if (directional) {
+            if (vector == Vec3{}) throw InputError(vectorLoc, "light direction is zero");
+            lights_.push_back(std::make_unique<DirectionalLight>(vector, color));
+        } else {
+            lights_.push_back(std::make_unique<PointLight>(vector, color));
+        }
+    }
+    if (static_cast<int>(lights_.size()) != expected)
+        throw InputError(tokens_.peek().loc, "numLights is " + std::to_string(expected) + " but " +
+                                                 std::to_string(lights_.size()) + " lights are given");
+    tokens_.next();
+}
+
+void SceneParser::parseBackground() {
+    parseFields(tokens_, "Background", [&](std::string_view name) {
+        if (name != "color") return false;
+        background_ = tokens_.readVec3("color");
+        return true;
+    });
+}
+
+void SceneParser::parseMaterials() {
+    tokens_.expect("{");
+    tokens_.expect("numMaterials");
+    const int expected = tokens_.readCount("numMaterials");
+    while (tokens_.peek().text != "}") {
+        const Token kind = tokens_.readWord("Material, PhongMaterial or '}'");
+        if (kind.text != "Material" && kind.text != "PhongMaterial")
+            throw InputError(kind.loc, "unknown material " + inQuotes(kind.text));
+        if (static_cast<int>(materials_.size()) == expected)
+            throw InputError(kind.loc, "more materials than numMaterials " + std::to_string(expected));
+        PhongMaterial material;
+        parseFields(tokens_, kind.text, [&](std::string_view name) {
+            if (name == "diffuseColor") {
+                material.diffuseColor = tokens_.readVec3("diffuseColor");
+            } else if (name == "specularColor") {
+                material.specularColor = tokens_.readVec3("specularColor");
+            } else if (name == "shininess") {
+                const FileLoc loc = tokens_.peek().loc;
+                material.shininess = tokens_.readReal("shininess");
+                if (material.shininess < 0) throw InputError(loc, "shininess must not be negative");
+            } else if (name == "texture") {
+                const Token file = tokens_.readWord("a texture file name");
+                warn(file.loc, "texture " + inQuotes(file.text) + " ignored: the ray caster does not texture");
+            } else {
+                return false;
+            }
+            return true;
+        });
+        materials_.push_back(material);
+    }
+    if (static_cast<int>(materials_.size()) != expected)
+        throw InputError(tokens_.peek().loc, "numMaterials is " + std::to_string(expected) + " but " +
+                                                 std::to_string(materials_.size()) + " materials are given");
+    tokens_.next();
+}
+
+std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
+    tokens_.expect("{");
+    tokens_.expect("numObjects");
+    const int expected = tokens_.readCount("numObjects");
+    std::vector<std::unique_ptr<Object3D>> objects;
+    while (tokens_.peek().text != "}") {
+        const Token word = tokens_.readWord("an object, MaterialIndex or '}'");
+        if (word.text == "MaterialIndex") {
+            const FileLoc loc = tokens_.peek().loc;
+            currentMaterial_ = tokens_.readCount("MaterialIndex");
+            materialUses_.emplace_back(currentMaterial_, loc);
+            continue;
+        }
+        if (static_cast<int>(objects.size()) == expected)
+            throw InputError(word.loc, "more objects than numObjects " + std::to_string(expected));
+        objects.push_back(parseObject(word, depth));
+    }
+    if (static_cast<int>(objects.size()) != expected)
+        throw InputError(tokens_.peek().loc, "numObjects is " + std::to_string(expected) + " but " +
+                                                 std::to_string(objects.size()) + " objects are given");
+    tokens_.next();
+    return std::make_unique<Group>(std::move(objects));
+}
+
+int SceneParser::materialFor(const Token& object) const {
+    if (currentMaterial_ < 0) throw InputError(object.loc, inQuotes(object.text) + " comes before any MaterialIndex");
+    return currentMaterial_;
+}
+
+std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int depth) {
+    if (depth >= kMaxNesting)
+        throw InputError(keyword.loc, "Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
+    const std::string_view kind = keyword.text;
+    if (kind == "Group") return parseGroup(depth + 1);
+    if (kind == "Transform") return parseTransform(keyword, depth + 1);
+    if (kind == "TriangleMesh") {
+        const int material = materialFor(keyword);
+        auto data = parseMesh();
+        return std::make_unique<Mesh>(std::move(data), material);
+    }
+    if (kind == "Sphere") {
+        const int material = materialFor(keyword);
+        Vec3 center;
+        Real radius = 0;
+        FileLoc radiusLoc;
+        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
+            if (name == "center") {
+                center = tokens_.readVec3("center");
+            } else if (name == "radius") {
+                radiusLoc = tokens_.peek().loc;
+                radius = tokens_.readReal("radius");
+            } else {
+                return false;
+            }
+            return true;
+        });
+        requireFields(seen, {"center", "radius"}, kind, keyword.loc);
+        if (!(radius > 0)) throw InputError(radiusLoc, "sphere radius must be positive");
+        return std::make_unique<Sphere>(center, radius, material);
+    }
+    if (kind == "Plane") {
+        const int material = materialFor(keyword);
+        Vec3 normal;
+        Real offset = 0;
+        FileLoc normalLoc;
+        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
+            if (name == "normal") {
+                normalLoc = tokens_.peek().loc;
+                normal = tokens_.readVec3("normal");
+            } else if (name == "offset") {
+                offset = tokens_.readReal("offset");
+            } else {
+                return false;
+            }
+            return true;
+        });
+        requireFields(seen, {"normal", "offset"}, kind, keyword.loc);
+        if (normal == Vec3{}) throw InputError(normalLoc, "plane normal is zero");
+        return std::make_unique<Plane>(normal, offset, material);
+    }
+    if (kind == "Triangle") {
+        const int material = materialFor(keyword);
+        std::array<Vec3, 3> v;
+        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
+            for (int i = 0; i < 3; ++i)
+                if (name == "vertex" + std::to_string(i)) {
+                    v[i] = tokens_.readVec3(name);
+                    return true;
+                }
+            return false;
+        });
+        requireFields(seen, {"vertex0", "vertex1", "vertex2"}, kind, keyword.loc);
+        if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{})
+            throw InputError(keyword.loc, "triangle has zero area");
+        return std::make_unique<Triangle>(v[0], v[1], v[2], material);
+    }
+    throw InputError(keyword.loc, "unknown object " + inQuotes(kind) +
+                                      " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)");
+}
+
+std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int depth) {
+    tokens_.expect("{");
+    Mat4 matrix = Mat4::identity();
+    for (;;) {
+        const Token word = tokens_.readWord("a transformation or an object");
+        const std::string_view op = word.text;
+        const FileLoc loc = tokens_.peek().loc;
+        if (op == "Scale") {
+            const Vec3 s = tokens_.readVec3("Scale");
+            if (s.x == 0 || s.y == 0 || s.z == 0) throw InputError(loc, "Scale by zero makes the Transform singular");
+            matrix = matrix * Mat4::scaling(s);
+        } else if (op == "UniformScale") {
+            const Real s = tokens_.readReal("UniformScale");
+            if (s == 0) throw InputError(loc, "UniformScale by zero makes the Transform singular");
+            matrix = matrix * Mat4::scaling({s, s, s});
+        } else if (op == "Translate") {
+            matrix = matrix * Mat4::translation(tokens_.readVec3("Translate"));
+        } else if (op == "XRotate") {
+            matrix = matrix * Mat4::rotationX(degreesToRadians(tokens_.readReal("XRotate")));
+        } else if (op == "YRotate") {
+            matrix = matrix * Mat4::rotationY(degreesToRadians(tokens_.readReal("YRotate")));
+        } else if (op == "ZRotate") {
+            matrix = matrix * Mat4::rotationZ(degreesToRadians(tokens_.readReal("ZRotate")));
+        } else if (op == "Rotate") {
+            tokens_.expect("{");
+            const FileLoc axisLoc = tokens_.peek().loc;
+            const Vec3 axis = tokens_.readVec3("the Rotate axis");
+            if (axis == Vec3{}) throw InputError(axisLoc, "Rotate axis is zero");
+            const Real degrees = tokens_.readReal("the Rotate angle");
+            tokens_.expect("}");
+            matrix = matrix * Mat4::rotation(axis, degreesToRadians(degrees));
+        } else if (op == "Matrix4f") {
+            tokens_.expect("{");
+            std::array<Real, 16> values{};
+            for (Real& v : values) v = tokens_.readReal("Matrix4f");
+            tokens_.expect("}");
+            const Mat4 given = Mat4::fromColumnMajor(values);
+            if (!given.isAffine()) throw InputError(loc, "Matrix4f must be affine (last row 0 0 0 1)");
+            if (!given.inverse()) throw InputError(loc, "Matrix4f is singular");
+            matrix = given * matrix;
+        } else {
+            auto child = parseObject(word, depth);
+            tokens_.expect("}");
+            const auto inverse = matrix.inverse();
+            if (!inverse) throw InputError(keyword.loc, "Transform matrix is singular");
+            return std::make_unique<Transform>(*inverse, std::move(child));
+        }
+    }
+}
+
+MeshData SceneParser::parseMesh() {
+    std::filesystem::path file;
+    FileLoc fileLoc;
+    const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
+        if (name != "obj_file") return false;
+        const Token path = tokens_.readWord("an OBJ file name");
+        fileLoc = path.loc;
+        file = std::filesystem::path(std::string(path.text));
+        return true;
+    });
+    requireFields(seen, {"obj_file"}, "TriangleMesh", tokens_.peek().loc);
+    // Next to the scene file first, then the working directory, so the course's
+    // `obj_file mesh/cube.obj` works from its own folder and from anywhere else.
+    std::filesystem::path resolved = file;
+    if (file.is_relative()) {
+        std::error_code ec;
+        const auto besideScene = sceneDir_ / file;
+        if (std::filesystem::exists(besideScene, ec)) resolved = besideScene;
+    }
+    ObjResult obj;
+    try {
+        obj = loadObj(resolved.string());
+    } catch (const IoError& e) {
+        throw InputError(fileLoc, std::string("cannot read mesh ") + inQuotes(file.string()) + " (" + e.what() + ")");
+    }
+    if (obj.degenerateFaces > 0)
+        warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +
+                          inQuotes(resolved.string()));
+    return std::move(obj.mesh);
+}
+
+Scene loadScene(const std::string& path, std::vector<std::string>& warnings) {
+    SceneParser parser(readFile(path), path, std::filesystem::path(path).parent_path());
+    Scene scene = parser.parse();
+    warnings = parser.warnings();
+    return scene;
+}
+
+}  // namespace raycast

@@ -1,0 +1,14 @@
+#include "raycast/sphere.h"
+
+#include "raycast/intersect.h"
+
+namespace raycast {
+
+bool Sphere::intersect(const Ray& ray, Hit& hit) const {
+    Real t = 0;
+    if (!intersectSphere(ray, center_, radius_, hit.t, t)) return false;
+    hit = {t, (ray.at(t) - center_) / radius_, material_};
+    return true;
+}
+
+}  // namespace raycast
