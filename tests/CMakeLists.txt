@@ -1,1 +1,16 @@
+# Unit tests: one executable per area, each a list of TEST()s (tests/check.h).
+file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+foreach(source ${unit_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE raycast_lib)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME unit.${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
 
+# The independent brute-force renderer that checks the goldens (shares no code).
+add_executable(reference_render reference/reference_render.cpp)
+target_compile_options(reference_render PRIVATE -Wall -Wextra)
+
+add_subdirectory(golden)
+add_subdirectory(malformed)
