@@ -23,7 +23,7 @@ public:
     std::string_view word() {
         while (pos_ < line_.size() && isBlank(line_[pos_])) ++pos_;
         start_ = pos_;
-        if (pos_ < line_.size() && line_[pos_] == '#') pos_ = line_.size();
+        if (pos_ < line_.size() && line_[pos_] == '#') return {};
         while (pos_ < line_.size() && !isBlank(line_[pos_])) ++pos_;
         return line_.substr(start_, pos_ - start_);
     }

@@ -1,0 +1,22 @@
+# Golden images: one per scene in testcases/. Each was checked against the
+# independent reference renderer (tests/reference) and looked at before it was
+# committed; these tests keep both facts true:
+#   golden.NAME     raycast's render equals the golden, byte for byte;
+#   reference.NAME  the reference renderer's render equals the golden too. It
+#                   shares no code with raycast, so the two may round apart on
+#                   a silhouette pixel: at most 0.1% of pixels may differ.
+file(GLOB scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/testcases/*.txt)
+foreach(scene ${scenes})
+  get_filename_component(name ${scene} NAME_WE)
+  set(golden ${CMAKE_CURRENT_SOURCE_DIR}/${name}.bmp)
+  add_test(NAME golden.${name}
+    COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
+            -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.bmp
+            -DTOLERANCE=0 -DMAX_FRACTION=0
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  add_test(NAME reference.${name}
+    COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:reference_render> -DRAYCAST=$<TARGET_FILE:raycast>
+            -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.reference.bmp
+            -DTOLERANCE=0 -DMAX_FRACTION=0.001
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+endforeach()
