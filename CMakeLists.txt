@@ -13,6 +13,7 @@ set_property(CACHE RAYCAST_REAL PROPERTY STRINGS double float)
 
 add_library(raycast_lib STATIC
   src/bmp.cpp
+  src/bvh.cpp
   src/camera.cpp
   src/error.cpp
   src/group.cpp
@@ -21,11 +22,14 @@ add_library(raycast_lib STATIC
   src/mat4.cpp
   src/material.cpp
   src/mesh.cpp
+  src/mesh_bvh.cpp
   src/obj_loader.cpp
   src/output_file.cpp
   src/parse_number.cpp
   src/plane.cpp
   src/renderer.cpp
+  src/scene.cpp
+  src/scene_bvh.cpp
   src/scene_parser.cpp
   src/sphere.cpp
   src/tokenizer.cpp
@@ -33,6 +37,10 @@ add_library(raycast_lib STATIC
   src/triangle.cpp
 )
 target_include_directories(raycast_lib PUBLIC include)
+find_package(Threads REQUIRED)
+target_link_libraries(raycast_lib PUBLIC Threads::Threads)
+# No fused multiply-add contraction: the bytes of an image must not depend on the compiler's mood.
+target_compile_options(raycast_lib PUBLIC -ffp-contract=off)
 target_compile_options(raycast_lib PUBLIC -Wall -Wextra)
 if(RAYCAST_REAL STREQUAL "float")
   target_compile_definitions(raycast_lib PUBLIC RAYCAST_REAL_FLOAT)

@@ -1,6 +1,13 @@
 // The command line: argument handling, messages and exit codes. Everything
 // else lives in the library.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <memory>
+#include <thread>
 #include <iostream>
 #include <new>
 #include <string>
@@ -14,6 +21,7 @@
 #include "raycast/output_file.h"
 #include "raycast/parse_number.h"
 #include "raycast/renderer.h"
+#include "raycast/scene_bvh.h"
 #include "raycast/scene_parser.h"
 
 using namespace raycast;
@@ -21,13 +29,18 @@ using namespace raycast;
 namespace {
 
 constexpr std::string_view kUsage =
-    "usage: raycast [--quiet] SCENE.txt OUT.bmp\n"
+    "usage: raycast [--threads N] [--accel bvh|none] [--stats] [--quiet] SCENE.txt OUT.bmp\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
 constexpr std::string_view kHelp =
     "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to a 24-bit BMP.\n"
     "\n"
+    "  --threads N          render on N threads (default: all hardware threads); the image\n"
+    "                       is the same for every N\n"
+    "  --accel bvh|none     bvh (default): bounding volume hierarchies; none: test every\n"
+    "                       primitive (the reference path; the same image, slower)\n"
+    "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
     "  --version            show the version\n"
@@ -95,12 +108,69 @@ int runDiff(const std::vector<std::string_view>& args) {
     return diff.fractionOver <= maxFraction ? 0 : 1;
 }
 
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Peak resident memory in MiB (Linux's VmHWM); 0 where it is not available.
+double peakRssMb() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+    return 0;
+}
+
+// A bar on a terminal's stderr, shown only once a render has run a second.
+class ProgressBar {
+public:
+    ProgressBar() : start_(Clock::now()) {}
+    void update(double done) {
+        const double elapsed = secondsSince(start_);
+        if (elapsed < 1 || (done >= 1 && !shown_)) return;
+        shown_ = true;
+        constexpr int kWidth = 40;
+        const int filled = static_cast<int>(done * kWidth);
+        const double remaining = done > 0 ? elapsed * (1 - done) / done : 0;
+        std::fprintf(stderr, "\r[%s%s] %3d%%  %.0f s left ", std::string(filled, '#').c_str(),
+                     std::string(kWidth - filled, ' ').c_str(), static_cast<int>(done * 100), remaining);
+        if (done >= 1) std::fputc('\n', stderr);
+        std::fflush(stderr);
+    }
+
+private:
+    Clock::time_point start_;
+    bool shown_ = false;
+};
+
+int parseThreads(std::string_view v) {
+    int threads = 0;
+    if (!parseInt(v, threads) || threads < 1 || threads > 1024)
+        throw UsageFailure{"--threads takes a count 1..1024, not '" + std::string(v) + "'"};
+    return threads;
+}
+
 int runRender(const std::vector<std::string_view>& args) {
+    const auto start = Clock::now();
     std::vector<std::string> files;
-    bool quiet = false;
-    for (const std::string_view a : args) {
+    bool quiet = false, stats = false, accelerate = true;
+    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string_view a = args[i];
+        auto value = [&]() -> std::string_view {
+            if (i + 1 >= args.size()) throw UsageFailure{"option " + std::string(a) + " needs a value"};
+            return args[++i];
+        };
         if (a == "--quiet") {
             quiet = true;
+        } else if (a == "--stats") {
+            stats = true;
+        } else if (a == "--threads") {
+            threads = parseThreads(value());
+        } else if (a == "--accel") {
+            const std::string_view v = value();
+            if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
+            accelerate = v == "bvh";
         } else if (a.size() > 1 && a[0] == '-') {
             throw UsageFailure{"unknown option '" + std::string(a) + "'"};
         } else {
@@ -111,12 +181,42 @@ int runRender(const std::vector<std::string_view>& args) {
     const std::string& scenePath = files[0];
     const std::string& outPath = files[1];
     checkOutputPath(outPath);
+
     std::vector<std::string> warnings;
     const Scene scene = loadScene(scenePath, warnings);
     if (!quiet)
         for (const auto& w : warnings) std::cerr << w << '\n';
-    const Image image = render(scene);
+    const double parseSeconds = secondsSince(start);
+
+    const auto buildStart = Clock::now();
+    std::unique_ptr<SceneBvh> bvh;
+    if (accelerate) bvh = std::make_unique<SceneBvh>(*scene.group, threads);
+    const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
+    const double buildSeconds = secondsSince(buildStart);
+
+    const auto renderStart = Clock::now();
+    RenderOptions options;
+    options.threads = threads;
+    ProgressBar bar;
+    if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
+    const Image image = render(scene, objects, options);
+    const double renderSeconds = secondsSince(renderStart);
+
+    const auto writeStart = Clock::now();
     writeFileAtomically(outPath, encodeBmp(quantize(image)));
+    const double writeSeconds = secondsSince(writeStart);
+
+    if (stats) {
+        const PrimitiveCounts counts = countPrimitives(*scene.group);
+        const double rays = double(image.width) * image.height;
+        std::fprintf(stderr,
+                     "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
+                     "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
+                     "threads: %d\npeak_rss_mb: %.1f\n",
+                     counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, parseSeconds,
+                     buildSeconds, renderSeconds, writeSeconds, secondsSince(start), rays,
+                     rays / renderSeconds / 1e6, threads, peakRssMb());
+    }
     return 0;
 }
 

@@ -358,7 +358,7 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
             tokens_.expect("}");
             const auto inverse = matrix.inverse();
             if (!inverse) throw InputError(keyword.loc, "Transform matrix is singular");
-            return std::make_unique<Transform>(*inverse, std::move(child));
+            return std::make_unique<Transform>(matrix, *inverse, std::move(child));
         }
     }
 }

@@ -3,9 +3,8 @@
 namespace raycast {
 
 bool Transform::intersect(const Ray& ray, Hit& hit) const {
-    const Ray local{worldToObject_.transformPoint(ray.origin), worldToObject_.transformDirection(ray.direction)};
-    if (!child_->intersect(local, hit)) return false;
-    hit.normal = normalize(normalToWorld_.transformDirection(hit.normal));
+    if (!child_->intersect(toObject(ray), hit)) return false;
+    hit.normal = normalToWorld(hit.normal);
     return true;
 }
 

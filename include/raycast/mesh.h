@@ -18,6 +18,7 @@ public:
     bool intersect(const Ray& ray, Hit& hit) const override;
 
     const MeshData& data() const { return data_; }
+    int material() const { return material_; }
 
 private:
     MeshData data_;

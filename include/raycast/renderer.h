@@ -1,4 +1,6 @@
 #pragma once
+#include <functional>
+
 #include "raycast/image.h"
 #include "raycast/scene.h"
 
@@ -6,9 +8,19 @@ namespace raycast {
 
 // The colour a ray carries back: the background on a miss, otherwise the
 // course's Phong sum over all lights at the nearest hit (no shadows).
-Vec3 traceRay(const Scene& scene, const Ray& ray);
+// `objects` answers the intersection queries: the scene's Group itself (brute
+// force) or an acceleration structure over it.
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray);
 
-// One ray per pixel through image-plane point (i, j): the course convention.
-Image render(const Scene& scene);
+struct RenderOptions {
+    int threads = 1;
+    // Called now and then from the calling thread with the finished share, 0..1.
+    std::function<void(double)> progress;
+};
+
+// One ray per pixel through image-plane point (i, j), the course convention.
+// Tiles are handed to threads as they come free; each pixel depends only on
+// its own ray, so the image does not depend on the thread count.
+Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options);
 
 }  // namespace raycast

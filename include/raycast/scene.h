@@ -18,4 +18,13 @@ struct Scene {
     std::unique_ptr<Group> group;
 };
 
+// What --stats reports: primitives after flattening Groups (a mesh is one
+// object), and triangles in Triangle objects and meshes, a mesh counted once
+// per Transform that places it.
+struct PrimitiveCounts {
+    std::size_t objects = 0;
+    std::size_t triangles = 0;
+};
+PrimitiveCounts countPrimitives(const Object3D& root);
+
 }  // namespace raycast

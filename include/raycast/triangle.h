@@ -1,4 +1,5 @@
 #pragma once
+#include "raycast/bounds.h"
 #include "raycast/object3d.h"
 
 namespace raycast {
@@ -9,6 +10,13 @@ public:
     Triangle(const Vec3& v0, const Vec3& v1, const Vec3& v2, int material)
         : v0_(v0), v1_(v1), v2_(v2), normal_(normalize(cross(v1 - v0, v2 - v0))), material_(material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
+    Bounds3 bounds() const {
+        Bounds3 b;
+        b.extend(v0_);
+        b.extend(v1_);
+        b.extend(v2_);
+        return b;
+    }
 
 private:
     Vec3 v0_, v1_, v2_;

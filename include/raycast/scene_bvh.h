@@ -1,0 +1,48 @@
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "raycast/bvh.h"
+#include "raycast/group.h"
+#include "raycast/mesh_bvh.h"
+#include "raycast/transform.h"
+
+namespace raycast {
+
+// The accelerated view of a scene's Group, two levels deep: nested Groups are
+// flattened into a list of instances (a primitive and the Transforms above
+// it), a top-level BVH over the instances' world boxes, and one BVH per mesh.
+// Planes, being unbounded, are tested outside the tree. Hits equal those of
+// Group::intersect, the brute-force reference, byte for byte: the same
+// arithmetic per primitive and per Transform, and among equal t the instance
+// that comes first in the file.
+class SceneBvh final : public Object3D {
+public:
+    SceneBvh(const Group& root, int threads);
+    bool intersect(const Ray& ray, Hit& hit) const override;
+
+    std::size_t objectCount() const { return instances_.size() + planes_.size(); }
+    std::size_t triangleCount() const { return triangles_; }
+    std::size_t nodeCount() const;
+
+private:
+    struct Instance {
+        const Object3D* object;                 // a Sphere, Triangle, MeshBvh or Plane
+        std::vector<const Transform*> chain;    // outermost first
+        int fileOrder;                          // position in a depth-first walk of the Group
+    };
+
+    void flatten(const Object3D& object, std::vector<const Transform*>& chain, int threads);
+    Bounds3 worldBounds(const Instance& instance) const;
+    // Tries one instance against the best hit so far (with its file order).
+    void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
+
+    std::vector<std::unique_ptr<MeshBvh>> meshes_;
+    std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order
+    std::vector<Instance> planes_;
+    Bvh top_;
+    std::size_t triangles_ = 0;
+    int nextOrder_ = 0;
+};
+
+}  // namespace raycast

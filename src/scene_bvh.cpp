@@ -1,0 +1,79 @@
+#include "raycast/scene_bvh.h"
+
+#include "raycast/plane.h"
+#include "raycast/sphere.h"
+#include "raycast/triangle.h"
+
+namespace raycast {
+
+SceneBvh::SceneBvh(const Group& root, int threads) {
+    std::vector<const Transform*> chain;
+    flatten(root, chain, threads);
+    std::vector<Instance> bounded = std::move(instances_);
+    top_ = Bvh(bounded.size(), [&](std::size_t i) { return worldBounds(bounded[i]); }, threads);
+    instances_.clear();
+    for (const std::uint32_t i : top_.order()) instances_.push_back(std::move(bounded[i]));
+}
+
+void SceneBvh::flatten(const Object3D& object, std::vector<const Transform*>& chain, int threads) {
+    if (const auto* group = dynamic_cast<const Group*>(&object)) {
+        for (const auto& child : group->objects()) flatten(*child, chain, threads);
+    } else if (const auto* transform = dynamic_cast<const Transform*>(&object)) {
+        chain.push_back(transform);
+        flatten(transform->child(), chain, threads);
+        chain.pop_back();
+    } else if (const auto* mesh = dynamic_cast<const Mesh*>(&object)) {
+        meshes_.push_back(std::make_unique<MeshBvh>(*mesh, threads));
+        triangles_ += meshes_.back()->triangleCount();
+        instances_.push_back({meshes_.back().get(), chain, nextOrder_++});
+    } else if (dynamic_cast<const Plane*>(&object)) {
+        planes_.push_back({&object, chain, nextOrder_++});
+    } else {
+        if (dynamic_cast<const Triangle*>(&object)) ++triangles_;
+        instances_.push_back({&object, chain, nextOrder_++});
+    }
+}
+
+Bounds3 SceneBvh::worldBounds(const Instance& instance) const {
+    Bounds3 b;
+    if (const auto* sphere = dynamic_cast<const Sphere*>(instance.object)) {
+        b = sphere->bounds();
+    } else if (const auto* triangle = dynamic_cast<const Triangle*>(instance.object)) {
+        b = triangle->bounds();
+    } else {
+        b = static_cast<const MeshBvh*>(instance.object)->bounds();
+    }
+    // Innermost Transform first, as the object reaches the world.
+    for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t) b = b.transformed((*t)->objectToWorld());
+    return b;
+}
+
+std::size_t SceneBvh::nodeCount() const {
+    std::size_t n = top_.nodes().size();
+    for (const auto& mesh : meshes_) n += mesh->nodeCount();
+    return n;
+}
+
+void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const {
+    Ray local = ray;
+    for (const Transform* t : instance.chain) local = t->toObject(local);
+    Hit candidate;
+    // An instance earlier in the file wins a tie, as in the brute-force walk.
+    candidate.t = bestOrder >= 0 && instance.fileOrder < bestOrder ? nextUp(best.t) : best.t;
+    if (!instance.object->intersect(local, candidate)) return;
+    for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
+        candidate.normal = (*t)->normalToWorld(candidate.normal);
+    best = candidate;
+    bestOrder = instance.fileOrder;
+}
+
+bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
+    int bestOrder = -1;
+    for (const Instance& plane : planes_) test(plane, ray, hit, bestOrder);
+    top_.traverse(ray, hit.t, [&](std::uint32_t first, std::uint32_t count) {
+        for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
+    });
+    return bestOrder >= 0;
+}
+
+}  // namespace raycast
