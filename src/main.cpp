@@ -182,10 +182,9 @@ int runRender(const std::vector<std::string_view>& args) {
     const std::string& outPath = files[1];
     checkOutputPath(outPath);
 
-    std::vector<std::string> warnings;
-    const Scene scene = loadScene(scenePath, warnings);
-    if (!quiet)
-        for (const auto& w : warnings) std::cerr << w << '\n';
+    const Scene scene = loadScene(scenePath, [&](const std::string& warning) {
+        if (!quiet) std::cerr << warning << '\n';
+    });
     const double parseSeconds = secondsSince(start);
 
     const auto buildStart = Clock::now();

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "raycast/error.h"
@@ -28,9 +29,12 @@ public:
         return line_.substr(start_, pos_ - start_);
     }
 
-    [[noreturn]] void fail(const std::string& message) const {
-        throw InputError(FileLoc{file_, lineNumber_, static_cast<int>(start_) + 1}, message);
+    // At the word read last.
+    [[noreturn]] void fail(const std::string& message) const { failAt(static_cast<int>(start_) + 1, message); }
+    [[noreturn]] void failAt(int column, const std::string& message) const {
+        throw InputError(FileLoc{file_, lineNumber_, column}, message);
     }
+    int column() const { return static_cast<int>(start_) + 1; }
 
 private:
     std::string_view line_;
@@ -84,11 +88,13 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);
 
         const std::string_view keyword = reader.word();
+        const int keywordColumn = reader.column();
         if (keyword.empty() || isIgnored(keyword)) continue;
         if (keyword == "v") {
             Real xyz[3];
             for (Real& c : xyz) {
                 const std::string_view word = reader.word();
+                if (word.empty()) reader.failAt(keywordColumn, "a vertex needs 3 coordinates");
                 if (!parseReal(word, c))
                     reader.fail("expected a finite vertex coordinate, found '" + std::string(word) + "'");
             }
@@ -102,7 +108,7 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
             corners.clear();
             for (std::string_view word = reader.word(); !word.empty(); word = reader.word())
                 corners.push_back(parseCorner(word, static_cast<int>(vertices.size()), reader));
-            if (corners.size() < 3) reader.fail("a face needs at least 3 vertices");
+            if (corners.size() < 3) reader.failAt(keywordColumn, "a face needs at least 3 vertices");
             for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
                 const std::array<int, 3> face{corners[0], corners[k], corners[k + 1]};
                 const Vec3 n = cross(vertices[face[1]] - vertices[face[0]], vertices[face[2]] - vertices[face[0]]);
@@ -124,6 +130,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
 }
 
 std::string readFile(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw IoError("cannot read '" + path + "': it is a folder");
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
     const std::streamoff size = in.tellg();

@@ -33,8 +33,9 @@ void writeFileAtomically(const std::string& path, std::string_view bytes) {
     // A random suffix keeps concurrent renders into one folder apart.
     std::random_device entropy;
     const fs::path target(path);
-    const fs::path temporary =
-        folderOf(path) / ("." + target.filename().string() + ".tmp-" + std::to_string(entropy()));
+    std::string name = ".";
+    name.append(target.filename().string()).append(".tmp-").append(std::to_string(entropy()));
+    const fs::path temporary = folderOf(path) / name;
     std::error_code ec;
     {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

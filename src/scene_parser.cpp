@@ -7,6 +7,7 @@
 #include "raycast/mesh.h"
 #include "raycast/obj_loader.h"
 #include "raycast/plane.h"
+#include "raycast/robust.h"
 #include "raycast/sphere.h"
 #include "raycast/transform.h"
 #include "raycast/triangle.h"
@@ -47,11 +48,11 @@ void requireFields(const std::vector<std::string_view>& seen, std::initializer_l
 
 }  // namespace
 
-SceneParser::SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir)
-    : tokens_(std::move(text), std::move(fileName)), sceneDir_(std::move(sceneDir)) {}
+SceneParser::SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn)
+    : tokens_(std::move(text), std::move(fileName)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)) {}
 
 void SceneParser::warn(const FileLoc& loc, const std::string& message) {
-    warnings_.push_back(loc.str() + ": warning: " + message);
+    if (warningSink_) warningSink_(loc.str() + ": warning: " + message);
 }
 
 Scene SceneParser::parse() {
@@ -93,7 +94,7 @@ PerspectiveCamera SceneParser::parseCamera() {
     Vec3 center, direction, up;
     Real angle = 0;
     int width = 0, height = 0;
-    FileLoc directionLoc, upLoc, angleLoc, sizeLoc;
+    FileLoc directionLoc, upLoc, angleLoc, widthLoc, heightLoc;
     const auto seen = parseFields(tokens_, "PerspectiveCamera", [&](std::string_view name) {
         const FileLoc loc = tokens_.peek().loc;
         if (name == "center") {
@@ -108,10 +109,10 @@ PerspectiveCamera SceneParser::parseCamera() {
             angleLoc = loc;
             angle = tokens_.readReal("angle");
         } else if (name == "width") {
-            sizeLoc = loc;
+            widthLoc = loc;
             width = tokens_.readCount("width");
         } else if (name == "height") {
-            sizeLoc = loc;
+            heightLoc = loc;
             height = tokens_.readCount("height");
         } else {
             return false;
@@ -120,12 +121,13 @@ PerspectiveCamera SceneParser::parseCamera() {
     });
     requireFields(seen, {"center", "direction", "up", "angle", "width", "height"}, "PerspectiveCamera", start);
     if (direction == Vec3{}) throw InputError(directionLoc, "camera direction is zero");
-    if (cross(normalize(direction), up) == Vec3{})
+    if (parallelWithinRounding(direction, up))
         throw InputError(upLoc, "camera up is zero or parallel to the direction");
     if (!(angle > 0 && angle < 180)) throw InputError(angleLoc, "camera angle must be in (0, 180) degrees");
-    if (width <= 0 || height <= 0) throw InputError(sizeLoc, "image width and height must be positive");
+    if (width <= 0) throw InputError(widthLoc, "image width must be positive");
+    if (height <= 0) throw InputError(heightLoc, "image height must be positive");
     if (static_cast<long long>(width) * height > kMaxPixels)
-        throw InputError(sizeLoc, "image of " + std::to_string(width) + "x" + std::to_string(height) +
+        throw InputError(heightLoc, "image of " + std::to_string(width) + "x" + std::to_string(height) +
                                       " pixels exceeds the limit of 2^28 pixels");
     return PerspectiveCamera(center, direction, up, degreesToRadians(angle), width, height);
 }
@@ -250,7 +252,7 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
     if (kind == "Transform") return parseTransform(keyword, depth + 1);
     if (kind == "TriangleMesh") {
         const int material = materialFor(keyword);
-        auto data = parseMesh();
+        auto data = parseMesh(keyword);
         return std::make_unique<Mesh>(std::move(data), material);
     }
     if (kind == "Sphere") {
@@ -363,7 +365,7 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
     }
 }
 
-MeshData SceneParser::parseMesh() {
+MeshData SceneParser::parseMesh(const Token& keyword) {
     std::filesystem::path file;
     FileLoc fileLoc;
     const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
@@ -373,20 +375,25 @@ MeshData SceneParser::parseMesh() {
         file = std::filesystem::path(std::string(path.text));
         return true;
     });
-    requireFields(seen, {"obj_file"}, "TriangleMesh", tokens_.peek().loc);
+    requireFields(seen, {"obj_file"}, "TriangleMesh", keyword.loc);
     // Next to the scene file first, then the working directory, so the course's
     // `obj_file mesh/cube.obj` works from its own folder and from anywhere else.
+    std::error_code ec;
     std::filesystem::path resolved = file;
     if (file.is_relative()) {
-        std::error_code ec;
         const auto besideScene = sceneDir_ / file;
-        if (std::filesystem::exists(besideScene, ec)) resolved = besideScene;
+        if (std::filesystem::exists(besideScene, ec) || !std::filesystem::exists(file, ec)) resolved = besideScene;
     }
+    if (!std::filesystem::exists(resolved, ec))
+        throw InputError(fileLoc, "cannot find mesh " + inQuotes(file.string()) +
+                                      (file.is_relative() ? " beside the scene (" + inQuotes(resolved.string()) +
+                                                                ") or in the working directory"
+                                                          : ""));
     ObjResult obj;
     try {
         obj = loadObj(resolved.string());
     } catch (const IoError& e) {
-        throw InputError(fileLoc, std::string("cannot read mesh ") + inQuotes(file.string()) + " (" + e.what() + ")");
+        throw InputError(fileLoc, e.reason());
     }
     if (obj.degenerateFaces > 0)
         warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +
@@ -394,11 +401,8 @@ MeshData SceneParser::parseMesh() {
     return std::move(obj.mesh);
 }
 
-Scene loadScene(const std::string& path, std::vector<std::string>& warnings) {
-    SceneParser parser(readFile(path), path, std::filesystem::path(path).parent_path());
-    Scene scene = parser.parse();
-    warnings = parser.warnings();
-    return scene;
+Scene loadScene(const std::string& path, const WarningSink& warn) {
+    return SceneParser(readFile(path), path, std::filesystem::path(path).parent_path(), warn).parse();
 }
 
 }  // namespace raycast

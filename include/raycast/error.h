@@ -43,7 +43,12 @@ public:
 
 class IoError : public Error {
 public:
-    explicit IoError(const std::string& message) : Error(ExitCode::Io, "error: " + message) {}
+    explicit IoError(const std::string& reason) : Error(ExitCode::Io, "error: " + reason), reason_(reason) {}
+    // The message without its "error: " prefix, for wrapping into another one.
+    const std::string& reason() const { return reason_; }
+
+private:
+    std::string reason_;
 };
 
 class UsageError : public Error {

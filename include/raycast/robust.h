@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "raycast/real.h"
+#include "raycast/vec3.h"
 
 namespace raycast {
 
@@ -33,5 +33,13 @@ inline float floatAbove(Real x) {
 // The next Real above t: bounds an inclusive search (t' <= t) with the
 // strict one (t' < bound) that the intersection routines take.
 inline Real nextUp(Real t) { return std::nextafter(t, std::numeric_limits<Real>::infinity()); }
+
+// True when a and b are parallel (or one is zero) up to the rounding of their
+// components: each component of a x b carries an error of at most
+// gamma(2) (|a_i b_j| + |a_j b_i|), and decimal input adds one rounding per
+// number, so |a x b| <= gamma(6) |a| |b| cannot tell them from parallel.
+inline bool parallelWithinRounding(const Vec3& a, const Vec3& b) {
+    return length(cross(a, b)) <= gamma(6) * length(a) * length(b);
+}
 
 }  // namespace raycast

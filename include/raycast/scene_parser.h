@@ -1,5 +1,6 @@
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -13,7 +14,10 @@ namespace raycast {
 
 // Reads the course's scene format (README, "Scene format") into a validated
 // Scene. Throws InputError at the offending token for anything malformed or
-// impossible; warnings (ignored textures, dropped degenerate faces) are kept.
+// impossible. Warnings (ignored textures, dropped degenerate faces) go to the
+// sink as they arise, so they are not lost when a later error stops the parse.
+using WarningSink = std::function<void(const std::string&)>;
+
 class SceneParser {
 public:
     // Deeper nesting of Groups and Transforms is refused rather than recursed into.
@@ -21,10 +25,9 @@ public:
     static constexpr long long kMaxPixels = 1LL << 28;
 
     // `sceneDir` is where relative obj_file paths are looked up first.
-    SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir);
+    SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn = {});
 
     Scene parse();
-    const std::vector<std::string>& warnings() const { return warnings_; }
 
 private:
     PerspectiveCamera parseCamera();
@@ -34,7 +37,7 @@ private:
     std::unique_ptr<Group> parseGroup(int depth);
     std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
     std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
-    MeshData parseMesh();
+    MeshData parseMesh(const Token& keyword);
     int materialFor(const Token& object) const;
     void warn(const FileLoc& loc, const std::string& message);
 
@@ -46,10 +49,10 @@ private:
     int currentMaterial_ = -1;
     // MaterialIndex values, checked once Materials is known (it may come last).
     std::vector<std::pair<int, FileLoc>> materialUses_;
-    std::vector<std::string> warnings_;
+    WarningSink warningSink_;
 };
 
 // Reads and parses the scene file at `path` (IoError when it cannot be read).
-Scene loadScene(const std::string& path, std::vector<std::string>& warnings);
+Scene loadScene(const std::string& path, const WarningSink& warn);
 
 }  // namespace raycast
