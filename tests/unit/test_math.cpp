@@ -1,0 +1,199 @@
+// Vec3 and Mat4: every expected value below is worked out by hand.
+#include <cmath>
+
+#include "raycast/mat4.h"
+#include "raycast/vec3.h"
+#include "unit_helpers.h"
+
+using namespace raycast;
+using unit::kTol;
+
+namespace {
+
+Real deg(Real d) { return d * kPi / 180; }
+
+Mat4 mat(std::array<std::array<Real, 4>, 4> rows) {
+    Mat4 r;
+    r.m = rows;
+    return r;
+}
+
+void checkMatNear(const Mat4& a, const Mat4& b, double tol) {
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) CHECK_NEAR(a.m[i][j], b.m[i][j], tol);
+}
+
+}  // namespace
+
+TEST(vec3_dot_cross_length_normalize) {
+    CHECK_EQ(dot(Vec3(1, 2, 3), Vec3(4, 5, 6)), Real(32));
+    // (2*6 - 3*5, 3*4 - 1*6, 1*5 - 2*4)
+    CHECK(cross(Vec3(1, 2, 3), Vec3(4, 5, 6)) == Vec3(-3, 6, -3));
+    CHECK(cross(Vec3(1, 0, 0), Vec3(0, 1, 0)) == Vec3(0, 0, 1));
+    CHECK(cross(Vec3(0, 1, 0), Vec3(1, 0, 0)) == Vec3(0, 0, -1));
+    CHECK_NEAR(length(Vec3(2, 3, 6)), 7, kTol);
+    CHECK_VEC_NEAR(normalize(Vec3(3, 0, 4)), Vec3(0.6, 0, 0.8), kTol);
+    CHECK(Vec3(1, 2, 3) * Vec3(2, 3, 4) == Vec3(2, 6, 12));
+    CHECK(Vec3(1, 2, 3) - Vec3(3, 2, 1) == Vec3(-2, 0, 2));
+    CHECK_EQ(Vec3(7, 8, 9)[0], Real(7));
+    CHECK_EQ(Vec3(7, 8, 9)[1], Real(8));
+    CHECK_EQ(Vec3(7, 8, 9)[2], Real(9));
+}
+
+TEST(mat4_identity_leaves_points_alone) {
+    const Mat4 id = Mat4::identity();
+    CHECK(id.transformPoint({1.5, -2, 3}) == Vec3(1.5, -2, 3));
+    CHECK(id.isAffine());
+    CHECK(Mat4{}.isAffine() == false);  // all zeros: last row 0 0 0 0
+}
+
+TEST(mat4_scaling) {
+    const Mat4 s = Mat4::scaling({2, 3, 4});
+    CHECK(s.transformPoint({1, -1, 0.5}) == Vec3(2, -3, 2));
+    CHECK(s.transformDirection({1, 1, 1}) == Vec3(2, 3, 4));
+    CHECK_EQ(s.m[0][0], Real(2));
+    CHECK_EQ(s.m[1][1], Real(3));
+    CHECK_EQ(s.m[2][2], Real(4));
+    CHECK_EQ(s.m[3][3], Real(1));
+    CHECK_EQ(s.m[0][1], Real(0));
+}
+
+TEST(mat4_uniform_scaling_as_the_parser_builds_it) {
+    const Mat4 s = Mat4::scaling({3, 3, 3});
+    CHECK(s.transformPoint({1, 2, -1}) == Vec3(3, 6, -3));
+}
+
+TEST(mat4_translation_moves_points_not_directions) {
+    const Mat4 t = Mat4::translation({1, 2, 3});
+    CHECK(t.transformPoint({1, 1, 1}) == Vec3(2, 3, 4));
+    CHECK(t.transformDirection({1, 1, 1}) == Vec3(1, 1, 1));
+    CHECK_EQ(t.m[0][3], Real(1));
+    CHECK_EQ(t.m[1][3], Real(2));
+    CHECK_EQ(t.m[2][3], Real(3));
+    CHECK(t.isAffine());
+}
+
+TEST(mat4_rotation_x_90_maps_y_to_z) {
+    const Mat4 r = Mat4::rotationX(deg(90));
+    CHECK_VEC_NEAR(r.transformDirection({0, 1, 0}), Vec3(0, 0, 1), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 0, 1}), Vec3(0, -1, 0), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({1, 0, 0}), Vec3(1, 0, 0), kTol);
+    // 30 degrees: +y goes to (0, cos 30, sin 30).
+    CHECK_VEC_NEAR(Mat4::rotationX(deg(30)).transformDirection({0, 1, 0}), Vec3(0, std::sqrt(3.0) / 2, 0.5), kTol);
+}
+
+TEST(mat4_rotation_y_90_maps_z_to_x) {
+    const Mat4 r = Mat4::rotationY(deg(90));
+    CHECK_VEC_NEAR(r.transformDirection({0, 0, 1}), Vec3(1, 0, 0), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({1, 0, 0}), Vec3(0, 0, -1), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 1, 0}), Vec3(0, 1, 0), kTol);
+}
+
+TEST(mat4_rotation_z_90_maps_x_to_y) {
+    const Mat4 r = Mat4::rotationZ(deg(90));
+    CHECK_VEC_NEAR(r.transformDirection({1, 0, 0}), Vec3(0, 1, 0), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 1, 0}), Vec3(-1, 0, 0), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 0, 1}), Vec3(0, 0, 1), kTol);
+    // A rotation keeps the translation column zero: points about the origin.
+    CHECK_VEC_NEAR(r.transformPoint({2, 0, 5}), Vec3(0, 2, 5), kTol);
+}
+
+TEST(mat4_rotation_about_an_axis) {
+    // A non-unit axis along +z is ZRotate.
+    CHECK_VEC_NEAR(Mat4::rotation({0, 0, 5}, deg(90)).transformDirection({1, 0, 0}), Vec3(0, 1, 0), kTol);
+    // About -y by 90 degrees: +z goes to -x (the opposite of YRotate 90).
+    CHECK_VEC_NEAR(Mat4::rotation({0, -1, 0}, deg(90)).transformDirection({0, 0, 1}), Vec3(-1, 0, 0), kTol);
+    // 120 degrees about (1,1,1) permutes the axes cyclically: x->y, y->z, z->x.
+    const Mat4 r = Mat4::rotation({1, 1, 1}, deg(120));
+    CHECK_VEC_NEAR(r.transformDirection({1, 0, 0}), Vec3(0, 1, 0), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 1, 0}), Vec3(0, 0, 1), kTol);
+    CHECK_VEC_NEAR(r.transformDirection({0, 0, 1}), Vec3(1, 0, 0), kTol);
+    // About +x by 90: like XRotate 90.
+    CHECK_VEC_NEAR(Mat4::rotation({2, 0, 0}, deg(90)).transformDirection({0, 1, 0}), Vec3(0, 0, 1), kTol);
+    CHECK(r.isAffine());
+}
+
+TEST(mat4_from_column_major_reads_columns) {
+    std::array<Real, 16> values{};
+    for (int i = 0; i < 16; ++i) values[i] = Real(i + 1);
+    const Mat4 a = Mat4::fromColumnMajor(values);
+    // Column 0 is 1 2 3 4, column 1 is 5 6 7 8, ...
+    CHECK_EQ(a.m[0][0], Real(1));
+    CHECK_EQ(a.m[1][0], Real(2));
+    CHECK_EQ(a.m[3][0], Real(4));
+    CHECK_EQ(a.m[0][1], Real(5));
+    CHECK_EQ(a.m[2][1], Real(7));
+    CHECK_EQ(a.m[0][3], Real(13));
+    CHECK_EQ(a.m[3][3], Real(16));
+    // The fourth column holds the translation.
+    const Mat4 t = Mat4::fromColumnMajor({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 3, 4, 5, 1});
+    CHECK(t.isAffine());
+    CHECK(t.transformPoint({0, 0, 0}) == Vec3(3, 4, 5));
+    CHECK(t == Mat4::translation({3, 4, 5}));
+}
+
+TEST(mat4_product_applies_the_right_factor_first) {
+    const Mat4 t = Mat4::translation({1, 0, 0});
+    const Mat4 s = Mat4::scaling({2, 2, 2});
+    // (T S) p = T (S p): (1,0,0) -> (2,0,0) -> (3,0,0).
+    CHECK(( t * s ).transformPoint({1, 0, 0}) == Vec3(3, 0, 0));
+    // (S T) p = S (T p): (1,0,0) -> (2,0,0) -> (4,0,0).
+    CHECK((s * t).transformPoint({1, 0, 0}) == Vec3(4, 0, 0));
+    // An explicit product: rows times columns.
+    const Mat4 a = mat({{{1, 2, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}});
+    const Mat4 b = mat({{{1, 0, 0, 0}, {3, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}});
+    checkMatNear(a * b, mat({{{7, 2, 0, 0}, {3, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}), 0);
+    checkMatNear(b * a, mat({{{1, 2, 0, 0}, {3, 7, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}), 0);
+}
+
+TEST(mat4_transposed) {
+    const Mat4 a = mat({{{1, 2, 3, 4}, {5, 6, 7, 8}, {9, 10, 11, 12}, {13, 14, 15, 16}}});
+    const Mat4 t = a.transposed();
+    CHECK_EQ(t.m[0][1], Real(5));
+    CHECK_EQ(t.m[1][0], Real(2));
+    CHECK_EQ(t.m[3][0], Real(4));
+    CHECK_EQ(t.m[2][3], Real(15));
+    CHECK_EQ(t.m[2][2], Real(11));
+}
+
+TEST(mat4_inverse_of_simple_matrices) {
+    const auto ti = Mat4::translation({1, 2, 3}).inverse();
+    CHECK(ti.has_value());
+    if (ti) checkMatNear(*ti, Mat4::translation({-1, -2, -3}), kTol);
+    const auto si = Mat4::scaling({2, 4, 0.5}).inverse();
+    CHECK(si.has_value());
+    if (si) checkMatNear(*si, Mat4::scaling({0.5, 0.25, 2}), kTol);
+    // The inverse of a rotation is the rotation by minus the angle.
+    const auto ri = Mat4::rotationZ(deg(30)).inverse();
+    CHECK(ri.has_value());
+    if (ri) checkMatNear(*ri, Mat4::rotationZ(deg(-30)), kTol);
+}
+
+TEST(mat4_inverse_of_a_product) {
+    const Mat4 a = Mat4::translation({1, 2, 3});
+    const Mat4 b = Mat4::scaling({2, 4, 8});
+    const auto inv = (a * b).inverse();
+    CHECK(inv.has_value());
+    if (!inv) return;
+    // (A B) p = (2x + 1, 4y + 2, 8z + 3); so (A B)^-1 (5, 6, 11) = (2, 1, 1).
+    CHECK_VEC_NEAR(inv->transformPoint({5, 6, 11}), Vec3(2, 1, 1), kTol);
+    // (A B)^-1 = B^-1 A^-1 = S(1/2, 1/4, 1/8) T(-1, -2, -3).
+    checkMatNear(*inv, Mat4::scaling({0.5, 0.25, 0.125}) * Mat4::translation({-1, -2, -3}), kTol);
+    // And it undoes the product.
+    checkMatNear(*inv * (a * b), Mat4::identity(), kTol);
+    // A rotated, translated, scaled composite: the inverse maps the image back.
+    const Mat4 m = Mat4::translation({4, 3, 1}) * Mat4::rotationX(deg(10)) * Mat4::rotationY(deg(20)) *
+                   Mat4::rotationZ(deg(30)) * Mat4::scaling({2, 0.5, 3});
+    const auto mi = m.inverse();
+    CHECK(mi.has_value());
+    if (mi) checkMatNear(*mi * m, Mat4::identity(), kTol);
+}
+
+TEST(mat4_singular_matrix_has_no_inverse) {
+    CHECK(!Mat4::scaling({1, 0, 1}).inverse().has_value());
+    CHECK(!Mat4{}.inverse().has_value());
+    // Two equal rows.
+    CHECK(!mat({{{1, 2, 3, 0}, {1, 2, 3, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}).inverse().has_value());
+}
+
+CHECK_MAIN()

@@ -1,0 +1,162 @@
+// The course's Phong sum, lights, traceRay and render, against hand-computed colours:
+// sum over lights of lightColor * (kd max(0, N.L) + ks max(0, R.V)^shininess),
+// R = 2 (N.L) N - L, V = -unit ray direction, pow(0, 0) = 1.
+#include <cmath>
+#include <string>
+
+#include "raycast/light.h"
+#include "raycast/material.h"
+#include "raycast/renderer.h"
+#include "raycast/scene_parser.h"
+#include "unit_helpers.h"
+
+using namespace raycast;
+using unit::kTol;
+
+namespace {
+
+PhongMaterial material(const Vec3& kd, const Vec3& ks, Real shininess) {
+    PhongMaterial m;
+    m.diffuseColor = kd;
+    m.specularColor = ks;
+    m.shininess = shininess;
+    return m;
+}
+
+Scene parseText(const std::string& text) { return SceneParser(text, "shade.txt", ".").parse(); }
+
+}  // namespace
+
+TEST(shade_diffuse_only) {
+    // N = +z, L = (0, 0.6, 0.8): N.L = 0.8, kd * 0.8.
+    const PhongMaterial m = material({0.5, 0.6, 0.7}, {0, 0, 0}, 1);
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, 0.8}, {0, 0, 1}, {1, 1, 1}), Vec3(0.4, 0.48, 0.56), kTol);
+    // Light colour multiplies componentwise.
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, 0.8}, {0, 0, 1}, {0.5, 1, 2}), Vec3(0.2, 0.48, 1.12), kTol);
+    // Light below the surface: no diffuse.
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, -0.8}, {0, 0, 1}, {1, 1, 1}), Vec3(0, 0, 0), kTol);
+}
+
+TEST(shade_specular_lobe) {
+    // N = +z, L = (0, 0.6, 0.8): R = 1.6 N - L = (0, -0.6, 0.8); V = +z: R.V = 0.8.
+    const PhongMaterial m = material({0, 0, 0}, {1, 1, 1}, 2);
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, 0.8}, {0, 0, 1}, {0.5, 1, 2}), Vec3(0.32, 0.64, 1.28), kTol);
+    // Viewer exactly along R: R.V = 1.
+    const Vec3 onR{0, -0.6, 0.8};
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, 0.8}, onR, {1, 1, 1}), Vec3(1, 1, 1), kTol);
+    // Shininess 10: 0.8^10 = 0.1073741824.
+    const PhongMaterial s10 = material({0, 0, 0}, {0.5, 0.5, 0.5}, 10);
+    CHECK_VEC_NEAR(s10.shade({0, 0, 1}, {0, 0.6, 0.8}, {0, 0, 1}, {1, 1, 1}),
+                   Vec3(0.0536870912, 0.0536870912, 0.0536870912), kTol);
+    // R.V < 0 contributes nothing (shininess > 0).
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, 0.8}, {0, 0.6, -0.8}, {1, 1, 1}), Vec3(0, 0, 0), kTol);
+}
+
+TEST(shade_specular_not_gated_by_n_dot_l) {
+    // N = +z, L = (0, 0.6, -0.8) (behind): N.L = -0.8, no diffuse;
+    // R = -1.6 N - L = (0, -0.6, -0.8); a viewer along R sees R.V = 1.
+    const PhongMaterial m = material({1, 1, 1}, {0.25, 0.5, 1}, 3);
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0.6, -0.8}, {0, -0.6, -0.8}, {1, 1, 1}), Vec3(0.25, 0.5, 1), kTol);
+}
+
+TEST(shade_pow_zero_zero_is_one) {
+    // Shininess 0: the specular term is ks whatever R.V, even when max(0, R.V) = 0.
+    const PhongMaterial m = material({0.1, 0.2, 0.3}, {0.4, 0.4, 0.4}, 0);
+    // N = L = +z, V = +x: R = +z, R.V = 0: pow(0, 0) = 1. Diffuse N.L = 1.
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0, 1}, {1, 0, 0}, {1, 1, 1}), Vec3(0.5, 0.6, 0.7), kTol);
+    // V = -z: R.V = -1, clamped to 0, and still pow(0, 0) = 1.
+    CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0, 1}, {0, 0, -1}, {1, 1, 1}), Vec3(0.5, 0.6, 0.7), kTol);
+}
+
+TEST(lights_point_toward_the_light) {
+    const DirectionalLight d({0, -2, 0}, {1, 1, 1});  // travels down
+    CHECK_VEC_NEAR(d.directionFrom({3, 4, 5}), Vec3(0, 1, 0), kTol);
+    const DirectionalLight oblique({-3, 0, -4}, {1, 1, 1});
+    CHECK_VEC_NEAR(oblique.directionFrom({0, 0, 0}), Vec3(0.6, 0, 0.8), kTol);
+    const PointLight p({0, 3, 4}, {0.5, 0.5, 0.5});
+    CHECK_VEC_NEAR(p.directionFrom({0, 0, 0}), Vec3(0, 0.6, 0.8), kTol);
+    CHECK_VEC_NEAR(p.directionFrom({3, 3, 0}), Vec3(-0.6, 0, 0.8), kTol);
+    CHECK(p.color() == Vec3(0.5, 0.5, 0.5));
+}
+
+TEST(trace_ray_sums_lights) {
+    // Camera ray from (0,0,10) along -z meets the unit sphere at (0,0,1): N = V = +z.
+    // Directional (0,0,-1), colour 0.8: L = +z, N.L = 1, R = +z, R.V = 1:
+    //   0.8 * (kd + ks) = 0.8 * ((0.5,0.25,0.125) + 0.25) = (0.6, 0.4, 0.3).
+    // Point light at (0,3,5): L = (0,3,4)/5, N.L = 0.8, R = (0,-0.6,0.8), R.V = 0.8:
+    //   kd * 0.8 + ks * 0.8^10 = (0.4, 0.2, 0.1) + 0.25 * 0.1073741824.
+    const std::string text =
+        "PerspectiveCamera { center 0 0 10 direction 0 0 -1 up 0 1 0 angle 30 width 8 height 8 }\n"
+        "Lights { numLights 2\n"
+        "  DirectionalLight { direction 0 0 -1 color 0.8 0.8 0.8 }\n"
+        "  PointLight { position 0 3 5 color 1 1 1 }\n"
+        "}\n"
+        "Background { color 0.1 0.2 0.3 }\n"
+        "Materials { numMaterials 1\n"
+        "  PhongMaterial { diffuseColor 0.5 0.25 0.125 specularColor 0.25 0.25 0.25 shininess 10 }\n"
+        "}\n"
+        "Group { numObjects 1 MaterialIndex 0 Sphere { center 0 0 0 radius 1 } }\n";
+    const Scene s = parseText(text);
+    const Real spec = Real(0.25 * 0.1073741824);
+    const Vec3 expected{1.0 + spec, 0.6 + spec, 0.4 + spec};
+    CHECK_VEC_NEAR(traceRay(s, *s.group, {{0, 0, 10}, {0, 0, -1}}), expected, kTol);
+    // The viewer direction is the unit ray direction even for a long ray.
+    CHECK_VEC_NEAR(traceRay(s, *s.group, {{0, 0, 10}, {0, 0, -7}}), expected, kTol);
+    // A miss returns the background.
+    CHECK_VEC_NEAR(traceRay(s, *s.group, {{0, 0, 10}, {0, 1, 0}}), Vec3(0.1, 0.2, 0.3), kTol);
+}
+
+TEST(trace_ray_without_lights_is_black_and_default_background_grey) {
+    const std::string text =
+        "PerspectiveCamera { center 0 0 10 direction 0 0 -1 up 0 1 0 angle 30 width 8 height 8 }\n"
+        "Materials { numMaterials 1 Material { diffuseColor 1 1 1 } }\n"
+        "Group { numObjects 1 MaterialIndex 0 Sphere { center 0 0 0 radius 1 } }\n";
+    const Scene s = parseText(text);
+    CHECK_VEC_NEAR(traceRay(s, *s.group, {{0, 0, 10}, {0, 0, -1}}), Vec3(0, 0, 0), kTol);
+    CHECK_VEC_NEAR(traceRay(s, *s.group, {{0, 0, 10}, {0, 0, 1}}), Vec3(0.5, 0.5, 0.5), kTol);
+}
+
+TEST(trace_ray_no_shadows) {
+    // The light travels along -x; the sphere at (3,0,0) lies between it and the
+    // point (1,0,0) of the sphere at the origin, yet (no shadows) that point is lit.
+    const std::string text =
+        "PerspectiveCamera { center 0 0 10 direction 0 0 -1 up 0 1 0 angle 30 width 8 height 8 }\n"
+        "Lights { numLights 1 DirectionalLight { direction -1 0 0 color 1 1 1 } }\n"
+        "Materials { numMaterials 1 Material { diffuseColor 0.5 0.5 0.5 } }\n"
+        "Group { numObjects 2 MaterialIndex 0\n"
+        "  Sphere { center 0 0 0 radius 1 }\n"
+        "  Sphere { center 3 0 0 radius 1 }\n"
+        "}\n";
+    const Scene s = parseText(text);
+    // From (1.5,0,5) along (-0.5,0,-5): x^2 + z^2 = 1 first at t = 1 (roots 1 and
+    // 52.5/50.5), the point (1,0,0) with N = +x = L: colour kd = 0.5. On the way
+    // x stays in [1, 1.5], more than 1 from (3,0,0): the other sphere is not hit.
+    const Ray r{{1.5, 0, 5}, {-0.5, 0, -5}};
+    CHECK_VEC_NEAR(traceRay(s, *s.group, r), Vec3(0.5, 0.5, 0.5), kTol);
+}
+
+TEST(render_puts_the_bottom_row_first) {
+    // 4x4, 90 degrees, camera at the origin looking -z: pixel (2,0) looks along
+    // (0,-1,-1)/sqrt 2 and meets the sphere at (0,-5,-5), radius 0.5, head on:
+    // N = V = L = (0,1,1)/sqrt 2, colour kd + ks = (0.2, 0.4, 0.6).
+    // The neighbours (1,0), (3,0), (2,1) pass at a distance over 2 from its centre.
+    const std::string text =
+        "PerspectiveCamera { center 0 0 0 direction 0 0 -1 up 0 1 0 angle 90 width 4 height 4 }\n"
+        "Lights { numLights 1 DirectionalLight { direction 0 -1 -1 color 1 1 1 } }\n"
+        "Background { color 0 0 0 }\n"
+        "Materials { numMaterials 1 PhongMaterial { diffuseColor 0.2 0.3 0.4 specularColor 0 0.1 0.2 "
+        "shininess 5 } }\n"
+        "Group { numObjects 1 MaterialIndex 0 Sphere { center 0 -5 -5 radius 0.5 } }\n";
+    const Scene s = parseText(text);
+    const Image img = render(s, *s.group, RenderOptions{});
+    CHECK_EQ(img.width, 4);
+    CHECK_EQ(img.height, 4);
+    CHECK_VEC_NEAR(img.at(2, 0), Vec3(0.2, 0.4, 0.6), kTol);
+    int lit = 0;
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+            if (!(img.at(i, j) == Vec3(0, 0, 0))) ++lit;
+    CHECK_EQ(lit, 1);
+}
+
+CHECK_MAIN()
