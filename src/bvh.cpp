@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <future>
 
 namespace raycast {
@@ -10,60 +11,72 @@ namespace {
 
 constexpr int kBins = 16;
 constexpr std::uint32_t kMaxLeaf = 8;
+// Ranges this small become leaves without an SAH evaluation: four triangles
+// are tested about as fast as a wide node, and the build is spared the sweep.
+constexpr std::uint32_t kSmallLeaf = 2;
 // Below this depth the SAH decides; deeper ranges are halved at the median,
 // which bounds the depth by kMedianDepth + log2(count) < Bvh::kMaxDepth.
 constexpr int kMedianDepth = 48;
 // Subtrees this large are worth a thread of their own.
 constexpr std::uint32_t kParallelMin = 16384;
 
-// Primitive boxes in float, already rounded outward, for a compact build.
-struct PrimBox {
+// The binary tree the build makes, before it is collapsed into wide nodes.
+struct BinaryNode {
     float lo[3], hi[3];
-    float centroid(int axis) const { return 0.5f * (lo[axis] + hi[axis]); }
+    std::uint32_t first;  // inner: the first of two adjacent children; leaf: first slot
+    std::uint32_t count;  // 0 for an inner node
 };
 
-struct Box {
-    float lo[3] = {INFINITY, INFINITY, INFINITY};
-    float hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+// A primitive's box in float, already rounded outward, with the primitive's
+// index in the unused fourth lane of `lo` (as Embree's PrimRef does): the
+// build moves these 32 bytes, not indices into another array.
+struct PrimRef {
+    Float4 lo, hi;
+    std::uint32_t index() const { return std::bit_cast<std::uint32_t>(lo[3]); }
+    // Twice the centroid: the factor is the same for all and spares a multiply.
+    Float4 centroid2() const { return lo + hi; }
+};
 
-    void extend(const float plo[3], const float phi[3]) {
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], plo[a]);
-            hi[a] = std::max(hi[a], phi[a]);
-        }
+Float4 min4(Float4 a, Float4 b) { return a < b ? a : b; }
+Float4 max4(Float4 a, Float4 b) { return a > b ? a : b; }
+
+struct Box {
+    Float4 lo = Float4{} + INFINITY;
+    Float4 hi = Float4{} - INFINITY;
+
+    void extend(Float4 plo, Float4 phi) {
+        lo = min4(lo, plo);
+        hi = max4(hi, phi);
     }
     void extend(const Box& b) { extend(b.lo, b.hi); }
-    void extendPoint(int axis, float v) {
-        lo[axis] = std::min(lo[axis], v);
-        hi[axis] = std::max(hi[axis], v);
-    }
+    void extend(Float4 point) { extend(point, point); }
     float area() const {
         if (lo[0] > hi[0]) return 0;
-        const float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
-        return 2 * (dx * dy + dy * dz + dz * dx);
+        const Float4 d = hi - lo;
+        return 2 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]);
     }
 };
 
 class Builder {
 public:
     // Subtrees are handed to new threads down to `spawnDepth` only.
-    Builder(const std::vector<PrimBox>& boxes, std::vector<std::uint32_t>& order, int spawnDepth)
-        : boxes_(boxes), order_(order), spawnDepth_(spawnDepth) {}
+    Builder(std::vector<PrimRef>& prims, int spawnDepth) : prims_(prims), spawnDepth_(spawnDepth) {}
 
-    // Fills nodes[slot] with the subtree over slots [begin, end), appending
+    // Fills nodes[slot] with the subtree over prims [begin, end), appending
     // its descendants to `nodes` in depth-first order.
-    void build(std::vector<BvhNode>& nodes, std::uint32_t slot, std::uint32_t begin, std::uint32_t end, int depth) {
+    void build(std::vector<BinaryNode>& nodes, std::uint32_t slot, std::uint32_t begin, std::uint32_t end, int depth) {
         Box bounds, centroids;
         for (std::uint32_t i = begin; i < end; ++i) {
-            const PrimBox& p = boxes_[order_[i]];
-            bounds.extend(p.lo, p.hi);
-            for (int a = 0; a < 3; ++a) centroids.extendPoint(a, p.centroid(a));
+            bounds.extend(prims_[i].lo, prims_[i].hi);
+            centroids.extend(prims_[i].centroid2());
         }
-        BvhNode& node = nodes[slot];
-        std::copy(bounds.lo, bounds.lo + 3, node.lo);
-        std::copy(bounds.hi, bounds.hi + 3, node.hi);
+        BinaryNode& node = nodes[slot];
+        for (int a = 0; a < 3; ++a) {
+            node.lo[a] = bounds.lo[a];
+            node.hi[a] = bounds.hi[a];
+        }
         const std::uint32_t count = end - begin;
-        const std::uint32_t mid = count <= 1 ? end : split(begin, end, depth, bounds, centroids);
+        const std::uint32_t mid = count <= kSmallLeaf ? end : split(begin, end, depth, bounds, centroids);
         if (mid == end) {
             node.first = begin;
             node.count = count;
@@ -76,12 +89,12 @@ public:
         if (depth < spawnDepth_ && end - mid >= kParallelMin && mid - begin >= kParallelMin) {
             // The second child grows in a vector of its own and is relocated
             // after the first: the same layout as the serial order gives.
-            std::vector<BvhNode> second(1);
+            std::vector<BinaryNode> second(1);
             auto task = std::async(std::launch::async, [&] { build(second, 0, mid, end, depth + 1); });
             build(nodes, children, begin, mid, depth + 1);
             task.get();
             const auto base = static_cast<std::uint32_t>(nodes.size());
-            for (BvhNode& n : second)
+            for (BinaryNode& n : second)
                 if (n.count == 0) n.first = n.first - 1 + base;
             nodes[children + 1] = second[0];
             nodes.insert(nodes.end(), second.begin() + 1, second.end());
@@ -92,31 +105,31 @@ public:
     }
 
 private:
-    // The slot where the second child starts, or `end` for a leaf.
+    // The index where the second child starts, or `end` for a leaf.
     std::uint32_t split(std::uint32_t begin, std::uint32_t end, int depth, const Box& bounds, const Box& centroids) {
         const std::uint32_t count = end - begin;
+        const Float4 extents = centroids.hi - centroids.lo;
         int axis = 0;
         for (int a = 1; a < 3; ++a)
-            if (centroids.hi[a] - centroids.lo[a] > centroids.hi[axis] - centroids.lo[axis]) axis = a;
-        const float extent = centroids.hi[axis] - centroids.lo[axis];
+            if (extents[a] > extents[axis]) axis = a;
+        const float extent = extents[axis];
         if (!(extent > 0)) return count <= kMaxLeaf ? end : medianSplit(begin, end, axis);
         if (depth >= kMedianDepth) return medianSplit(begin, end, axis);
 
         const float origin = centroids.lo[axis];
         const float scale = kBins / extent;
-        auto binOf = [&](std::uint32_t prim) {
-            const int b = static_cast<int>((boxes_[prim].centroid(axis) - origin) * scale);
+        auto binOf = [&](const PrimRef& p) {
+            const int b = static_cast<int>((p.centroid2()[axis] - origin) * scale);
             return std::clamp(b, 0, kBins - 1);
         };
         std::array<Box, kBins> binBounds;
         std::array<std::uint32_t, kBins> binCounts{};
         for (std::uint32_t i = begin; i < end; ++i) {
-            const std::uint32_t prim = order_[i];
-            const int b = binOf(prim);
-            binBounds[b].extend(boxes_[prim].lo, boxes_[prim].hi);
+            const int b = binOf(prims_[i]);
+            binBounds[b].extend(prims_[i].lo, prims_[i].hi);
             ++binCounts[b];
         }
-        // Sweep: cost of splitting after bin k = A(left) N(left) + A(right) N(right).
+        // Sweep: cost of splitting before bin k = A(left) N(left) + A(right) N(right).
         std::array<float, kBins - 1> leftCost{};
         Box left;
         std::uint32_t leftCount = 0;
@@ -143,46 +156,107 @@ private:
         const float splitCost = 1 + bestCost / bounds.area();
         if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return end;
         if (bestBin < 0) return medianSplit(begin, end, axis);
-        const auto middle = std::partition(order_.begin() + begin, order_.begin() + end,
-                                           [&](std::uint32_t prim) { return binOf(prim) < bestBin; });
-        return static_cast<std::uint32_t>(middle - order_.begin());
+        const auto middle = std::partition(prims_.begin() + begin, prims_.begin() + end,
+                                           [&](const PrimRef& p) { return binOf(p) < bestBin; });
+        return static_cast<std::uint32_t>(middle - prims_.begin());
     }
 
     std::uint32_t medianSplit(std::uint32_t begin, std::uint32_t end, int axis) {
         const std::uint32_t mid = begin + (end - begin) / 2;
         // Ties in the centroid fall back to the primitive index: a total order,
         // so the split does not depend on the standard library's algorithm.
-        std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                         [&](std::uint32_t a, std::uint32_t b) {
-                             const float ca = boxes_[a].centroid(axis), cb = boxes_[b].centroid(axis);
-                             return ca < cb || (ca == cb && a < b);
+        std::nth_element(prims_.begin() + begin, prims_.begin() + mid, prims_.begin() + end,
+                         [&](const PrimRef& a, const PrimRef& b) {
+                             const float ca = a.centroid2()[axis], cb = b.centroid2()[axis];
+                             return ca < cb || (ca == cb && a.index() < b.index());
                          });
         return mid;
     }
 
-    const std::vector<PrimBox>& boxes_;
-    std::vector<std::uint32_t>& order_;
+    std::vector<PrimRef>& prims_;
     int spawnDepth_;
 };
+
+float area(const BinaryNode& n) {
+    const float dx = n.hi[0] - n.lo[0], dy = n.hi[1] - n.lo[1], dz = n.hi[2] - n.lo[2];
+    return 2 * (dx * dy + dy * dz + dz * dx);
+}
+
+// Makes the wide node for binary node `b` (an inner one) and, depth first,
+// those below it: the children of `b` are opened, largest box first, until
+// four grandchildren or leaves stand in their place (as in Embree's BVH4).
+std::uint32_t collapse(const std::vector<BinaryNode>& binary, std::uint32_t b, std::vector<BvhNode>& wide) {
+    std::uint32_t members[BvhNode::kWidth] = {binary[b].first, binary[b].first + 1};
+    int count = 2;
+    while (count < BvhNode::kWidth) {
+        int widest = -1;
+        for (int k = 0; k < count; ++k)
+            if (binary[members[k]].count == 0 && (widest < 0 || area(binary[members[k]]) > area(binary[members[widest]])))
+                widest = k;
+        if (widest < 0) break;
+        const std::uint32_t opened = members[widest];
+        for (int k = count; k > widest + 1; --k) members[k] = members[k - 1];
+        members[widest] = binary[opened].first;
+        members[widest + 1] = binary[opened].first + 1;
+        ++count;
+    }
+    const auto index = static_cast<std::uint32_t>(wide.size());
+    wide.emplace_back();
+    for (int k = 0; k < BvhNode::kWidth; ++k) {
+        for (int a = 0; a < 3; ++a) {
+            wide[index].lo[a][k] = k < count ? binary[members[k]].lo[a] : std::numeric_limits<float>::infinity();
+            wide[index].hi[a][k] = k < count ? binary[members[k]].hi[a] : -std::numeric_limits<float>::infinity();
+        }
+        wide[index].child[k] = 0;
+        wide[index].count[k] = 0;
+    }
+    for (int k = 0; k < count; ++k) {
+        const BinaryNode& member = binary[members[k]];
+        if (member.count > 0) {
+            wide[index].child[k] = member.first;
+            wide[index].count[k] = member.count;
+        } else {
+            const std::uint32_t child = collapse(binary, members[k], wide);
+            wide[index].child[k] = child;
+        }
+    }
+    return index;
+}
 
 }  // namespace
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     if (count == 0) return;
-    std::vector<PrimBox> boxes(count);
+    std::vector<PrimRef> prims(count);
     for (std::size_t i = 0; i < count; ++i) {
         const Bounds3 b = boundsOf(i);
-        boxes[i] = {{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z)},
-                    {floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z)}};
+        prims[i].lo = Float4{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z),
+                             std::bit_cast<float>(static_cast<std::uint32_t>(i))};
+        prims[i].hi = Float4{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
     }
-    order_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) order_[i] = static_cast<std::uint32_t>(i);
-    nodes_.resize(1);
-    nodes_.reserve(count / 2 + 1);
+    std::vector<BinaryNode> binary(1);
+    binary.reserve(count);
     int spawnDepth = 0;
     while ((1 << spawnDepth) < threads) ++spawnDepth;
-    Builder(boxes, order_, spawnDepth).build(nodes_, 0, 0, static_cast<std::uint32_t>(count), 0);
-    nodes_.shrink_to_fit();
+    Builder(prims, spawnDepth).build(binary, 0, 0, static_cast<std::uint32_t>(count), 0);
+    order_.resize(count);
+    for (std::size_t i = 0; i < count; ++i) order_[i] = prims[i].index();
+    prims = {};
+    if (binary[0].count > 0) {
+        // A single leaf: a wide root with one child.
+        BvhNode root{};
+        for (int a = 0; a < 3; ++a)
+            for (int k = 0; k < BvhNode::kWidth; ++k) {
+                root.lo[a][k] = k == 0 ? binary[0].lo[a] : INFINITY;
+                root.hi[a][k] = k == 0 ? binary[0].hi[a] : -INFINITY;
+            }
+        root.child[0] = binary[0].first;
+        root.count[0] = binary[0].count;
+        nodes_.push_back(root);
+        return;
+    }
+    nodes_.reserve(binary.size() / 3 + 1);
+    collapse(binary, 0, nodes_);
 }
 
 }  // namespace raycast

@@ -45,6 +45,13 @@ private:
 
 // The vertex number of one face corner `i`, `i/j`, `i/j/k` or `i//k`.
 int parseCorner(std::string_view word, int vertexCount, const LineReader& reader) {
+    // The common case first: a plain positive index, read digit by digit.
+    long long plain = 0;
+    std::size_t digits = 0;
+    while (digits < word.size() && digits < 10 && word[digits] >= '0' && word[digits] <= '9')
+        plain = plain * 10 + (word[digits++] - '0');
+    if (digits == word.size() && plain > 0 && plain <= vertexCount) return static_cast<int>(plain - 1);
+
     const std::size_t slash = word.find('/');
     int index = 0;
     if (!parseInt(word.substr(0, slash), index)) reader.fail("malformed face vertex '" + std::string(word) + "'");
@@ -81,8 +88,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
     std::size_t lineStart = 0;
     while (lineStart < text.size()) {
         ++lineNumber;
-        std::size_t lineEnd = text.find_first_of("\r\n", lineStart);
-        if (lineEnd == std::string_view::npos) lineEnd = text.size();
+        std::size_t lineEnd = lineStart;
+        while (lineEnd < text.size() && text[lineEnd] != '\n' && text[lineEnd] != '\r') ++lineEnd;
         LineReader reader(text.substr(lineStart, lineEnd - lineStart), fileName, lineNumber);
         // "\r\n" is one line end, and so is a lone '\r' or '\n'.
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);

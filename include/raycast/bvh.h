@@ -9,46 +9,77 @@
 
 namespace raycast {
 
-// 32 bytes: a box in float rounded outward (conservative for Real rays), and
-// either two adjacent children or a run of primitive slots.
-struct BvhNode {
-    float lo[3], hi[3];
-    std::uint32_t first;  // interior: index of the first child (the second follows); leaf: first slot
-    std::uint32_t count;  // primitives in a leaf; 0 for an interior node
+// Four floats in one SIMD register, by the GCC/Clang vector extension (not an
+// intrinsics header): the compiler emits SSE, NEON or plain scalar code alike.
+using Float4 = float __attribute__((vector_size(16)));
+using Mask4 = std::int32_t __attribute__((vector_size(16)));
+
+// A four-wide node: the children's boxes in float, rounded outward from the
+// Real boxes (conservative for Real rays), laid out axis by axis so that one
+// ray meets all four boxes at once. A child is an inner node (count 0) or a
+// leaf (a run of `count` primitive slots); unused children have empty boxes,
+// which no ray enters.
+struct alignas(16) BvhNode {
+    static constexpr int kWidth = 4;
+    Float4 lo[3], hi[3];
+    std::uint32_t child[kWidth];  // inner: node index; leaf: first slot
+    std::uint32_t count[kWidth];  // primitives in a leaf child; 0 for an inner child
 };
 
-// The slab test prepared once per ray (pbrt-v4's robust ray/box test: the far
-// distances are enlarged by 1 + 2 gamma(3) so rounding never culls a box the
-// ray touches). A zero direction component becomes the largest finite inverse,
-// which keeps NaN (0 * inf) out of the test.
+// The ray prepared for slab tests in float (after pbrt-v4's robust ray/box
+// test, section 6.8.2): every distance carries at most three roundings (the
+// difference, the product, the float inverse), so far distances are enlarged
+// by 1 + 2 gamma(3) and the search bound likewise; the Real origin is bracketed
+// by two floats, the near distance taken from one and the far from the other.
+// A zero direction component gets the largest finite inverse, which keeps NaN
+// (0 * inf) out of the test.
 struct RayBoxTest {
-    Vec3 origin;
-    Real inv[3];
+    Float4 inv[3];
+    Float4 nearOrigin[3], farOrigin[3];
     bool negative[3];  // per axis: the ray enters through the box's hi face
 
-    explicit RayBoxTest(const Ray& ray) : origin(ray.origin) {
+    explicit RayBoxTest(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
             const Real d = ray.direction[a];
-            inv[a] = d != 0 ? 1 / d : std::copysign(std::numeric_limits<Real>::max(), d);
-            negative[a] = inv[a] < 0;
+            negative[a] = std::signbit(d);
+            const float inverse = d != 0 ? static_cast<float>(1 / d)
+                                         : std::copysign(std::numeric_limits<float>::max(), static_cast<float>(d));
+            // Round to nearest is within half an ulp: one step each way brackets the origin.
+            const float rounded = static_cast<float>(ray.origin[a]);
+            const float below = nextFloatDown(rounded), above = nextFloatUp(rounded);
+            inv[a] = Float4{} + inverse;
+            nearOrigin[a] = Float4{} + (negative[a] ? below : above);
+            farOrigin[a] = Float4{} + (negative[a] ? above : below);
         }
     }
 
-    // The entry distance when the ray meets the box within [0, tMax], else NaN,
-    // so that `enter(...) <= tMax` is false for a miss even when tMax is infinite.
-    Real enter(const BvhNode& node, Real tMax) const {
-        constexpr Real grow = 1 + 2 * gamma(3);
-        Real tNear = 0, tFar = tMax;
-        for (int a = 0; a < 3; ++a) {
-            Real t0 = (Real(node.lo[a]) - origin[a]) * inv[a];
-            Real t1 = (Real(node.hi[a]) - origin[a]) * inv[a];
-            if (negative[a]) std::swap(t0, t1);
-            tNear = t0 > tNear ? t0 : tNear;
-            t1 *= grow;
-            tFar = t1 < tFar ? t1 : tFar;
-        }
-        return tNear <= tFar ? tNear : std::numeric_limits<Real>::quiet_NaN();
+    // The bound to compare entry distances with: tMax enlarged for rounding,
+    // finite so that an entry distance of +infinity never passes.
+    static float searchBound(Real tMax) {
+        constexpr float grow = 1 + 2 * gammaFloat(3);
+        const float t = nextFloatUp(static_cast<float>(std::min<Real>(tMax, std::numeric_limits<float>::max() / 4)));
+        return t * grow;
     }
+
+    // Entry distances into the four child boxes; +infinity for a miss.
+    Float4 enter(const BvhNode& node, float bound) const {
+        constexpr float grow = 1 + 2 * gammaFloat(3);
+        const Float4 nx = ((negative[0] ? node.hi[0] : node.lo[0]) - nearOrigin[0]) * inv[0];
+        const Float4 ny = ((negative[1] ? node.hi[1] : node.lo[1]) - nearOrigin[1]) * inv[1];
+        const Float4 nz = ((negative[2] ? node.hi[2] : node.lo[2]) - nearOrigin[2]) * inv[2];
+        const Float4 fx = ((negative[0] ? node.lo[0] : node.hi[0]) - farOrigin[0]) * inv[0];
+        const Float4 fy = ((negative[1] ? node.lo[1] : node.hi[1]) - farOrigin[1]) * inv[1];
+        const Float4 fz = ((negative[2] ? node.lo[2] : node.hi[2]) - farOrigin[2]) * inv[2];
+        const Float4 zero{}, limit = zero + bound;
+        const Float4 enterT = max(max(nx, ny), max(nz, zero));
+        const Float4 exitT = min(min(fx, fy), min(fz, limit)) * grow;
+        const Float4 infinity = zero + std::numeric_limits<float>::infinity();
+        return enterT <= exitT ? enterT : infinity;
+    }
+
+private:
+    static Float4 max(Float4 a, Float4 b) { return a > b ? a : b; }
+    static Float4 min(Float4 a, Float4 b) { return a < b ? a : b; }
 };
 
 // A bounding volume hierarchy over primitives given by their boxes, built with
@@ -58,6 +89,8 @@ struct RayBoxTest {
 class Bvh {
 public:
     static constexpr int kMaxDepth = 96;  // the build falls back to median splits long before
+    // Each level of the wide tree leaves at most three siblings waiting.
+    static constexpr int kStackSize = 3 * kMaxDepth + 4;
 
     Bvh() = default;
     // `boundsOf(i)` is the box of primitive i < count; `threads` only sets how
@@ -77,41 +110,37 @@ public:
         if (nodes_.empty()) return;
         const RayBoxTest test(ray);
         struct Pending {
-            std::uint32_t node;
-            Real tNear;
+            std::uint32_t index, count;  // a node (count 0) or a leaf's slots
+            float tNear;
         };
-        Pending stack[kMaxDepth];
+        Pending stack[kStackSize];
         int top = 0;
-        Real tNear = test.enter(nodes_[0], tMax);
-        std::uint32_t current = 0;
-        for (;;) {
-            if (tNear <= tMax) {
-                const BvhNode& node = nodes_[current];
-                if (node.count == 0) {
-                    const std::uint32_t a = node.first, b = node.first + 1;
-                    const Real ta = test.enter(nodes_[a], tMax), tb = test.enter(nodes_[b], tMax);
-                    const bool hitA = ta <= tMax, hitB = tb <= tMax;
-                    if (hitA && hitB) {
-                        // Nearer child first; the other waits with its entry distance,
-                        // so that a hit found meanwhile can discard it unvisited.
-                        const bool aFirst = ta <= tb;
-                        stack[top++] = {aFirst ? b : a, aFirst ? tb : ta};
-                        current = aFirst ? a : b;
-                        tNear = aFirst ? ta : tb;
-                        continue;
-                    }
-                    if (hitA || hitB) {
-                        current = hitA ? a : b;
-                        tNear = hitA ? ta : tb;
-                        continue;
-                    }
-                }
-                leaf(node.first, node.count);
+        stack[top++] = {0, 0, 0.0f};
+        float bound = RayBoxTest::searchBound(tMax);
+        while (top > 0) {
+            const Pending entry = stack[--top];
+            // A hit found since the push may have put this one out of reach.
+            if (entry.tNear > bound) continue;
+            if (entry.count > 0) {
+                const Real before = tMax;
+                leaf(entry.index, entry.count);
+                if (tMax != before) bound = RayBoxTest::searchBound(tMax);
+                continue;
             }
-            if (top == 0) return;
-            --top;
-            current = stack[top].node;
-            tNear = stack[top].tNear;
+            const BvhNode& node = nodes_[entry.index];
+            const Float4 tNear = test.enter(node, bound);
+            // Push the children met, farthest first, so the nearest pops next.
+            const int base = top;
+            for (int k = 0; k < BvhNode::kWidth; ++k) {
+                if (!(tNear[k] <= bound)) continue;
+                Pending p{node.child[k], node.count[k], tNear[k]};
+                int at = top++;
+                while (at > base && stack[at - 1].tNear < p.tNear) {
+                    stack[at] = stack[at - 1];
+                    --at;
+                }
+                stack[at] = p;
+            }
         }
     }
 

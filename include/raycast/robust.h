@@ -5,7 +5,9 @@
 // stored in lower precision, so that acceleration structures only ever cull
 // what exact arithmetic would cull.
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "raycast/vec3.h"
@@ -17,17 +19,40 @@ inline constexpr Real gamma(int n) {
     return (n * unitRoundoff) / (1 - n * unitRoundoff);
 }
 
+// gamma(n) for arithmetic in float, whatever Real is.
+inline constexpr float gammaFloat(int n) {
+    constexpr float unitRoundoff = std::numeric_limits<float>::epsilon() / 2;
+    return (n * unitRoundoff) / (1 - n * unitRoundoff);
+}
+
+// The neighbours of a float, by its bits (pbrt-v4's NextFloatUp/Down), as
+// std::nextafter is a library call too slow for every ray.
+inline float nextFloatUp(float f) {
+    if (std::isinf(f) && f > 0) return f;
+    if (f == -0.0f) f = 0.0f;
+    std::uint32_t bits = std::bit_cast<std::uint32_t>(f);
+    bits = f >= 0 ? bits + 1 : bits - 1;
+    return std::bit_cast<float>(bits);
+}
+inline float nextFloatDown(float f) {
+    if (std::isinf(f) && f < 0) return f;
+    if (f == 0.0f) f = -0.0f;
+    std::uint32_t bits = std::bit_cast<std::uint32_t>(f);
+    bits = f > 0 ? bits - 1 : bits + 1;
+    return std::bit_cast<float>(bits);
+}
+
 // The largest float not above x, one ulp lower still: a box corner stored this
 // way lies strictly outside the exact one (and its rounding error in Real).
 inline float floatBelow(Real x) {
     float f = static_cast<float>(x);
-    if (f > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-    return std::nextafter(f, -std::numeric_limits<float>::infinity());
+    if (f > x) f = nextFloatDown(f);
+    return nextFloatDown(f);
 }
 inline float floatAbove(Real x) {
     float f = static_cast<float>(x);
-    if (f < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-    return std::nextafter(f, std::numeric_limits<float>::infinity());
+    if (f < x) f = nextFloatUp(f);
+    return nextFloatUp(f);
 }
 
 // The next Real above t: bounds an inclusive search (t' <= t) with the
