@@ -198,11 +198,11 @@ int runRender(const std::vector<std::string_view>& args) {
     options.threads = threads;
     ProgressBar bar;
     if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
-    const Image image = render(scene, objects, options);
+    const RgbImage image = renderBytes(scene, objects, options);
     const double renderSeconds = secondsSince(renderStart);
 
     const auto writeStart = Clock::now();
-    writeFileAtomically(outPath, encodeBmp(quantize(image)));
+    writeFileAtomically(outPath, encodeBmp(image));
     const double writeSeconds = secondsSince(writeStart);
 
     if (stats) {

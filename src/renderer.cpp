@@ -26,27 +26,29 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
     return color;
 }
 
-Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
+// Calls store(i, j, colour) once for every pixel, from `options.threads` threads.
+template <typename Store>
+void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
     const PerspectiveCamera& camera = scene.camera;
-    Image image(camera.width(), camera.height());
-    const int tilesX = (image.width + kTileSize - 1) / kTileSize;
-    const int tilesY = (image.height + kTileSize - 1) / kTileSize;
+    const int width = camera.width(), height = camera.height();
+    const int tilesX = (width + kTileSize - 1) / kTileSize;
+    const int tilesY = (height + kTileSize - 1) / kTileSize;
     const int tiles = tilesX * tilesY;
     std::atomic<int> nextTile{0};
     std::atomic<int> doneTiles{0};
     auto work = [&] {
         for (int tile = nextTile++; tile < tiles; tile = nextTile++) {
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
-            const int x1 = std::min(x0 + kTileSize, image.width), y1 = std::min(y0 + kTileSize, image.height);
+            const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
             for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) image.at(i, j) = traceRay(scene, objects, camera.generateRay(i, j));
+                for (int i = x0; i < x1; ++i) store(i, j, traceRay(scene, objects, camera.generateRay(i, j)));
             ++doneTiles;
         }
     };
     const int threads = std::clamp(options.threads, 1, tiles);
     if (threads == 1 && !options.progress) {
         work();
-        return image;
+        return;
     }
     std::vector<std::thread> workers;
     for (int t = 0; t < threads; ++t) workers.emplace_back(work);
@@ -58,6 +60,23 @@ Image render(const Scene& scene, const Object3D& objects, const RenderOptions& o
         options.progress(1.0);
     }
     for (auto& worker : workers) worker.join();
+}
+
+Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
+    Image image(scene.camera.width(), scene.camera.height());
+    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c) { image.at(i, j) = c; });
+    return image;
+}
+
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
+    RgbImage image{scene.camera.width(), scene.camera.height(), {}};
+    image.rgb.resize(3 * static_cast<std::size_t>(image.width) * image.height);
+    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c) {
+        std::uint8_t* p = &image.rgb[3 * (static_cast<std::size_t>(j) * image.width + i)];
+        p[0] = quantize(c.x);
+        p[1] = quantize(c.y);
+        p[2] = quantize(c.z);
+    });
     return image;
 }
 

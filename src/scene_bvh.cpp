@@ -70,6 +70,11 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
     int bestOrder = -1;
     for (const Instance& plane : planes_) test(plane, ray, hit, bestOrder);
+    // A lone instance culls rays with its own tree (a mesh) or test (the rest).
+    if (instances_.size() == 1) {
+        test(instances_[0], ray, hit, bestOrder);
+        return bestOrder >= 0;
+    }
     top_.traverse(ray, hit.t, [&](std::uint32_t first, std::uint32_t count) {
         for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
     });

@@ -1,4 +1,5 @@
 #pragma once
+#include <bit>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -115,32 +116,42 @@ public:
         };
         Pending stack[kStackSize];
         int top = 0;
-        stack[top++] = {0, 0, 0.0f};
+        Pending current{0, 0, 0.0f};
         float bound = RayBoxTest::searchBound(tMax);
-        while (top > 0) {
-            const Pending entry = stack[--top];
-            // A hit found since the push may have put this one out of reach.
-            if (entry.tNear > bound) continue;
-            if (entry.count > 0) {
+        for (;;) {
+            if (current.count > 0) {
                 const Real before = tMax;
-                leaf(entry.index, entry.count);
+                leaf(current.index, current.count);
                 if (tMax != before) bound = RayBoxTest::searchBound(tMax);
-                continue;
-            }
-            const BvhNode& node = nodes_[entry.index];
-            const Float4 tNear = test.enter(node, bound);
-            // Push the children met, farthest first, so the nearest pops next.
-            const int base = top;
-            for (int k = 0; k < BvhNode::kWidth; ++k) {
-                if (!(tNear[k] <= bound)) continue;
-                Pending p{node.child[k], node.count[k], tNear[k]};
-                int at = top++;
-                while (at > base && stack[at - 1].tNear < p.tNear) {
-                    stack[at] = stack[at - 1];
-                    --at;
+            } else {
+                const BvhNode& node = nodes_[current.index];
+                const Float4 tNear = test.enter(node, bound);
+                const Mask4 met = tNear <= (Float4{} + bound);
+                const unsigned bits = (met[0] & 1u) | (met[1] & 2u) | (met[2] & 4u) | (met[3] & 8u);
+                if (bits != 0 && (bits & (bits - 1)) == 0) {
+                    // One child met, the usual case deep in the tree: go straight on.
+                    const int k = std::countr_zero(bits);
+                    current = {node.child[k], node.count[k], tNear[k]};
+                    continue;
                 }
-                stack[at] = p;
+                // Several: push them farthest first, so that the nearest pops next.
+                const int base = top;
+                for (unsigned rest = bits; rest != 0; rest &= rest - 1) {
+                    const int k = std::countr_zero(rest);
+                    const Pending p{node.child[k], node.count[k], tNear[k]};
+                    int at = top++;
+                    while (at > base && stack[at - 1].tNear < p.tNear) {
+                        stack[at] = stack[at - 1];
+                        --at;
+                    }
+                    stack[at] = p;
+                }
             }
+            // Pop, skipping what a hit found since the push has put out of reach.
+            do {
+                if (top == 0) return;
+                current = stack[--top];
+            } while (current.tNear > bound);
         }
     }
 

@@ -23,4 +23,8 @@ struct RenderOptions {
 // its own ray, so the image does not depend on the thread count.
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options);
 
+// The same pixels, quantized as they are computed: what the command line
+// writes, without holding 24 bytes of Real colour per pixel.
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options);
+
 }  // namespace raycast

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "raycast/vec3.h"
 
@@ -57,7 +58,12 @@ inline float floatAbove(Real x) {
 
 // The next Real above t: bounds an inclusive search (t' <= t) with the
 // strict one (t' < bound) that the intersection routines take.
-inline Real nextUp(Real t) { return std::nextafter(t, std::numeric_limits<Real>::infinity()); }
+// Only used on hit distances, which are positive and finite.
+inline Real nextUp(Real t) {
+    using Bits = std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>;
+    return t > 0 && std::isfinite(t) ? std::bit_cast<Real>(std::bit_cast<Bits>(t) + 1)
+                                     : std::nextafter(t, std::numeric_limits<Real>::infinity());
+}
 
 // True when a and b are parallel (or one is zero) up to the rounding of their
 // components: each component of a x b carries an error of at most
