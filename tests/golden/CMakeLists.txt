@@ -5,6 +5,9 @@
 #   reference.NAME  the reference renderer's render equals the golden too. It
 #                   shares no code with raycast, so the two may round apart on
 #                   a silhouette pixel: at most 0.1% of pixels may differ.
+#   bruteforce.NAME `--accel none` (every primitive, one thread) gives the
+#                   golden's bytes: the BVH changes nothing;
+#   threads.NAME    1, 2 and 7 threads give the golden's bytes.
 file(GLOB scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/testcases/*.txt)
 foreach(scene ${scenes})
   get_filename_component(name ${scene} NAME_WE)
@@ -14,6 +17,20 @@ foreach(scene ${scenes})
             -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.bmp
             -DTOLERANCE=0 -DMAX_FRACTION=0
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  add_test(NAME bruteforce.${name}
+    COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
+            "-DARGS=--accel;none;--threads;1"
+            -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.none.bmp
+            -DTOLERANCE=0 -DMAX_FRACTION=0
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  foreach(threads 1 2 7)
+    add_test(NAME threads.${name}.${threads}
+      COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
+              "-DARGS=--threads;${threads}"
+              -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.t${threads}.bmp
+              -DTOLERANCE=0 -DMAX_FRACTION=0
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  endforeach()
   add_test(NAME reference.${name}
     COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:reference_render> -DRAYCAST=$<TARGET_FILE:raycast>
             -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.reference.bmp

@@ -1,6 +1,7 @@
-# Renders SCENE with RENDERER into OUT, then `raycast diff`s OUT against GOLDEN.
+# Renders SCENE with RENDERER (and the options in the list ARGS) into OUT, then
+# `raycast diff`s OUT against GOLDEN.
 file(REMOVE ${OUT})
-execute_process(COMMAND ${RENDERER} ${SCENE} ${OUT} RESULT_VARIABLE status ERROR_VARIABLE errors)
+execute_process(COMMAND ${RENDERER} ${ARGS} ${SCENE} ${OUT} RESULT_VARIABLE status ERROR_VARIABLE errors)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "${RENDERER} ${SCENE} failed (${status}): ${errors}")
 endif()
