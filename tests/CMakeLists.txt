@@ -14,3 +14,7 @@ target_compile_options(reference_render PRIVATE -Wall -Wextra)
 
 add_subdirectory(golden)
 add_subdirectory(malformed)
+
+# A render killed by SIGINT or SIGTERM loses nothing.
+add_test(NAME signal.interrupt
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
