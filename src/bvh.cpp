@@ -29,7 +29,8 @@ struct BinaryNode {
 
 // A primitive's box in float, already rounded outward, with the primitive's
 // index in the unused fourth lane of `lo` (as Embree's PrimRef does): the
-// build moves these 32 bytes, not indices into another array.
+// build moves these 32 bytes, not indices into another array. The fourth lane
+// of `hi` holds the bin of the split being made.
 struct PrimRef {
     Float4 lo, hi;
     std::uint32_t index() const { return std::bit_cast<std::uint32_t>(lo[3]); }
@@ -57,64 +58,82 @@ struct Box {
     }
 };
 
+// A run of PrimRefs with the box around them and the box around their
+// centroids: a parent's split yields both for its children, so no level of
+// the build needs a pass of its own to find them.
+struct Range {
+    std::uint32_t begin = 0, end = 0;
+    Box bounds, centroids;
+    std::uint32_t size() const { return end - begin; }
+};
+
 class Builder {
 public:
     // Subtrees are handed to new threads down to `spawnDepth` only.
     Builder(std::vector<PrimRef>& prims, int spawnDepth) : prims_(prims), spawnDepth_(spawnDepth) {}
 
-    // Fills nodes[slot] with the subtree over prims [begin, end), appending
-    // its descendants to `nodes` in depth-first order.
-    void build(std::vector<BinaryNode>& nodes, std::uint32_t slot, std::uint32_t begin, std::uint32_t end, int depth) {
-        Box bounds, centroids;
-        for (std::uint32_t i = begin; i < end; ++i) {
-            bounds.extend(prims_[i].lo, prims_[i].hi);
-            centroids.extend(prims_[i].centroid2());
-        }
+    Range whole() const { return measure(0, static_cast<std::uint32_t>(prims_.size())); }
+
+    // Fills nodes[slot] with the subtree over `range`, appending its
+    // descendants to `nodes` in depth-first order.
+    void build(std::vector<BinaryNode>& nodes, std::uint32_t slot, const Range& range, int depth) {
         BinaryNode& node = nodes[slot];
         for (int a = 0; a < 3; ++a) {
-            node.lo[a] = bounds.lo[a];
-            node.hi[a] = bounds.hi[a];
+            node.lo[a] = range.bounds.lo[a];
+            node.hi[a] = range.bounds.hi[a];
         }
-        const std::uint32_t count = end - begin;
-        const std::uint32_t mid = count <= kSmallLeaf ? end : split(begin, end, depth, bounds, centroids);
-        if (mid == end) {
-            node.first = begin;
-            node.count = count;
+        Range first, second;
+        if (range.size() <= kSmallLeaf || !split(range, depth, first, second)) {
+            node.first = range.begin;
+            node.count = range.size();
             return;
         }
         const auto children = static_cast<std::uint32_t>(nodes.size());
         node.first = children;
         node.count = 0;
         nodes.resize(nodes.size() + 2);  // `node` is not used past this point
-        if (depth < spawnDepth_ && end - mid >= kParallelMin && mid - begin >= kParallelMin) {
+        if (depth < spawnDepth_ && first.size() >= kParallelMin && second.size() >= kParallelMin) {
             // The second child grows in a vector of its own and is relocated
             // after the first: the same layout as the serial order gives.
-            std::vector<BinaryNode> second(1);
-            auto task = std::async(std::launch::async, [&] { build(second, 0, mid, end, depth + 1); });
-            build(nodes, children, begin, mid, depth + 1);
+            std::vector<BinaryNode> secondNodes(1);
+            auto task = std::async(std::launch::async, [&] { build(secondNodes, 0, second, depth + 1); });
+            build(nodes, children, first, depth + 1);
             task.get();
             const auto base = static_cast<std::uint32_t>(nodes.size());
-            for (BinaryNode& n : second)
+            for (BinaryNode& n : secondNodes)
                 if (n.count == 0) n.first = n.first - 1 + base;
-            nodes[children + 1] = second[0];
-            nodes.insert(nodes.end(), second.begin() + 1, second.end());
+            nodes[children + 1] = secondNodes[0];
+            nodes.insert(nodes.end(), secondNodes.begin() + 1, secondNodes.end());
         } else {
-            build(nodes, children, begin, mid, depth + 1);
-            build(nodes, children + 1, mid, end, depth + 1);
+            build(nodes, children, first, depth + 1);
+            build(nodes, children + 1, second, depth + 1);
         }
     }
 
 private:
-    // The index where the second child starts, or `end` for a leaf.
-    std::uint32_t split(std::uint32_t begin, std::uint32_t end, int depth, const Box& bounds, const Box& centroids) {
-        const std::uint32_t count = end - begin;
+    Range measure(std::uint32_t begin, std::uint32_t end) const {
+        Range r{begin, end, {}, {}};
+        for (std::uint32_t i = begin; i < end; ++i) {
+            r.bounds.extend(prims_[i].lo, prims_[i].hi);
+            r.centroids.extend(prims_[i].centroid2());
+        }
+        return r;
+    }
+
+    // Splits `range` into two (reordering its PrimRefs), or returns false for a leaf.
+    bool split(const Range& range, int depth, Range& first, Range& second) {
+        const std::uint32_t count = range.size();
+        const Box& centroids = range.centroids;
         const Float4 extents = centroids.hi - centroids.lo;
         int axis = 0;
         for (int a = 1; a < 3; ++a)
             if (extents[a] > extents[axis]) axis = a;
         const float extent = extents[axis];
-        if (!(extent > 0)) return count <= kMaxLeaf ? end : medianSplit(begin, end, axis);
-        if (depth >= kMedianDepth) return medianSplit(begin, end, axis);
+        if (!(extent > 0)) {
+            if (count <= kMaxLeaf) return false;
+            return medianSplit(range, axis, first, second);
+        }
+        if (depth >= kMedianDepth) return medianSplit(range, axis, first, second);
 
         const float origin = centroids.lo[axis];
         const float scale = kBins / extent;
@@ -124,21 +143,25 @@ private:
         };
         std::array<Box, kBins> binBounds;
         std::array<std::uint32_t, kBins> binCounts{};
-        for (std::uint32_t i = begin; i < end; ++i) {
-            const int b = binOf(prims_[i]);
-            binBounds[b].extend(prims_[i].lo, prims_[i].hi);
+        for (std::uint32_t i = range.begin; i < range.end; ++i) {
+            PrimRef& p = prims_[i];
+            const int b = binOf(p);
+            p.hi[3] = static_cast<float>(b);  // the spare lane remembers the bin for the partition
+            binBounds[b].extend(p.lo, p.hi);
             ++binCounts[b];
         }
         // Sweep: cost of splitting before bin k = A(left) N(left) + A(right) N(right).
+        std::array<Box, kBins - 1> leftBoxes;
         std::array<float, kBins - 1> leftCost{};
         Box left;
         std::uint32_t leftCount = 0;
         for (int k = 0; k < kBins - 1; ++k) {
             left.extend(binBounds[k]);
             leftCount += binCounts[k];
+            leftBoxes[k] = left;
             leftCost[k] = left.area() * leftCount;
         }
-        Box right;
+        Box right, bestRight;
         std::uint32_t rightCount = 0;
         float bestCost = INFINITY;
         int bestBin = -1;
@@ -149,28 +172,42 @@ private:
             if (rightCount > 0 && rightCount < count && cost < bestCost) {
                 bestCost = cost;
                 bestBin = k;
+                bestRight = right;
             }
         }
         // SAH with intersection cost 1 and traversal cost 1 per box pair.
         const float leafCost = static_cast<float>(count);
-        const float splitCost = 1 + bestCost / bounds.area();
-        if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return end;
-        if (bestBin < 0) return medianSplit(begin, end, axis);
-        const auto middle = std::partition(prims_.begin() + begin, prims_.begin() + end,
-                                           [&](const PrimRef& p) { return binOf(p) < bestBin; });
-        return static_cast<std::uint32_t>(middle - prims_.begin());
+        const float splitCost = 1 + bestCost / range.bounds.area();
+        if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return false;
+        if (bestBin < 0) return medianSplit(range, axis, first, second);
+
+        // Partition in place (Hoare), gathering each side's centroid box on the way.
+        Box leftCentroids, rightCentroids;
+        const auto splitBin = static_cast<float>(bestBin);
+        std::uint32_t i = range.begin, j = range.end;
+        while (true) {
+            while (i < j && prims_[i].hi[3] < splitBin) leftCentroids.extend(prims_[i++].centroid2());
+            while (i < j && prims_[j - 1].hi[3] >= splitBin) rightCentroids.extend(prims_[--j].centroid2());
+            if (i >= j) break;
+            std::swap(prims_[i], prims_[j - 1]);
+        }
+        first = {range.begin, i, leftBoxes[bestBin - 1], leftCentroids};
+        second = {i, range.end, bestRight, rightCentroids};
+        return true;
     }
 
-    std::uint32_t medianSplit(std::uint32_t begin, std::uint32_t end, int axis) {
-        const std::uint32_t mid = begin + (end - begin) / 2;
+    bool medianSplit(const Range& range, int axis, Range& first, Range& second) {
+        const std::uint32_t mid = range.begin + range.size() / 2;
         // Ties in the centroid fall back to the primitive index: a total order,
         // so the split does not depend on the standard library's algorithm.
-        std::nth_element(prims_.begin() + begin, prims_.begin() + mid, prims_.begin() + end,
+        std::nth_element(prims_.begin() + range.begin, prims_.begin() + mid, prims_.begin() + range.end,
                          [&](const PrimRef& a, const PrimRef& b) {
                              const float ca = a.centroid2()[axis], cb = b.centroid2()[axis];
                              return ca < cb || (ca == cb && a.index() < b.index());
                          });
-        return mid;
+        first = measure(range.begin, mid);
+        second = measure(mid, range.end);
+        return true;
     }
 
     std::vector<PrimRef>& prims_;
@@ -238,7 +275,8 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     binary.reserve(count);
     int spawnDepth = 0;
     while ((1 << spawnDepth) < threads) ++spawnDepth;
-    Builder(prims, spawnDepth).build(binary, 0, 0, static_cast<std::uint32_t>(count), 0);
+    Builder builder(prims, spawnDepth);
+    builder.build(binary, 0, builder.whole(), 0);
     order_.resize(count);
     for (std::size_t i = 0; i < count; ++i) order_[i] = prims[i].index();
     prims = {};
