@@ -21,6 +21,7 @@ add_library(raycast_lib STATIC
   src/image_diff.cpp
   src/mat4.cpp
   src/material.cpp
+  src/memory.cpp
   src/mesh.cpp
   src/mesh_bvh.cpp
   src/obj_loader.cpp
@@ -55,4 +56,9 @@ target_compile_definitions(raycast PRIVATE RAYCAST_VERSION="${PROJECT_VERSION}")
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+
+option(RAYCAST_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(RAYCAST_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -5,6 +5,8 @@
 #include <bit>
 #include <future>
 
+#include "raycast/memory.h"
+
 namespace raycast {
 
 namespace {
@@ -95,7 +97,9 @@ public:
         if (depth < spawnDepth_ && first.size() >= kParallelMin && second.size() >= kParallelMin) {
             // The second child grows in a vector of its own and is relocated
             // after the first: the same layout as the serial order gives.
-            std::vector<BinaryNode> secondNodes(1);
+            std::vector<BinaryNode> secondNodes;
+            reserveLarge(secondNodes, 2 * second.size());
+            secondNodes.resize(1);
             auto task = std::async(std::launch::async, [&] { build(secondNodes, 0, second, depth + 1); });
             build(nodes, children, first, depth + 1);
             task.get();
@@ -264,21 +268,25 @@ std::uint32_t collapse(const std::vector<BinaryNode>& binary, std::uint32_t b, s
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     if (count == 0) return;
-    std::vector<PrimRef> prims(count);
+    std::vector<PrimRef> prims;
+    reserveLarge(prims, count);
     for (std::size_t i = 0; i < count; ++i) {
         const Bounds3 b = boundsOf(i);
-        prims[i].lo = Float4{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z),
-                             std::bit_cast<float>(static_cast<std::uint32_t>(i))};
-        prims[i].hi = Float4{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
+        prims.push_back({Float4{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z),
+                                std::bit_cast<float>(static_cast<std::uint32_t>(i))},
+                         Float4{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0}});
     }
-    std::vector<BinaryNode> binary(1);
-    binary.reserve(count);
+    // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
+    // touched costs no memory.
+    std::vector<BinaryNode> binary;
+    reserveLarge(binary, 2 * count);
+    binary.resize(1);
     int spawnDepth = 0;
     while ((1 << spawnDepth) < threads) ++spawnDepth;
     Builder builder(prims, spawnDepth);
     builder.build(binary, 0, builder.whole(), 0);
-    order_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) order_[i] = prims[i].index();
+    reserveLarge(order_, count);
+    for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
     prims = {};
     if (binary[0].count > 0) {
         // A single leaf: a wide root with one child.
@@ -293,7 +301,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
         nodes_.push_back(root);
         return;
     }
-    nodes_.reserve(binary.size() / 3 + 1);
+    reserveLarge(nodes_, binary.size() / 3 + 1);
     collapse(binary, 0, nodes_);
 }
 

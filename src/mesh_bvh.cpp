@@ -1,6 +1,7 @@
 #include "raycast/mesh_bvh.h"
 
 #include "raycast/intersect.h"
+#include "raycast/memory.h"
 
 namespace raycast {
 
@@ -16,7 +17,7 @@ MeshBvh::MeshBvh(const Mesh& mesh, int threads)
            },
            threads) {
     const auto& faces = mesh.data().faces;
-    triangles_.reserve(faces.size());
+    reserveLarge(triangles_, faces.size());
     for (const std::uint32_t face : bvh_.order()) {
         const auto& f = faces[face];
         triangles_.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "raycast/error.h"
+#include "raycast/memory.h"
 #include "raycast/parse_number.h"
 
 namespace raycast {
@@ -171,8 +172,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
     // Room for the usual line lengths (a vertex line of 24 bytes or more, a
     // face of 12 or more) at once: reallocating and copying a large mesh costs
     // more than parsing it, and capacity never touched costs no memory.
-    vertices.reserve(text.size() / 24);
-    faces.reserve(text.size() / 12);
+    reserveLarge(vertices, text.size() / 24);
+    reserveLarge(faces, text.size() / 12);
     std::vector<int> corners;
     int lineNumber = 0;
     std::size_t lineStart = 0;
@@ -240,7 +241,10 @@ std::string readFile(const std::string& path) {
     if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
     const std::streamoff size = in.tellg();
     if (size < 0) throw IoError("cannot read '" + path + "': not a regular file");
-    std::string content(static_cast<std::size_t>(size), '\0');
+    std::string content;
+    content.reserve(static_cast<std::size_t>(size));
+    adviseHugePages(content.data(), static_cast<std::size_t>(size));
+    content.resize(static_cast<std::size_t>(size));
     in.seekg(0);
     if (!in.read(content.data(), size)) throw IoError("cannot read '" + path + "'");
     return content;
