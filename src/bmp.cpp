@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "raycast/error.h"
+#include "raycast/memory.h"
 
 namespace raycast {
 
@@ -34,6 +35,7 @@ std::string encodeBmp(const RgbImage& image) {
     const std::size_t dataSize = rowBytes * image.height;
     std::string out;
     out.reserve(kFileHeaderSize + kInfoHeaderSize + dataSize);
+    adviseHugePages(out.data(), out.capacity());
     out += "BM";
     put32(out, static_cast<std::uint32_t>(kFileHeaderSize + kInfoHeaderSize + dataSize));
     put32(out, 0);

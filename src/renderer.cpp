@@ -1,5 +1,7 @@
 #include "raycast/renderer.h"
 
+#include "raycast/memory.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -70,7 +72,9 @@ Image render(const Scene& scene, const Object3D& objects, const RenderOptions& o
 
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
     RgbImage image{scene.camera.width(), scene.camera.height(), {}};
-    image.rgb.resize(3 * static_cast<std::size_t>(image.width) * image.height);
+    const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
+    reserveLarge(image.rgb, bytes);
+    image.rgb.resize(bytes);
     renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c) {
         std::uint8_t* p = &image.rgb[3 * (static_cast<std::size_t>(j) * image.width + i)];
         p[0] = quantize(c.x);
