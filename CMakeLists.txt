@@ -29,6 +29,7 @@ add_library(raycast_lib STATIC
   src/parse_number.cpp
   src/plane.cpp
   src/renderer.cpp
+  src/sampler.cpp
   src/scene.cpp
   src/scene_bvh.cpp
   src/scene_parser.cpp

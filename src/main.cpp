@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -29,7 +30,8 @@ using namespace raycast;
 namespace {
 
 constexpr std::string_view kUsage =
-    "usage: raycast [--threads N] [--accel bvh|none] [--stats] [--quiet] SCENE.txt OUT.bmp\n"
+    "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--stats] [--quiet]\n"
+    "               SCENE.txt OUT.bmp\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
@@ -40,6 +42,10 @@ constexpr std::string_view kHelp =
     "                       is the same for every N\n"
     "  --accel bvh|none     bvh (default): bounding volume hierarchies; none: test every\n"
     "                       primitive (the reference path; the same image, slower)\n"
+    "  --spp N              N samples per pixel, averaged (default 1: the course's one ray\n"
+    "                       through the integer pixel position); a sqrt(N) x sqrt(N) grid\n"
+    "                       when N is square, else stratified jitter\n"
+    "  --seed S             the jitter's seed (default 0); the image depends on it only\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
@@ -154,6 +160,8 @@ int runRender(const std::vector<std::string_view>& args) {
     const auto start = Clock::now();
     std::vector<std::string> files;
     bool quiet = false, stats = false, accelerate = true;
+    int samplesPerPixel = 1;
+    std::uint64_t seed = 0;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -167,6 +175,15 @@ int runRender(const std::vector<std::string_view>& args) {
             stats = true;
         } else if (a == "--threads") {
             threads = parseThreads(value());
+        } else if (a == "--spp") {
+            const std::string_view v = value();
+            if (!parseInt(v, samplesPerPixel) || samplesPerPixel < 1 || samplesPerPixel > 65536)
+                throw UsageFailure{"--spp takes a count 1..65536, not '" + std::string(v) + "'"};
+        } else if (a == "--seed") {
+            const std::string_view v = value();
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
+            if (v.empty() || ec != std::errc() || end != v.data() + v.size())
+                throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -196,6 +213,8 @@ int runRender(const std::vector<std::string_view>& args) {
     const auto renderStart = Clock::now();
     RenderOptions options;
     options.threads = threads;
+    options.samplesPerPixel = samplesPerPixel;
+    options.seed = seed;
     ProgressBar bar;
     if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
     const RgbImage image = renderBytes(scene, objects, options);
@@ -207,7 +226,7 @@ int runRender(const std::vector<std::string_view>& args) {
 
     if (stats) {
         const PrimitiveCounts counts = countPrimitives(*scene.group);
-        const double rays = double(image.width) * image.height;
+        const double rays = double(image.width) * image.height * samplesPerPixel;
         std::fprintf(stderr,
                      "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
                      "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"

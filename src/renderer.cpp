@@ -1,6 +1,7 @@
 #include "raycast/renderer.h"
 
 #include "raycast/memory.h"
+#include "raycast/sampler.h"
 
 #include <algorithm>
 #include <atomic>
@@ -38,12 +39,23 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     const int tiles = tilesX * tilesY;
     std::atomic<int> nextTile{0};
     std::atomic<int> doneTiles{0};
+    const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
+    auto pixel = [&](int i, int j) {
+        if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j));
+        Vec3 sum;
+        for (int s = 0; s < sampler.count(); ++s) {
+            Real dx = 0, dy = 0;
+            sampler.offset(i, j, s, dx, dy);
+            sum += traceRay(scene, objects, camera.generateRay(i + dx, j + dy));
+        }
+        return sum / Real(sampler.count());
+    };
     auto work = [&] {
         for (int tile = nextTile++; tile < tiles; tile = nextTile++) {
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
             const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
             for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) store(i, j, traceRay(scene, objects, camera.generateRay(i, j)));
+                for (int i = x0; i < x1; ++i) store(i, j, pixel(i, j));
             ++doneTiles;
         }
     };

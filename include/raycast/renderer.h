@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <functional>
 
 #include "raycast/image.h"
@@ -14,12 +15,15 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray);
 
 struct RenderOptions {
     int threads = 1;
+    // Samples per pixel (PixelSampler); 1 is the course's single ray at (i, j).
+    int samplesPerPixel = 1;
+    std::uint64_t seed = 0;
     // Called now and then from the calling thread with the finished share, 0..1.
     std::function<void(double)> progress;
 };
 
-// One ray per pixel through image-plane point (i, j), the course convention.
-// Tiles are handed to threads as they come free; each pixel depends only on
+// One ray per pixel through image-plane point (i, j), the course convention,
+// or the mean of samplesPerPixel rays, unclamped, quantized only after. Tiles are handed to threads as they come free; each pixel depends only on
 // its own ray, so the image does not depend on the thread count.
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options);
 

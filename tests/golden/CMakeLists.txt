@@ -37,3 +37,21 @@ foreach(scene ${scenes})
             -DTOLERANCE=0 -DMAX_FRACTION=0.001
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
 endforeach()
+
+# Several samples per pixel: --spp 1 is the default image, and the jittered
+# samples depend on the seed only, never on the thread count.
+foreach(name scene01_basic scene06_bunny_1k scene09_transforms)
+  set(scene ${PROJECT_SOURCE_DIR}/testcases/${name}.txt)
+  add_test(NAME spp.${name}.1
+    COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
+            "-DARGS=--spp;1" -DSCENE=${scene} -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/${name}.bmp
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp1.bmp -DTOLERANCE=0 -DMAX_FRACTION=0
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  foreach(spp 4 5)
+    add_test(NAME spp.${name}.${spp}.threads
+      COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${scene}
+              "-DARGS_A=--spp;${spp};--seed;3;--threads;1" "-DARGS_B=--spp;${spp};--seed;3;--threads;7"
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp${spp}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)
+  endforeach()
+endforeach()
