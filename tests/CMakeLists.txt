@@ -18,3 +18,4 @@ add_subdirectory(malformed)
 # A render killed by SIGINT or SIGTERM loses nothing.
 add_test(NAME signal.interrupt
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
+add_subdirectory(stability)

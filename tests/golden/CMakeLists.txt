@@ -8,6 +8,20 @@
 #   bruteforce.NAME `--accel none` (every primitive, one thread) gives the
 #                   golden's bytes: the BVH changes nothing;
 #   threads.NAME    1, 2 and 7 threads give the golden's bytes.
+#
+# The goldens are double-precision images. A float build (RAYCAST_REAL=float)
+# must match them within 1 level, with at most 0.1% of pixels beyond: float's
+# 24-bit significand leaves a relative error near 1e-6 in a colour, which moves
+# int(c * 255) to the next level only where c * 255 lies within ~3e-4 of an
+# integer (a few pixels in ten thousand); a hit or a miss can change only on a
+# silhouette. Measured: at most 1 level, on at most 0.006% of the channels.
+if(RAYCAST_REAL STREQUAL "float")
+  set(golden_tolerance 1)
+  set(golden_fraction 0.001)
+else()
+  set(golden_tolerance 0)
+  set(golden_fraction 0)
+endif()
 file(GLOB scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/testcases/*.txt)
 foreach(scene ${scenes})
   get_filename_component(name ${scene} NAME_WE)
@@ -15,20 +29,20 @@ foreach(scene ${scenes})
   add_test(NAME golden.${name}
     COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
             -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.bmp
-            -DTOLERANCE=0 -DMAX_FRACTION=0
+            -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
   add_test(NAME bruteforce.${name}
     COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
             "-DARGS=--accel;none;--threads;1"
             -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.none.bmp
-            -DTOLERANCE=0 -DMAX_FRACTION=0
+            -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
   foreach(threads 1 2 7)
     add_test(NAME threads.${name}.${threads}
       COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
               "-DARGS=--threads;${threads}"
               -DSCENE=${scene} -DGOLDEN=${golden} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.t${threads}.bmp
-              -DTOLERANCE=0 -DMAX_FRACTION=0
+              -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
   endforeach()
   add_test(NAME reference.${name}
@@ -45,7 +59,7 @@ foreach(name scene01_basic scene06_bunny_1k scene09_transforms)
   add_test(NAME spp.${name}.1
     COMMAND ${CMAKE_COMMAND} -DRENDERER=$<TARGET_FILE:raycast> -DRAYCAST=$<TARGET_FILE:raycast>
             "-DARGS=--spp;1" -DSCENE=${scene} -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/${name}.bmp
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp1.bmp -DTOLERANCE=0 -DMAX_FRACTION=0
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp1.bmp -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
   foreach(spp 4 5)
     add_test(NAME spp.${name}.${spp}.threads
