@@ -32,23 +32,37 @@ struct alignas(16) BvhNode {
 // difference, the product, the float inverse), so far distances are enlarged
 // by 1 + 2 gamma(3) and the search bound likewise; the Real origin is bracketed
 // by two floats, the near distance taken from one and the far from the other.
-// A zero direction component gets the largest finite inverse, which keeps NaN
-// (0 * inf) out of the test.
+// A zero direction component has no slab distances: along it the ray is inside
+// the slab for all t or for none, which a containment test of the bracketed
+// origin decides (a huge finite inverse would not do: the origin may lie a
+// denormal away from a face, and huge times tiny is tiny).
 struct RayBoxTest {
     Float4 inv[3];
     Float4 nearOrigin[3], farOrigin[3];
     bool negative[3];  // per axis: the ray enters through the box's hi face
+    bool flat[3];      // per axis: the direction component is zero
+    bool anyFlat;
+    // The ray's inverse or origin is beyond float's normal range (a Transform
+    // by 1e40 or 1e-50, say): no float test is then conservative, so every box
+    // counts as met and only the exact triangle tests decide.
+    bool outOfRange = false;
 
     explicit RayBoxTest(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
             const Real d = ray.direction[a];
-            negative[a] = std::signbit(d);
-            const float inverse = d != 0 ? static_cast<float>(1 / d)
-                                         : std::copysign(std::numeric_limits<float>::max(), static_cast<float>(d));
+            negative[a] = d < 0;  // -0 is flat, not negative
+            flat[a] = d == 0;
+            const float inverse = flat[a] ? 0.0f : static_cast<float>(1 / d);
             // Round to nearest is within half an ulp: one step each way brackets the origin.
             const float rounded = static_cast<float>(ray.origin[a]);
             const float below = nextFloatDown(rounded), above = nextFloatUp(rounded);
             inv[a] = Float4{} + inverse;
+            anyFlat = a == 0 ? flat[0] : anyFlat || flat[a];
+            const float magnitude = std::abs(inverse);
+            if (!flat[a] && !(magnitude >= std::numeric_limits<float>::min() &&
+                              magnitude <= std::numeric_limits<float>::max()))
+                outOfRange = true;
+            if (!std::isfinite(rounded)) outOfRange = true;
             nearOrigin[a] = Float4{} + (negative[a] ? below : above);
             farOrigin[a] = Float4{} + (negative[a] ? above : below);
         }
@@ -63,18 +77,36 @@ struct RayBoxTest {
     }
 
     // Entry distances into the four child boxes; +infinity for a miss.
+    // `General` rays (flat or out of range, rare) take the slower, careful path.
+    template <bool General>
     Float4 enter(const BvhNode& node, float bound) const {
         constexpr float grow = 1 + 2 * gammaFloat(3);
-        const Float4 nx = ((negative[0] ? node.hi[0] : node.lo[0]) - nearOrigin[0]) * inv[0];
-        const Float4 ny = ((negative[1] ? node.hi[1] : node.lo[1]) - nearOrigin[1]) * inv[1];
-        const Float4 nz = ((negative[2] ? node.hi[2] : node.lo[2]) - nearOrigin[2]) * inv[2];
-        const Float4 fx = ((negative[0] ? node.lo[0] : node.hi[0]) - farOrigin[0]) * inv[0];
-        const Float4 fy = ((negative[1] ? node.lo[1] : node.hi[1]) - farOrigin[1]) * inv[1];
-        const Float4 fz = ((negative[2] ? node.lo[2] : node.hi[2]) - farOrigin[2]) * inv[2];
+        if (General && outOfRange) {
+            // Met at distance 0, except the empty lanes (lo > hi) of a node.
+            const Float4 zero{}, infinity = zero + std::numeric_limits<float>::infinity();
+            return node.lo[0] <= node.hi[0] ? zero : infinity;
+        }
+        Float4 nx = ((negative[0] ? node.hi[0] : node.lo[0]) - nearOrigin[0]) * inv[0];
+        Float4 ny = ((negative[1] ? node.hi[1] : node.lo[1]) - nearOrigin[1]) * inv[1];
+        Float4 nz = ((negative[2] ? node.hi[2] : node.lo[2]) - nearOrigin[2]) * inv[2];
+        Float4 fx = ((negative[0] ? node.lo[0] : node.hi[0]) - farOrigin[0]) * inv[0];
+        Float4 fy = ((negative[1] ? node.lo[1] : node.hi[1]) - farOrigin[1]) * inv[1];
+        Float4 fz = ((negative[2] ? node.lo[2] : node.hi[2]) - farOrigin[2]) * inv[2];
         const Float4 zero{}, limit = zero + bound;
+        const Float4 infinity = zero + std::numeric_limits<float>::infinity();
+        if (General && anyFlat) {
+            Float4* nears[3] = {&nx, &ny, &nz};
+            Float4* fars[3] = {&fx, &fy, &fz};
+            for (int a = 0; a < 3; ++a) {
+                if (!flat[a]) continue;
+                // nearOrigin and farOrigin bracket the origin (above, below).
+                const Mask4 inside = (node.lo[a] <= nearOrigin[a]) & (node.hi[a] >= farOrigin[a]);
+                *nears[a] = inside ? -infinity : infinity;
+                *fars[a] = inside ? infinity : -infinity;
+            }
+        }
         const Float4 enterT = max(max(nx, ny), max(nz, zero));
         const Float4 exitT = min(min(fx, fy), min(fz, limit)) * grow;
-        const Float4 infinity = zero + std::numeric_limits<float>::infinity();
         return enterT <= exitT ? enterT : infinity;
     }
 
@@ -110,6 +142,15 @@ public:
     void traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
         if (nodes_.empty()) return;
         const RayBoxTest test(ray);
+        if (test.anyFlat || test.outOfRange)
+            walk<true>(test, tMax, leaf);
+        else
+            walk<false>(test, tMax, leaf);
+    }
+
+private:
+    template <bool General, typename Leaf>
+    void walk(const RayBoxTest& test, const Real& tMax, Leaf& leaf) const {
         struct Pending {
             std::uint32_t index, count;  // a node (count 0) or a leaf's slots
             float tNear;
@@ -125,7 +166,7 @@ public:
                 if (tMax != before) bound = RayBoxTest::searchBound(tMax);
             } else {
                 const BvhNode& node = nodes_[current.index];
-                const Float4 tNear = test.enter(node, bound);
+                const Float4 tNear = test.template enter<General>(node, bound);
                 const Mask4 met = tNear <= (Float4{} + bound);
                 const unsigned bits = (met[0] & 1u) | (met[1] & 2u) | (met[2] & 4u) | (met[3] & 8u);
                 if (bits != 0 && (bits & (bits - 1)) == 0) {
@@ -155,7 +196,6 @@ public:
         }
     }
 
-private:
     std::vector<BvhNode> nodes_;
     std::vector<std::uint32_t> order_;
 };
