@@ -38,7 +38,7 @@ Bounds3 MeshBvh::bounds() const {
 bool MeshBvh::intersect(const Ray& ray, Hit& hit) const {
     Real nearest = hit.t;
     const SlotTriangle* best = nullptr;
-    bvh_.traverse(ray, nearest, [&](std::uint32_t first, std::uint32_t count) {
+    bvh_.traverse(ray, nearest, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
         for (std::uint32_t slot = first; slot < first + count; ++slot) {
             const SlotTriangle& tri = triangles_[slot];
             // Once a face is found, an equal t may still win with a lower face index.

@@ -53,9 +53,15 @@ struct RayBoxTest {
             negative[a] = d < 0;  // -0 is flat, not negative
             flat[a] = d == 0;
             const float inverse = flat[a] ? 0.0f : static_cast<float>(1 / d);
-            // Round to nearest is within half an ulp: one step each way brackets the origin.
-            const float rounded = static_cast<float>(ray.origin[a]);
-            const float below = nextFloatDown(rounded), above = nextFloatUp(rounded);
+            // Round to nearest lands within half an ulp (2^-24 relative) of the
+            // origin; four ulps (2^-22) and the smallest denormal each way then
+            // bracket it for certain, without branching on the bits.
+            const Real o = ray.origin[a];
+            const Real margin = std::abs(o) * Real(0x1p-22) + Real(std::numeric_limits<float>::denorm_min());
+            const auto rounded = static_cast<float>(o);
+            const auto below = static_cast<float>(o - margin), above = static_cast<float>(o + margin);
+            nearOrigin[a] = Float4{} + (negative[a] ? below : above);
+            farOrigin[a] = Float4{} + (negative[a] ? above : below);
             inv[a] = Float4{} + inverse;
             anyFlat = a == 0 ? flat[0] : anyFlat || flat[a];
             const float magnitude = std::abs(inverse);
@@ -63,8 +69,6 @@ struct RayBoxTest {
                               magnitude <= std::numeric_limits<float>::max()))
                 outOfRange = true;
             if (!std::isfinite(rounded)) outOfRange = true;
-            nearOrigin[a] = Float4{} + (negative[a] ? below : above);
-            farOrigin[a] = Float4{} + (negative[a] ? above : below);
         }
     }
 
