@@ -7,6 +7,9 @@ namespace raycast {
 PerspectiveCamera::PerspectiveCamera(const Vec3& center, const Vec3& direction, const Vec3& up, Real angleRadians,
                                      int width, int height)
     : center_(center),
+      direction_(direction),
+      up_(up),
+      angle_(angleRadians),
       w_(normalize(direction)),
       h_(normalize(cross(w_, up))),
       u_(cross(h_, w_)),

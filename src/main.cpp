@@ -30,8 +30,8 @@ using namespace raycast;
 namespace {
 
 constexpr std::string_view kUsage =
-    "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--stats] [--quiet]\n"
-    "               SCENE.txt OUT.bmp\n"
+    "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
+    "               [--stats] [--quiet] SCENE.txt OUT.bmp\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
@@ -46,6 +46,8 @@ constexpr std::string_view kHelp =
     "                       through the integer pixel position); a sqrt(N) x sqrt(N) grid\n"
     "                       when N is square, else stratified jitter\n"
     "  --seed S             the jitter's seed (default 0); the image depends on it only\n"
+    "  --size W H           render at W x H pixels instead of the camera's size, keeping\n"
+    "                       its vertical field of view\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
@@ -162,6 +164,7 @@ int runRender(const std::vector<std::string_view>& args) {
     bool quiet = false, stats = false, accelerate = true;
     int samplesPerPixel = 1;
     std::uint64_t seed = 0;
+    int sizeWidth = 0, sizeHeight = 0;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -184,6 +187,12 @@ int runRender(const std::vector<std::string_view>& args) {
             const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
             if (v.empty() || ec != std::errc() || end != v.data() + v.size())
                 throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
+        } else if (a == "--size") {
+            const std::string_view w = value(), h = value();
+            if (!parseInt(w, sizeWidth) || !parseInt(h, sizeHeight) || sizeWidth < 1 || sizeHeight < 1 ||
+                static_cast<long long>(sizeWidth) * sizeHeight > SceneParser::kMaxPixels)
+                throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
+                                   std::string(w) + " " + std::string(h) + "'"};
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -199,9 +208,10 @@ int runRender(const std::vector<std::string_view>& args) {
     const std::string& outPath = files[1];
     checkOutputPath(outPath);
 
-    const Scene scene = loadScene(scenePath, [&](const std::string& warning) {
+    Scene scene = loadScene(scenePath, [&](const std::string& warning) {
         if (!quiet) std::cerr << warning << '\n';
     });
+    if (sizeWidth > 0) scene.camera = scene.camera.withResolution(sizeWidth, sizeHeight);
     const double parseSeconds = secondsSince(start);
 
     const auto buildStart = Clock::now();

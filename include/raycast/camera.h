@@ -18,8 +18,16 @@ public:
     int width() const { return width_; }
     int height() const { return height_; }
 
+    // The same camera at another resolution, keeping its vertical field of
+    // view: exactly the camera a scene file with that width and height makes.
+    PerspectiveCamera withResolution(int width, int height) const {
+        return PerspectiveCamera(center_, direction_, up_, angle_, width, height);
+    }
+
 private:
-    Vec3 center_, w_, h_, u_;
+    Vec3 center_, direction_, up_;
+    Real angle_;
+    Vec3 w_, h_, u_;
     Real focal_;
     int width_, height_;
 };

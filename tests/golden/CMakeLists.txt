@@ -69,3 +69,11 @@ foreach(name scene01_basic scene06_bunny_1k scene09_transforms)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)
   endforeach()
 endforeach()
+
+# --size W H renders exactly what the scene would with that width and height.
+add_test(NAME size.scene01_basic.100x60
+  COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${PROJECT_SOURCE_DIR}/testcases/scene01_basic.txt
+          -DSCENE_B=${CMAKE_CURRENT_SOURCE_DIR}/size/scene01_basic_100x60.txt
+          "-DARGS_A=--size;100;60" "-DARGS_B=--threads;1"
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene01_basic.size
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)

@@ -1,15 +1,20 @@
-# Renders SCENE twice, with the options in the lists ARGS_A and ARGS_B, and
-# requires the two files to be byte-identical.
+# Renders SCENE twice, with the options in the lists ARGS_A and ARGS_B (the
+# second time SCENE_B instead, if given), and requires the two files to be
+# byte-identical.
 file(REMOVE ${OUT}.a.bmp ${OUT}.b.bmp)
 foreach(run a b)
+  set(scene ${SCENE})
   if(run STREQUAL "a")
     set(args ${ARGS_A})
   else()
     set(args ${ARGS_B})
+    if(SCENE_B)
+      set(scene ${SCENE_B})
+    endif()
   endif()
-  execute_process(COMMAND ${RAYCAST} ${args} ${SCENE} ${OUT}.${run}.bmp RESULT_VARIABLE status ERROR_VARIABLE errors)
+  execute_process(COMMAND ${RAYCAST} ${args} ${scene} ${OUT}.${run}.bmp RESULT_VARIABLE status ERROR_VARIABLE errors)
   if(NOT status EQUAL 0)
-    message(FATAL_ERROR "raycast ${args} ${SCENE} failed (${status}): ${errors}")
+    message(FATAL_ERROR "raycast ${args} ${scene} failed (${status}): ${errors}")
   endif()
 endforeach()
 execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}.a.bmp ${OUT}.b.bmp RESULT_VARIABLE differ)
