@@ -36,8 +36,9 @@ struct BinaryNode {
 struct PrimRef {
     Float4 lo, hi;
     std::uint32_t index() const { return std::bit_cast<std::uint32_t>(lo[3]); }
-    // Twice the centroid: the factor is the same for all and spares a multiply.
-    Float4 centroid2() const { return lo + hi; }
+    // The centroid, halved before the sum so that boxes reaching the largest
+    // floats do not overflow.
+    Float4 centroid() const { return lo * 0.5f + hi * 0.5f; }
 };
 
 Float4 min4(Float4 a, Float4 b) { return a < b ? a : b; }
@@ -119,7 +120,7 @@ private:
         Range r{begin, end, {}, {}};
         for (std::uint32_t i = begin; i < end; ++i) {
             r.bounds.extend(prims_[i].lo, prims_[i].hi);
-            r.centroids.extend(prims_[i].centroid2());
+            r.centroids.extend(prims_[i].centroid());
         }
         return r;
     }
@@ -142,7 +143,7 @@ private:
         const float origin = centroids.lo[axis];
         const float scale = kBins / extent;
         auto binOf = [&](const PrimRef& p) {
-            const int b = static_cast<int>((p.centroid2()[axis] - origin) * scale);
+            const int b = static_cast<int>((p.centroid()[axis] - origin) * scale);
             return std::clamp(b, 0, kBins - 1);
         };
         std::array<Box, kBins> binBounds;
@@ -190,8 +191,8 @@ private:
         const auto splitBin = static_cast<float>(bestBin);
         std::uint32_t i = range.begin, j = range.end;
         while (true) {
-            while (i < j && prims_[i].hi[3] < splitBin) leftCentroids.extend(prims_[i++].centroid2());
-            while (i < j && prims_[j - 1].hi[3] >= splitBin) rightCentroids.extend(prims_[--j].centroid2());
+            while (i < j && prims_[i].hi[3] < splitBin) leftCentroids.extend(prims_[i++].centroid());
+            while (i < j && prims_[j - 1].hi[3] >= splitBin) rightCentroids.extend(prims_[--j].centroid());
             if (i >= j) break;
             std::swap(prims_[i], prims_[j - 1]);
         }
@@ -206,7 +207,7 @@ private:
         // so the split does not depend on the standard library's algorithm.
         std::nth_element(prims_.begin() + range.begin, prims_.begin() + mid, prims_.begin() + range.end,
                          [&](const PrimRef& a, const PrimRef& b) {
-                             const float ca = a.centroid2()[axis], cb = b.centroid2()[axis];
+                             const float ca = a.centroid()[axis], cb = b.centroid()[axis];
                              return ca < cb || (ca == cb && a.index() < b.index());
                          });
         first = measure(range.begin, mid);
@@ -272,9 +273,18 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     reserveLarge(prims, count);
     for (std::size_t i = 0; i < count; ++i) {
         const Bounds3 b = boundsOf(i);
-        prims.push_back({Float4{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z),
-                                std::bit_cast<float>(static_cast<std::uint32_t>(i))},
-                         Float4{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0}});
+        Float4 lo{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z), 0};
+        Float4 hi{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
+        // Keep the build's arithmetic finite (centroids, areas, bins).
+        constexpr float kMax = std::numeric_limits<float>::max();
+        for (int a = 0; a < 3; ++a)
+            if (!(lo[a] >= -kMax && hi[a] <= kMax)) {
+                exceedsFloat_ = true;
+                lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
+                hi[a] = std::clamp(hi[a], -kMax, kMax);
+            }
+        lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
+        prims.push_back({lo, hi});
     }
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.

@@ -145,7 +145,8 @@ public:
     template <typename Leaf>
     void traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
         if (nodes_.empty()) return;
-        const RayBoxTest test(ray);
+        RayBoxTest test(ray);
+        if (exceedsFloat_) test.outOfRange = true;
         if (test.anyFlat || test.outOfRange)
             walk<true>(test, tMax, leaf);
         else
@@ -202,6 +203,10 @@ private:
 
     std::vector<BvhNode> nodes_;
     std::vector<std::uint32_t> order_;
+    // Some primitive reaches beyond float's range (|coordinate| > 3.4e38): its
+    // box is clamped to the largest floats, which no longer bound it, so every
+    // box counts as met and only the exact tests decide.
+    bool exceedsFloat_ = false;
 };
 
 }  // namespace raycast
