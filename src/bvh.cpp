@@ -283,6 +283,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
                 lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
                 hi[a] = std::clamp(hi[a], -kMax, kMax);
             }
+        for (int a = 0; a < 3; ++a) reach_ = std::max({reach_, std::abs(double(lo[a])), std::abs(double(hi[a]))});
         lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
         prims.push_back({lo, hi});
     }

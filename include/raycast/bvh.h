@@ -46,6 +46,7 @@ struct RayBoxTest {
     // by 1e40 or 1e-50, say): no float test is then conservative, so every box
     // counts as met and only the exact triangle tests decide.
     bool outOfRange = false;
+    double largestInverse = 0, largestOrigin = 0;  // for the overflow check of Bvh::traverse
 
     explicit RayBoxTest(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
@@ -65,6 +66,8 @@ struct RayBoxTest {
             inv[a] = Float4{} + inverse;
             anyFlat = a == 0 ? flat[0] : anyFlat || flat[a];
             const float magnitude = std::abs(inverse);
+            largestInverse = std::max(largestInverse, double(magnitude));
+            largestOrigin = std::max(largestOrigin, std::abs(double(o)));
             if (!flat[a] && !(magnitude >= std::numeric_limits<float>::min() &&
                               magnitude <= std::numeric_limits<float>::max()))
                 outOfRange = true;
@@ -77,6 +80,8 @@ struct RayBoxTest {
     static float searchBound(Real tMax) {
         constexpr float grow = 1 + 2 * gammaFloat(3);
         const float t = nextFloatUp(static_cast<float>(std::min<Real>(tMax, std::numeric_limits<float>::max() / 4)));
+        // (Beyond max / 4 the clamp is harmless: traverse() has checked that no
+        // box distance gets near it.)
         return t * grow;
     }
 
@@ -146,7 +151,11 @@ public:
     void traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
         if (nodes_.empty()) return;
         RayBoxTest test(ray);
-        if (exceedsFloat_) test.outOfRange = true;
+        // Distances of up to (reach + |origin|) / |direction| must stay far
+        // inside float's range, or a far box would seem out of reach.
+        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
+        if (exceedsFloat_ || (reach_ + test.largestOrigin) * test.largestInverse > kLargestDistance)
+            test.outOfRange = true;
         if (test.anyFlat || test.outOfRange)
             walk<true>(test, tMax, leaf);
         else
@@ -207,6 +216,7 @@ private:
     // box is clamped to the largest floats, which no longer bound it, so every
     // box counts as met and only the exact tests decide.
     bool exceedsFloat_ = false;
+    double reach_ = 0;  // the largest |coordinate| of any box
 };
 
 }  // namespace raycast
