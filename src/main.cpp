@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -31,7 +33,7 @@ namespace {
 
 constexpr std::string_view kUsage =
     "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
-    "               [--stats] [--quiet] SCENE.txt OUT.bmp\n"
+    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--stats] [--quiet] SCENE.txt OUT.bmp\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
@@ -48,6 +50,9 @@ constexpr std::string_view kHelp =
     "  --seed S             the jitter's seed (default 0); the image depends on it only\n"
     "  --size W H           render at W x H pixels instead of the camera's size, keeping\n"
     "                       its vertical field of view\n"
+    "  --depth FILE [NEAR FAR]  also write the hit distance as grey, white at NEAR, black\n"
+    "                       at FAR and for misses (default: the range of the hits)\n"
+    "  --normals FILE       also write |normal| per channel, black for misses\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
@@ -165,6 +170,9 @@ int runRender(const std::vector<std::string_view>& args) {
     int samplesPerPixel = 1;
     std::uint64_t seed = 0;
     int sizeWidth = 0, sizeHeight = 0;
+    std::string depthPath, normalsPath;
+    bool depthRangeGiven = false;
+    Real depthNear = 0, depthFar = 0;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -193,6 +201,18 @@ int runRender(const std::vector<std::string_view>& args) {
                 static_cast<long long>(sizeWidth) * sizeHeight > SceneParser::kMaxPixels)
                 throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
                                    std::string(w) + " " + std::string(h) + "'"};
+        } else if (a == "--depth") {
+            depthPath = std::string(value());
+            // NEAR FAR are optional: taken when the next two words are numbers.
+            Real nearValue = 0, farValue = 0;
+            if (i + 2 < args.size() && parseReal(args[i + 1], nearValue) && parseReal(args[i + 2], farValue)) {
+                depthRangeGiven = true;
+                depthNear = nearValue;
+                depthFar = farValue;
+                i += 2;
+            }
+        } else if (a == "--normals") {
+            normalsPath = std::string(value());
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -207,6 +227,8 @@ int runRender(const std::vector<std::string_view>& args) {
     const std::string& scenePath = files[0];
     const std::string& outPath = files[1];
     checkOutputPath(outPath);
+    if (!depthPath.empty()) checkOutputPath(depthPath);
+    if (!normalsPath.empty()) checkOutputPath(normalsPath);
 
     Scene scene = loadScene(scenePath, [&](const std::string& warning) {
         if (!quiet) std::cerr << warning << '\n';
@@ -227,11 +249,26 @@ int runRender(const std::vector<std::string_view>& args) {
     options.seed = seed;
     ProgressBar bar;
     if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
-    const RgbImage image = renderBytes(scene, objects, options);
+    PixelHits hits;
+    const bool wantHits = !depthPath.empty() || !normalsPath.empty();
+    const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);
     const double renderSeconds = secondsSince(renderStart);
 
     const auto writeStart = Clock::now();
     writeFileAtomically(outPath, encodeBmp(image));
+    if (!depthPath.empty()) {
+        if (!depthRangeGiven) {
+            depthNear = std::numeric_limits<Real>::infinity();
+            depthFar = -depthNear;
+            for (const Real t : hits.distance)
+                if (std::isfinite(t)) {
+                    depthNear = std::min(depthNear, t);
+                    depthFar = std::max(depthFar, t);
+                }
+        }
+        writeFileAtomically(depthPath, encodeBmp(depthImage(hits, image.width, image.height, depthNear, depthFar)));
+    }
+    if (!normalsPath.empty()) writeFileAtomically(normalsPath, encodeBmp(normalImage(hits, image.width, image.height)));
     const double writeSeconds = secondsSince(writeStart);
 
     if (stats) {

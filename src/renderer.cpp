@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -19,6 +21,10 @@ constexpr int kTileSize = 32;
 
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
     Hit hit;
+    return traceRay(scene, objects, ray, hit);
+}
+
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit) {
     if (!objects.intersect(ray, hit)) return scene.background;
     const PhongMaterial& material = scene.materials[hit.material];
     const Vec3 point = ray.at(hit.t);
@@ -29,7 +35,8 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
     return color;
 }
 
-// Calls store(i, j, colour) once for every pixel, from `options.threads` threads.
+// Calls store(i, j, colour, hit of the first sample) once for every pixel,
+// from `options.threads` threads.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
     const PerspectiveCamera& camera = scene.camera;
@@ -40,13 +47,14 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     std::atomic<int> nextTile{0};
     std::atomic<int> doneTiles{0};
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
-    auto pixel = [&](int i, int j) {
-        if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j));
+    auto pixel = [&](int i, int j, Hit& first) {
+        if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j), first);
         Vec3 sum;
         for (int s = 0; s < sampler.count(); ++s) {
             Real dx = 0, dy = 0;
             sampler.offset(i, j, s, dx, dy);
-            sum += traceRay(scene, objects, camera.generateRay(i + dx, j + dy));
+            Hit hit;
+            sum += traceRay(scene, objects, camera.generateRay(i + dx, j + dy), s == 0 ? first : hit);
         }
         return sum / Real(sampler.count());
     };
@@ -55,7 +63,11 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
             const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
             for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) store(i, j, pixel(i, j));
+                for (int i = x0; i < x1; ++i) {
+                    Hit first;
+                    const Vec3 colour = pixel(i, j, first);
+                    store(i, j, colour, first);
+                }
             ++doneTiles;
         }
     };
@@ -78,21 +90,55 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
 
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
     Image image(scene.camera.width(), scene.camera.height());
-    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c) { image.at(i, j) = c; });
+    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
     return image;
 }
 
-RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
     RgbImage image{scene.camera.width(), scene.camera.height(), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
     reserveLarge(image.rgb, bytes);
     image.rgb.resize(bytes);
-    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c) {
-        std::uint8_t* p = &image.rgb[3 * (static_cast<std::size_t>(j) * image.width + i)];
+    if (hits) {
+        const std::size_t pixels = bytes / 3;
+        hits->distance.assign(pixels, std::numeric_limits<Real>::infinity());
+        hits->normal.assign(pixels, Vec3{});
+    }
+    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit& hit) {
+        const std::size_t index = static_cast<std::size_t>(j) * image.width + i;
+        if (hits && hit.found()) {
+            hits->distance[index] = hit.t;
+            hits->normal[index] = hit.normal;
+        }
+        std::uint8_t* p = &image.rgb[3 * index];
         p[0] = quantize(c.x);
         p[1] = quantize(c.y);
         p[2] = quantize(c.z);
     });
+    return image;
+}
+
+RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far) {
+    RgbImage image{width, height, std::vector<std::uint8_t>(3 * hits.distance.size())};
+    for (std::size_t p = 0; p < hits.distance.size(); ++p) {
+        const Real t = hits.distance[p];
+        if (!std::isfinite(t)) continue;
+        // With near == far every hit is white, as the nearest one would be.
+        const Real grey = far != near ? (far - t) / (far - near) : Real(1);
+        image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = quantize(grey);
+    }
+    return image;
+}
+
+RgbImage normalImage(const PixelHits& hits, int width, int height) {
+    RgbImage image{width, height, std::vector<std::uint8_t>(3 * hits.normal.size())};
+    for (std::size_t p = 0; p < hits.normal.size(); ++p) {
+        if (!std::isfinite(hits.distance[p])) continue;
+        const Vec3& n = hits.normal[p];
+        image.rgb[3 * p] = quantize(std::abs(n.x));
+        image.rgb[3 * p + 1] = quantize(std::abs(n.y));
+        image.rgb[3 * p + 2] = quantize(std::abs(n.z));
+    }
     return image;
 }
 

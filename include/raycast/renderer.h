@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "raycast/image.h"
 #include "raycast/scene.h"
@@ -12,6 +13,8 @@ namespace raycast {
 // `objects` answers the intersection queries: the scene's Group itself (brute
 // force) or an acceleration structure over it.
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray);
+// The same, also handing back the nearest hit (hit.found() false on a miss).
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit);
 
 struct RenderOptions {
     int threads = 1;
@@ -23,12 +26,29 @@ struct RenderOptions {
 };
 
 // One ray per pixel through image-plane point (i, j), the course convention,
-// or the mean of samplesPerPixel rays, unclamped, quantized only after. Tiles are handed to threads as they come free; each pixel depends only on
+// or the mean of samplesPerPixel rays, unclamped, quantized only after.
+// Tiles are handed to threads as they come free; each pixel depends only on
 // its own ray, so the image does not depend on the thread count.
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options);
 
+// What the rays of a render met, per pixel (row 0 the bottom): the hit
+// distance (infinity for a miss) and the unit world normal, from the pixel's
+// first sample, the one ray of the default --spp 1.
+struct PixelHits {
+    std::vector<Real> distance;
+    std::vector<Vec3> normal;
+};
+
 // The same pixels, quantized as they are computed: what the command line
-// writes, without holding 24 bytes of Real colour per pixel.
-RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options);
+// writes, without holding 24 bytes of Real colour per pixel. With `hits`,
+// also what each pixel's first ray met, at no extra intersection.
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options,
+                     PixelHits* hits = nullptr);
+
+// The 6.837 ray caster's depth image: grey (near - t) / (near - far) from
+// white at `near` to black at `far`, black for misses.
+RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far);
+// Its normal image: |n| per channel, black for misses.
+RgbImage normalImage(const PixelHits& hits, int width, int height);
 
 }  // namespace raycast

@@ -77,3 +77,19 @@ add_test(NAME size.scene01_basic.100x60
           "-DARGS_A=--size;100;60" "-DARGS_B=--threads;1"
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene01_basic.size
           -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)
+
+# Depth and normal images (--depth, --normals) of the course testcases, from
+# the same rays as the colour image.
+foreach(scene ${scenes})
+  get_filename_component(name ${scene} NAME_WE)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/depth/${name}.bmp)
+    add_test(NAME aux.${name}
+      COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${scene}
+              -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/${name}.bmp
+              -DDEPTH_GOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/depth/${name}.bmp
+              -DNORMALS_GOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/normals/${name}.bmp
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.aux
+              -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/aux_compare.cmake)
+  endif()
+endforeach()
