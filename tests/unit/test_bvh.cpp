@@ -1,0 +1,1081 @@
+// Property tests of the acceleration structures: for many rays, SceneBvh (the
+// four-wide BVH over instances and meshes) must report exactly the hit of
+// Group::intersect, the brute-force reference: the same found/not-found, the
+// same t and normal bit for bit, the same material (among equal t the first
+// object in file order, and within a mesh the lowest face index, wins).
+// Every random choice comes from a fixed-seed std::mt19937_64.
+//
+// A mismatch is reported with the ray in full precision (%.17g), so that it can
+// be replayed as a one-line reproducer.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "check.h"
+#include "raycast/bvh.h"
+#include "raycast/error.h"
+#include "raycast/group.h"
+#include "raycast/mat4.h"
+#include "raycast/mesh.h"
+#include "raycast/plane.h"
+#include "raycast/scene_bvh.h"
+#include "raycast/scene_parser.h"
+#include "raycast/sphere.h"
+#include "raycast/transform.h"
+#include "raycast/triangle.h"
+
+using namespace raycast;
+
+namespace {
+
+// Debug builds run under ASan/UBSan in CI: fewer rays and triangles there.
+#ifdef NDEBUG
+constexpr int kDivisor = 1;
+#else
+constexpr int kDivisor = 8;
+#endif
+int scaled(int n) { return std::max(1, n / kDivisor); }
+
+using Rng = std::mt19937_64;
+using Objects = std::vector<std::unique_ptr<Object3D>>;
+
+Real uniform(Rng& rng, double lo, double hi) {
+    return static_cast<Real>(std::uniform_real_distribution<double>(lo, hi)(rng));
+}
+int pick(Rng& rng, int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); }
+Vec3 uniformVec(Rng& rng, double lo, double hi) { return {uniform(rng, lo, hi), uniform(rng, lo, hi), uniform(rng, lo, hi)}; }
+Vec3 randomUnit(Rng& rng) {
+    std::normal_distribution<double> n;
+    for (;;) {
+        const Vec3 v{static_cast<Real>(n(rng)), static_cast<Real>(n(rng)), static_cast<Real>(n(rng))};
+        if (length(v) > Real(1e-3)) return normalize(v);
+    }
+}
+
+std::string str(const Vec3& v) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "(%.17g, %.17g, %.17g)", double(v.x), double(v.y), double(v.z));
+    return buf;
+}
+std::string str(const Hit& h) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "t=%.17g n=", double(h.t));
+    return std::string(buf) + str(h.normal) + " material=" + std::to_string(h.material);
+}
+
+// Tallies the rays one test casts; prints the first few mismatches in full.
+struct Tally {
+    const char* name;
+    long rays = 0, hits = 0, mismatches = 0, missingHits = 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+
+    explicit Tally(const char* n) : name(n) {}
+    ~Tally() {
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf("      %s: %ld rays, %ld hits, %ld mismatches, %ld required hits missing (%.2f s)\n", name, rays,
+                    hits, mismatches, missingHits, seconds);
+    }
+};
+
+constexpr long kPrintLimit = 6;
+
+// Bit for bit: stricter than == on -0 and +0, and a NaN equals the same NaN.
+bool sameBits(Real a, Real b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameHit(const Hit& a, const Hit& b) {
+    return sameBits(a.t, b.t) && sameBits(a.normal.x, b.normal.x) && sameBits(a.normal.y, b.normal.y) &&
+           sameBits(a.normal.z, b.normal.z) && a.material == b.material;
+}
+
+// Casts `ray` through both paths from a default Hit and checks they agree
+// exactly. Returns the reference hit.
+Hit compare(const Object3D& reference, const Object3D& accelerated, const Ray& ray, Tally& tally,
+            const char* what = "") {
+    Hit expected, actual;
+    const bool e = reference.intersect(ray, expected);
+    const bool a = accelerated.intersect(ray, actual);
+    ++tally.rays;
+    if (expected.found()) ++tally.hits;
+    const bool same = e == a && e == expected.found() && a == actual.found() && sameHit(expected, actual);
+    if (!same) {
+        if (tally.mismatches++ < kPrintLimit) {
+            check::fail(__FILE__, __LINE__,
+                        std::string(tally.name) + " " + what + ": brute force and BVH differ for origin " +
+                            str(ray.origin) + " direction " + str(ray.direction) + "\n    Group:    " +
+                            (e ? "hit " : "miss ") + str(expected) + "\n    SceneBvh: " + (a ? "hit " : "miss ") +
+                            str(actual));
+        } else {
+            ++check::failures();
+        }
+    }
+    return expected;
+}
+
+// Like compare(), and the ray must hit, in both paths (a watertightness requirement).
+void compareMustHit(const Object3D& reference, const Object3D& accelerated, const Ray& ray, Tally& tally,
+                    const char* what) {
+    const Hit h = compare(reference, accelerated, ray, tally, what);
+    Hit a;
+    accelerated.intersect(ray, a);
+    if (!h.found() || !a.found()) {
+        if (tally.missingHits++ < kPrintLimit)
+            check::fail(__FILE__, __LINE__,
+                        std::string(tally.name) + " " + what + ": the ray must hit but " +
+                            (h.found() ? "SceneBvh" : "Group") + " misses it: origin " +
+                            str(ray.origin) + " direction " + str(ray.direction));
+        else
+            ++check::failures();
+    }
+}
+
+// A scene under both paths.
+struct Pair {
+    std::unique_ptr<Group> group;
+    std::unique_ptr<SceneBvh> bvh;
+
+    explicit Pair(Objects objects, int threads = 1)
+        : group(std::make_unique<Group>(std::move(objects))), bvh(std::make_unique<SceneBvh>(*group, threads)) {}
+};
+
+std::unique_ptr<Object3D> mesh(MeshData data, int material) { return std::make_unique<Mesh>(std::move(data), material); }
+
+std::unique_ptr<Object3D> placed(const Mat4& objectToWorld, std::unique_ptr<Object3D> child) {
+    return std::make_unique<Transform>(objectToWorld, *objectToWorld.inverse(), std::move(child));
+}
+
+// A random triangle soup in the cube offset +- scale: triangles of sizes from
+// scale/300 to the whole cube, a fifth of them sharing an edge with an earlier one.
+MeshData soup(Rng& rng, int count, Real scale, Real offset) {
+    MeshData m;
+    const Vec3 o{offset, offset, offset};
+    auto add = [&](const Vec3& v) {
+        m.vertices.push_back(v);
+        return static_cast<int>(m.vertices.size()) - 1;
+    };
+    while (static_cast<int>(m.faces.size()) < count) {
+        const int kind = pick(rng, 30);
+        if (kind < 6 && !m.faces.empty()) {
+            const auto& g = m.faces[pick(rng, static_cast<int>(m.faces.size()))];
+            const int e = pick(rng, 3);
+            const int a = g[e], b = g[(e + 1) % 3];
+            const Vec3 mid = (m.vertices[a] + m.vertices[b]) * Real(0.5);
+            const Real size = length(m.vertices[a] - m.vertices[b]);
+            const int c = add(mid + uniformVec(rng, -1, 1) * size);
+            m.faces.push_back({b, a, c});  // the shared edge reversed, as a consistent neighbour has it
+            continue;
+        }
+        const Vec3 center = o + uniformVec(rng, -1, 1) * scale;
+        const Real size = kind == 29 ? scale : scale * static_cast<Real>(std::pow(10.0, uniform(rng, -2.5, -0.7)));
+        const int a = add(center + uniformVec(rng, -1, 1) * size);
+        const int b = add(center + uniformVec(rng, -1, 1) * size);
+        const int c = add(center + uniformVec(rng, -1, 1) * size);
+        m.faces.push_back({a, b, c});
+    }
+    return m;
+}
+
+// The same triangles as separate Triangle objects, material `material`.
+Objects triangles(const MeshData& m, int material) {
+    Objects out;
+    for (const auto& f : m.faces)
+        out.push_back(std::make_unique<Triangle>(m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]], material));
+    return out;
+}
+
+// Random rays for a soup of half-size `scale` around `center`: origins inside
+// the box, just outside it, and far away; directions unit or of random length.
+Ray randomRay(Rng& rng, const Vec3& center, Real scale) {
+    const int where = pick(rng, 3);
+    const double spread = where == 0 ? 1 : (where == 1 ? 3 : 100);
+    const Vec3 origin = center + uniformVec(rng, -spread, spread) * scale;
+    Vec3 direction = randomUnit(rng);
+    if (pick(rng, 3) == 0) direction = direction * static_cast<Real>(std::pow(10.0, uniform(rng, -3, 3)));
+    if (where == 2 && pick(rng, 2) == 0) {
+        // From far away, toward the box (most would miss it otherwise).
+        direction = center + uniformVec(rng, -1, 1) * scale - origin;
+    }
+    return {origin, direction};
+}
+
+// Rays from random origins aimed exactly at `target`, unnormalized and normalized.
+void aimedRays(Rng& rng, const Vec3& target, const Vec3& center, Real scale, std::vector<Ray>& out) {
+    const double spread = pick(rng, 2) == 0 ? 1.5 : 30;
+    const Vec3 origin = center + uniformVec(rng, -spread, spread) * scale;
+    const Vec3 d = target - origin;
+    if (length(d) == 0) return;
+    out.push_back({origin, d});
+    out.push_back({origin, normalize(d)});
+}
+
+// Compares the two paths for random and aimed rays over the soup `m`.
+void checkSoup(Rng& rng, const MeshData& m, const Object3D& reference, const Object3D& accelerated, Real scale,
+               Real offset, int randomRays, int aimed, Tally& tally) {
+    const Vec3 center{offset, offset, offset};
+    for (int i = 0; i < randomRays; ++i) compare(reference, accelerated, randomRay(rng, center, scale), tally, "random");
+    std::vector<Ray> rays;
+    const int faces = static_cast<int>(m.faces.size());
+    for (int i = 0; i < aimed; ++i) {
+        const auto& f = m.faces[pick(rng, faces)];
+        const int e = pick(rng, 3);
+        aimedRays(rng, m.vertices[f[e]], center, scale, rays);
+        aimedRays(rng, (m.vertices[f[e]] + m.vertices[f[(e + 1) % 3]]) * Real(0.5), center, scale, rays);
+    }
+    for (const Ray& r : rays) compare(reference, accelerated, r, tally, "aimed at a vertex or edge midpoint");
+}
+
+// A grid of n x n unit quads at integer coordinates x0.. x0 + n, y0.. y0 + n,
+// z = 0, each split along an alternating diagonal.
+MeshData grid(int n, Real x0, Real y0) {
+    MeshData m;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) m.vertices.push_back({x0 + i, y0 + j, 0});
+    auto at = [&](int i, int j) { return j * (n + 1) + i; };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+            if ((i + j) % 2 == 0) {
+                m.faces.push_back({a, b, c});
+                m.faces.push_back({a, c, d});
+            } else {
+                m.faces.push_back({a, b, d});
+                m.faces.push_back({b, c, d});
+            }
+        }
+    return m;
+}
+
+// Grid sample points: vertices, edge midpoints (both diagonals' worth) and
+// quad centres, each flagged when strictly inside the grid.
+struct GridPoint {
+    Vec3 p;
+    bool interior;
+};
+std::vector<GridPoint> gridPoints(int n, Real x0, Real y0) {
+    std::vector<GridPoint> out;
+    // Half-integer steps: (2i, 2j) vertices, one odd coordinate an edge midpoint,
+    // both odd a quad centre (one of the diagonals' midpoints).
+    for (int j = 0; j <= 2 * n; ++j)
+        for (int i = 0; i <= 2 * n; ++i)
+            out.push_back({{x0 + Real(i) / 2, y0 + Real(j) / 2, 0}, i > 0 && i < 2 * n && j > 0 && j < 2 * n});
+    return out;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- 1. soups
+
+TEST(bvh_random_soups_match_brute_force) {
+    Rng rng(0x5eed0001);
+    const Real scales[] = {Real(1e-6), 1, Real(1e6)};
+    const Real offsets[] = {0, Real(1e3), Real(1e6)};
+    const int counts[] = {100, 5000, 1500, 3000, 300, 5000, 800, 2000, 4000};
+    int config = 0;
+    Tally tally("soups as one Mesh");
+    for (const Real scale : scales)
+        for (const Real offset : offsets) {
+            const int count = scaled(counts[config++]);
+            const MeshData m = soup(rng, std::max(count, 100), scale, offset);
+            Objects objects;
+            objects.push_back(mesh(m, 3));
+            const Pair pair(std::move(objects));
+            CHECK_EQ(pair.bvh->triangleCount(), m.faces.size());
+            checkSoup(rng, m, *pair.group, *pair.bvh, scale, offset, scaled(700), scaled(180), tally);
+        }
+    CHECK(tally.hits > tally.rays / 10);
+}
+
+TEST(bvh_random_soups_as_triangles_and_split_meshes_match_brute_force) {
+    // The same kind of soup as Triangle objects, and as four meshes and a few
+    // Triangles in one Group: the top-level tree over overlapping instances.
+    Rng rng(0x5eed0002);
+    const Real scales[] = {Real(1e-6), 1, Real(1e6)};
+    const Real offsets[] = {0, Real(1e3), Real(1e6)};
+    Tally tally("soups as Triangles / split meshes");
+    int config = 0;
+    for (const Real scale : scales)
+        for (const Real offset : offsets) {
+            const int count = std::max(100, scaled(config % 2 == 0 ? 2000 : 600));
+            const MeshData m = soup(rng, count, scale, offset);
+            ++config;
+            {
+                const Pair pair(triangles(m, 1));
+                checkSoup(rng, m, *pair.group, *pair.bvh, scale, offset, scaled(350), scaled(90), tally);
+            }
+            {
+                Objects objects;
+                const int parts = 4;
+                const std::size_t per = m.faces.size() / (parts + 1);
+                for (int p = 0; p < parts; ++p) {
+                    MeshData part;
+                    part.vertices = m.vertices;
+                    part.faces.assign(m.faces.begin() + p * per, m.faces.begin() + (p + 1) * per);
+                    objects.push_back(mesh(std::move(part), p));
+                }
+                MeshData rest;
+                rest.vertices = m.vertices;
+                rest.faces.assign(m.faces.begin() + parts * per, m.faces.end());
+                for (auto& t : triangles(rest, 7)) objects.push_back(std::move(t));
+                const Pair pair(std::move(objects));
+                checkSoup(rng, m, *pair.group, *pair.bvh, scale, offset, scaled(350), scaled(90), tally);
+            }
+        }
+    CHECK(tally.hits > tally.rays / 10);
+}
+
+// ---------------------------------------------------------------- 2. grid
+
+TEST(bvh_grid_is_watertight_from_a_camera_like_origin) {
+    // Rays from a camera-like eye exactly through every vertex and every edge
+    // midpoint (the midpoints of the diagonals are the quad centres): those
+    // strictly inside the grid must hit, and both paths must agree on all.
+    // A 64 x 64 grid seen from one eye, then 32 x 32 ones elsewhere from others
+    // (overhead, and low over the grid's edge).
+    Tally tally("grid, camera rays through vertices and edge midpoints");
+    struct Setup {
+        int n;
+        Real x0, y0;
+        std::vector<Vec3> eyes;  // relative to the grid's centre
+    };
+    const Setup setups[] = {{64, -32, 16, {{-11.3, -47.9, 38.1}}},
+                            {32, 0, 0, {{0.25, 0.5, 20}}},
+                            {32, 1000, -500, {{-3, -50, 0.5}}}};
+    for (const Setup& s : setups) {
+        Objects objects;
+        objects.push_back(mesh(grid(s.n, s.x0, s.y0), 0));
+        const Pair pair(std::move(objects));
+        const Vec3 centre{s.x0 + Real(s.n) / 2, s.y0 + Real(s.n) / 2, 0};
+        for (const Vec3& eyeOffset : s.eyes) {
+            const Vec3 eye = centre + eyeOffset;
+            int k = 0;
+            for (const GridPoint& g : gridPoints(s.n, s.x0, s.y0)) {
+                ++k;
+                if (k % kDivisor != 0) continue;
+                // Unnormalized and normalized directions, alternately.
+                const Vec3 d = g.p - eye;
+                const Ray r{eye, k % 2 == 0 ? d : normalize(d)};
+                if (g.interior)
+                    compareMustHit(*pair.group, *pair.bvh, r, tally, "interior point");
+                else
+                    compare(*pair.group, *pair.bvh, r, tally, "boundary point");
+            }
+        }
+    }
+}
+
+TEST(bvh_grid_axis_aligned_rays) {
+    // Directions with components exactly 0 (and -0): straight down and up,
+    // and tilted in one axis only, through every vertex, edge midpoint and
+    // quad centre. The grids are placed so that the coordinate 0 lies inside
+    // (x0 = -12), on the low boundary (x0 = 0) and on the high boundary
+    // (x0 = -24) of the grid, and nowhere (x0 = 7).
+    const int n = 24;
+    Tally tally("grid, axis-aligned rays");
+    for (const Real x0 : {Real(0), Real(-12), Real(-24), Real(7)}) {
+        Objects objects;
+        objects.push_back(mesh(grid(n, x0, x0), 0));
+        const Pair pair(std::move(objects));
+        const Vec3 down{0, 0, -1}, up{0, 0, 1}, negZeroDown{-0.0, -0.0, -2}, tiltX{0.375, 0, -1}, tiltY{0, -0.625, -1};
+        int k = 0;
+        for (const GridPoint& g : gridPoints(n, x0, x0)) {
+            if (++k % kDivisor != 0) continue;
+            for (const Vec3& d : {down, up, negZeroDown, tiltX, tiltY}) {
+                // The origin 5 above (or below) the point, back along d.
+                const Ray ray{g.p - d * (5 / std::abs(d.z)), d};
+                if (g.interior)
+                    compareMustHit(*pair.group, *pair.bvh, ray, tally, "interior point");
+                else
+                    compare(*pair.group, *pair.bvh, ray, tally, "boundary point");
+            }
+        }
+    }
+}
+
+TEST(bvh_grid_grazing_rays_in_its_plane) {
+    // Rays with direction z = 0 lying in the grid's plane meet every triangle
+    // edge-on (zero projected area): never a hit, in both paths. Rays just
+    // above the plane, and almost grazing ones, must agree too.
+    const int n = 32;
+    Rng rng(0x5eed0003);
+    Tally tally("grid, grazing rays");
+    for (const Real x0 : {Real(0), Real(-16), Real(-32)}) {
+        Objects objects;
+        objects.push_back(mesh(grid(n, x0, x0), 0));
+        const Pair pair(std::move(objects));
+        for (int j = 0; j <= 2 * n; ++j) {
+            const Real c = x0 + Real(j) / 2;
+            const Ray inPlane[] = {{{x0 - 5, c, 0}, {1, 0, 0}},   {{x0 + n + 5, c, 0}, {-1, 0, 0}},
+                                   {{c, x0 - 5, 0}, {0, 1, 0}},   {{c, x0 + n + 5, 0}, {0, -0.5, 0}},
+                                   {{c, x0 - 3, 0}, {1, 1, 0}},   {{c, x0 + n + 3, 0}, {0.25, -1, 0}},
+                                   {{c, c, 0}, {-1, 0.5, -0.0}}};
+            for (const Ray& r : inPlane) {
+                const Hit h = compare(*pair.group, *pair.bvh, r, tally, "in the plane");
+                CHECK(!h.found());
+            }
+            compare(*pair.group, *pair.bvh, {{x0 - 5, c, Real(1e-9)}, {1, 0, 0}}, tally, "just above");
+            compare(*pair.group, *pair.bvh, {{x0 - 5, c, Real(1e-3)}, {1, 0, Real(-1e-4)}}, tally, "almost grazing");
+        }
+        for (int i = 0; i < scaled(1000); ++i) {
+            const Vec3 o{x0 + uniform(rng, -10, n + 10), x0 + uniform(rng, -10, n + 10), 0};
+            const Vec3 target = pick(rng, 3) == 0 ? Vec3{x0 + pick(rng, n + 1), x0 + pick(rng, n + 1), 0}
+                                                  : Vec3{x0 + uniform(rng, 0, n), x0 + uniform(rng, 0, n), 0};
+            if (target == o) continue;
+            const Hit h = compare(*pair.group, *pair.bvh, {o, target - o}, tally, "random in the plane");
+            CHECK(!h.found());
+            const Vec3 d{uniform(rng, -1, 1), uniform(rng, -1, 1), Real(uniform(rng, -1e-3, 1e-3))};
+            compare(*pair.group, *pair.bvh, {Vec3{o.x, o.y, Real(uniform(rng, -0.1, 0.1))}, d}, tally,
+                    "random nearly grazing");
+        }
+    }
+}
+
+TEST(bvh_zero_direction_component_on_a_box_face_at_zero) {
+    // The smallest cases of the above: a direction component exactly 0 and a
+    // box face at coordinate 0 (stored as +-2^-149 in float), the ray's origin
+    // on that face. The brute force hits the triangle's edge (edge functions
+    // of exactly 0 count as inside); the BVH must too.
+    Tally tally("zero direction component, box face at 0");
+    {
+        // One triangle with its edge on x = 0, its box's high x face at 0.
+        Objects objects;
+        objects.push_back(mesh(MeshData{{{0, 0, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}}}, 0));
+        const Pair pair(std::move(objects));
+        compareMustHit(*pair.group, *pair.bvh, {{0, -0.25, 1}, {0, 0, -1}}, tally, "down the edge x = 0");
+        compareMustHit(*pair.group, *pair.bvh, {{0, 0, 1}, {0, 0, -1}}, tally, "down onto the vertex (0,0,0)");
+        compareMustHit(*pair.group, *pair.bvh, {{-0.5, 0, 1}, {0, 0, -1}}, tally, "down the edge y = 0");
+        compareMustHit(*pair.group, *pair.bvh, {{-0.25, -0.25, 1}, {0, 0, -1}}, tally, "down the interior");
+    }
+    {
+        // A roof: eight triangles on each side of a ridge at x = 0. Down the
+        // ridge both sides meet at t = 4; the left one has the lower face index.
+        MeshData m;
+        for (int side = 0; side < 2; ++side)
+            for (int k = 0; k < 8; ++k) {
+                const int v = static_cast<int>(m.vertices.size());
+                m.vertices.push_back({0, Real(k - 4), 1});
+                m.vertices.push_back({0, Real(k - 3), 1});
+                m.vertices.push_back({side == 0 ? Real(-1) : Real(1), Real(k - 4), 0});
+                m.faces.push_back(side == 0 ? std::array<int, 3>{v + 2, v, v + 1} : std::array<int, 3>{v + 2, v + 1, v});
+            }
+        Objects objects;
+        objects.push_back(mesh(std::move(m), 0));
+        const Pair pair(std::move(objects));
+        for (int k = 0; k < 16; ++k)
+            compareMustHit(*pair.group, *pair.bvh, {{0, Real(k) / 2 - 4, 5}, {0, 0, -1}}, tally, "down the ridge");
+    }
+}
+
+// ---------------------------------------------------------------- 3. ties
+
+TEST(bvh_duplicate_triangles_first_in_file_order_wins) {
+    // Copies of the same triangles with different materials, in rounds: a ray
+    // that meets triangle i gets the material of its first copy (round 0).
+    Rng rng(0x5eed0004);
+    const int base = 40, rounds = 5;
+    std::vector<std::array<Vec3, 3>> tris;
+    for (int i = 0; i < base; ++i)
+        tris.push_back({uniformVec(rng, -1, 1), uniformVec(rng, -1, 1), uniformVec(rng, -1, 1)});
+    Objects objects;
+    for (int r = 0; r < rounds; ++r)
+        for (int i = 0; i < base; ++i)
+            objects.push_back(std::make_unique<Triangle>(tris[i][0], tris[i][1], tris[i][2], r * base + i));
+    // The same triangles once more as one mesh, last in the file.
+    MeshData m;
+    for (const auto& t : tris) {
+        const int v = static_cast<int>(m.vertices.size());
+        m.vertices.insert(m.vertices.end(), t.begin(), t.end());
+        m.faces.push_back({v, v + 1, v + 2});
+    }
+    objects.push_back(mesh(m, 999));
+    const Pair pair(std::move(objects));
+    Tally tally("duplicate triangles");
+    long firstRound = 0;
+    for (int i = 0; i < scaled(20000); ++i) {
+        Ray r = randomRay(rng, {0, 0, 0}, 1);
+        if (i % 2 == 0) {
+            const auto& t = tris[pick(rng, base)];
+            r.direction = (i % 4 == 0 ? t[pick(rng, 3)] : (t[0] + t[1] + t[2]) / 3) - r.origin;
+        }
+        const Hit h = compare(*pair.group, *pair.bvh, r, tally, "duplicates");
+        if (h.found()) {
+            firstRound += h.material < base;
+            CHECK(h.material < base);
+        }
+    }
+    CHECK(firstRound > 0);
+}
+
+TEST(bvh_duplicate_faces_in_one_mesh_lowest_face_wins) {
+    // Every face twice, once reversed (the normal tells which one won), in a
+    // random order: among equal t the lowest face index wins.
+    Rng rng(0x5eed0005);
+    MeshData m = soup(rng, scaled(1000), 1, 0);
+    std::vector<std::array<int, 3>> faces;
+    for (const auto& f : m.faces) {
+        const std::array<int, 3> reversed{f[0], f[2], f[1]};
+        if (pick(rng, 2) == 0) {
+            faces.push_back(f);
+            faces.push_back(reversed);
+        } else {
+            faces.push_back(reversed);
+            faces.push_back(f);
+        }
+        if (pick(rng, 4) == 0) faces.push_back(f);  // and a third copy now and then
+    }
+    std::shuffle(faces.begin(), faces.end(), rng);
+    m.faces = faces;
+    Tally tally("duplicate faces in one mesh");
+    {
+        Objects objects;
+        objects.push_back(mesh(m, 0));
+        const Pair pair(std::move(objects));
+        checkSoup(rng, m, *pair.group, *pair.bvh, 1, 0, scaled(1500), scaled(400), tally);
+    }
+    {
+        // With a sphere in the Group, so that the top-level tree is used too.
+        Objects objects;
+        objects.push_back(std::make_unique<Sphere>(Vec3{0.5, 0.5, 0.5}, Real(0.3), 1));
+        objects.push_back(mesh(m, 0));
+        const Pair pair(std::move(objects));
+        checkSoup(rng, m, *pair.group, *pair.bvh, 1, 0, scaled(1500), scaled(400), tally);
+    }
+}
+
+TEST(bvh_same_mesh_loaded_twice_first_wins) {
+    // One mesh as three objects (one behind an identity Transform, which gives
+    // the same ray): every hit is a tie won by the first (material 1).
+    Rng rng(0x5eed0006);
+    const MeshData m = soup(rng, scaled(1500), 1, 0);
+    Objects objects;
+    objects.push_back(mesh(m, 1));
+    objects.push_back(placed(Mat4::identity(), mesh(m, 2)));
+    objects.push_back(mesh(m, 3));
+    objects.push_back(std::make_unique<Plane>(Vec3{0, 0, 1}, -5, 4));
+    objects.push_back(std::make_unique<Plane>(Vec3{0, 0, 1}, -5, 5));
+    objects.push_back(std::make_unique<Sphere>(Vec3{0, 0, 3}, Real(0.5), 6));
+    objects.push_back(std::make_unique<Sphere>(Vec3{0, 0, 3}, Real(0.5), 7));
+    const Pair pair(std::move(objects));
+    Tally tally("same mesh three times");
+    for (int i = 0; i < scaled(2500); ++i) {
+        const Ray r = randomRay(rng, {0, 0, 0}, 2);
+        const Hit h = compare(*pair.group, *pair.bvh, r, tally, "random");
+        CHECK(!h.found() || h.material == 1 || h.material == 4 || h.material == 6);
+    }
+    std::vector<Ray> rays;
+    for (int i = 0; i < scaled(600); ++i) {
+        const auto& f = m.faces[pick(rng, static_cast<int>(m.faces.size()))];
+        aimedRays(rng, m.vertices[f[pick(rng, 3)]], {0, 0, 0}, 1, rays);
+    }
+    for (const Ray& r : rays) {
+        const Hit h = compare(*pair.group, *pair.bvh, r, tally, "aimed at a vertex");
+        CHECK(!h.found() || h.material == 1 || h.material == 4 || h.material == 6);
+    }
+}
+
+TEST(bvh_coplanar_overlapping_triangles) {
+    // Overlapping triangles in one axis-aligned plane (ties in t) and in an
+    // oblique plane (t equal up to rounding), each with its own material.
+    Rng rng(0x5eed0007);
+    Tally tally("coplanar overlapping triangles");
+    const Vec3 e1 = normalize(Vec3{1, 2, 3}), e2 = normalize(cross(e1, Vec3{0.3, -1, 0.2}));
+    for (int plane = 0; plane < 2; ++plane) {
+        auto at = [&](Real a, Real b) {
+            return plane == 0 ? Vec3{a, b, Real(0.5)} : Vec3{0.1, 0.2, 0.3} + e1 * a + e2 * b;
+        };
+        Objects objects;
+        MeshData m;
+        for (int i = 0; i < 300; ++i) {
+            const Vec3 c{uniform(rng, -1, 1), uniform(rng, -1, 1), 0};
+            const Real s = uniform(rng, 0.2, 1);
+            std::array<Vec3, 3> v;
+            for (Vec3& p : v) p = at(c.x + uniform(rng, -s, s), c.y + uniform(rng, -s, s));
+            if (i % 3 == 0) {
+                const int base = static_cast<int>(m.vertices.size());
+                m.vertices.insert(m.vertices.end(), v.begin(), v.end());
+                m.faces.push_back({base, base + 1, base + 2});
+            } else {
+                objects.push_back(std::make_unique<Triangle>(v[0], v[1], v[2], i));
+            }
+        }
+        objects.insert(objects.begin() + 50, mesh(m, 1000));
+        const Pair pair(std::move(objects));
+        for (int i = 0; i < scaled(6000); ++i) {
+            const Vec3 target = at(uniform(rng, -1.5, 1.5), uniform(rng, -1.5, 1.5));
+            const Vec3 origin = target + randomUnit(rng) * uniform(rng, 0.1, 10);
+            compare(*pair.group, *pair.bvh, {origin, target - origin}, tally, "through the plane");
+        }
+        // Straight down onto the axis-aligned plane: t exactly equal for all.
+        for (int i = 0; i < scaled(2000); ++i) {
+            const Vec3 o{uniform(rng, -1.5, 1.5), uniform(rng, -1.5, 1.5), 3};
+            compare(*pair.group, *pair.bvh, {o, {0, 0, -1}}, tally, "straight down");
+        }
+    }
+    CHECK(tally.hits > tally.rays / 4);
+}
+
+// ---------------------------------------------------------------- 4. parsed scenes
+
+namespace {
+
+void writeObj(const std::filesystem::path& file, const MeshData& m) {
+    std::ofstream out(file, std::ios::binary);
+    char buf[128];
+    for (const Vec3& v : m.vertices) {
+        std::snprintf(buf, sizeof buf, "v %.17g %.17g %.17g\n", double(v.x), double(v.y), double(v.z));
+        out << buf;
+    }
+    for (const auto& f : m.faces) out << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
+}
+
+MeshData cube() {
+    MeshData m;
+    for (int i = 0; i < 8; ++i) m.vertices.push_back({i & 1 ? Real(1) : -1, i & 2 ? Real(1) : -1, i & 4 ? Real(1) : -1});
+    m.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+               {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    return m;
+}
+
+// A lumpy UV sphere of radius about 1.
+MeshData blob(Rng& rng, int rings, int segments) {
+    MeshData m;
+    for (int r = 0; r <= rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            const double theta = 3.14159265358979 * r / rings, phi = 2 * 3.14159265358979 * s / segments;
+            const double radius = (r == 0 || r == rings) ? 1 : 1 + 0.1 * std::uniform_real_distribution<double>(-1, 1)(rng);
+            m.vertices.push_back({Real(radius * std::sin(theta) * std::cos(phi)),
+                                  Real(radius * std::sin(theta) * std::sin(phi)), Real(radius * std::cos(theta))});
+        }
+    auto at = [&](int r, int s) { return r * segments + (s % segments); };
+    for (int r = 0; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            if (r > 0) m.faces.push_back({at(r, s), at(r + 1, s), at(r, s + 1)});
+            if (r + 1 < rings) m.faces.push_back({at(r, s + 1), at(r + 1, s), at(r + 1, s + 1)});
+        }
+    return m;
+}
+
+// World-space points worth aiming at: mesh vertices and edge midpoints, and
+// sphere and triangle box centres, carried through the Transforms above them.
+void worldTargets(const Object3D& object, const Mat4& toWorld, std::vector<Vec3>& out) {
+    if (const auto* g = dynamic_cast<const Group*>(&object)) {
+        for (const auto& child : g->objects()) worldTargets(*child, toWorld, out);
+    } else if (const auto* t = dynamic_cast<const Transform*>(&object)) {
+        worldTargets(t->child(), toWorld * t->objectToWorld(), out);
+    } else if (const auto* m = dynamic_cast<const Mesh*>(&object)) {
+        const auto& v = m->data().vertices;
+        for (const auto& f : m->data().faces) {
+            out.push_back(toWorld.transformPoint(v[f[0]]));
+            out.push_back(toWorld.transformPoint((v[f[0]] + v[f[1]]) * Real(0.5)));
+        }
+    } else if (const auto* s = dynamic_cast<const Sphere*>(&object)) {
+        out.push_back(toWorld.transformPoint(s->bounds().center()));
+    } else if (const auto* tri = dynamic_cast<const Triangle*>(&object)) {
+        out.push_back(toWorld.transformPoint(tri->bounds().center()));
+        out.push_back(toWorld.transformPoint(tri->bounds().lo));
+    }
+}
+
+// Parses a scene text whose meshes are in `dir`; a parse error is a failed check.
+std::optional<Scene> parseScene(const std::string& text, const std::filesystem::path& dir) {
+    try {
+        return SceneParser(text, "bvh.txt", dir).parse();
+    } catch (const Error& e) {
+        check::fail(__FILE__, __LINE__, std::string("the test scene does not parse: ") + e.what());
+        return std::nullopt;
+    }
+}
+
+struct TempDir {
+    std::filesystem::path path;
+    TempDir() {
+        const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+        path = std::filesystem::temp_directory_path() / ("raycast_bvh_" + std::to_string(stamp));
+        std::filesystem::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+    }
+};
+
+const char* kMixedScene = R"(
+PerspectiveCamera {
+    center 0 2 30
+    direction 0 -0.05 -1
+    up 0 1 0
+    angle 45
+    width 64
+    height 48
+}
+Lights { numLights 1 DirectionalLight { direction -1 -1 -1 color 1 1 1 } }
+Background { color 0 0 0 }
+Materials {
+    numMaterials 8
+    Material { diffuseColor 1 0 0 }
+    Material { diffuseColor 0 1 0 }
+    Material { diffuseColor 0 0 1 }
+    Material { diffuseColor 1 1 0 }
+    Material { diffuseColor 1 0 1 }
+    Material { diffuseColor 0 1 1 }
+    Material { diffuseColor 1 1 1 }
+    Material { diffuseColor 0.5 0.5 0.5 }
+}
+Group {
+    numObjects 15
+    MaterialIndex 0
+    Plane { normal 0 1 0 offset -8 }
+    Sphere { center 0 0 0 radius 2 }
+    MaterialIndex 1
+    Triangle { vertex0 -6 -3 -2 vertex1 -2 -3 -2 vertex2 -4 1 -3 }
+    TriangleMesh { obj_file blob.obj }
+    Group {
+        numObjects 3
+        MaterialIndex 2
+        Sphere { center 5 4 -3 radius 1.5 }
+        Transform {
+            Translate -5 4 1
+            ZRotate 30
+            Scale 2 0.5 1
+            TriangleMesh { obj_file cube.obj }
+        }
+        Group {
+            numObjects 2
+            MaterialIndex 3
+            Transform { Translate 0 -4 2 Rotate { 1 1 0 40 } Scale 3 1 0.5 TriangleMesh { obj_file blob.obj } }
+            Triangle { vertex0 2 -6 0 vertex1 8 -6 0 vertex2 5 -1 -1 }
+        }
+    }
+    MaterialIndex 4
+    Transform {
+        Translate 4 -3 3
+        YRotate 45
+        Transform {
+            XRotate -20
+            Scale 0.5 2 1
+            Group {
+                numObjects 3
+                Sphere { center 0 0 0 radius 1 }
+                Transform { Translate 0 0 -2 UniformScale 0.4 TriangleMesh { obj_file cube.obj } }
+                Plane { normal 0 0 1 offset -30 }
+            }
+        }
+    }
+    MaterialIndex 5
+    Transform { Translate -8 6 -4 UniformScale 1e5 Sphere { center 0 0 0 radius 1e-5 } }
+    Transform { Translate 8 -6 -4 Scale 1e5 1 1 TriangleMesh { obj_file tinycube.obj } }
+    Transform { Translate 0 7 -6 UniformScale 1e-4 TriangleMesh { obj_file big.obj } }
+    Transform { Translate -10 -1 0 Scale 1 1e-4 1 TriangleMesh { obj_file big.obj } }
+    MaterialIndex 6
+    TriangleMesh { obj_file far.obj }
+    Transform { Translate -1e6 -1e6 -1e6 Translate 0 0 5 TriangleMesh { obj_file far.obj } }
+    MaterialIndex 7
+    TriangleMesh { obj_file cube.obj }
+    Transform { Matrix4f { 0.8 0.1 0 0   -0.2 1.5 0.3 0   0 0.1 0.7 0   -3 -5 6 1 } TriangleMesh { obj_file blob.obj } }
+    Transform { Translate 12 0 0 Sphere { center 0 0 0 radius 3 } }
+}
+)";
+
+}  // namespace
+
+TEST(bvh_parsed_mixed_scene_matches_brute_force) {
+    // Double build only. A finding of the float build (RAYCAST_REAL=float): a
+    // float ray between the scene near the origin and the mesh at 1e6 (either
+    // way) carries too little precision in its sheared coordinates, and the
+    // brute-force watertight test reports hits up to 9e5 units away from the
+    // triangle, which the BVH, rightly, culls: ~500 of 25,000 rays differ.
+    if (sizeof(Real) != sizeof(double)) return;
+    Rng rng(0x5eed0008);
+    const TempDir dir;
+    writeObj(dir.path / "cube.obj", cube());
+    writeObj(dir.path / "blob.obj", blob(rng, 12, 24));
+    MeshData tiny = cube();
+    for (Vec3& v : tiny.vertices) v = Vec3{v.x * Real(1e-5), v.y, v.z};
+    writeObj(dir.path / "tinycube.obj", tiny);
+    MeshData big = soup(rng, 400, Real(2e4), 0);
+    writeObj(dir.path / "big.obj", big);
+    const MeshData far = soup(rng, 500, 3, Real(1e6));
+    writeObj(dir.path / "far.obj", far);
+
+    const std::optional<Scene> parsed = parseScene(kMixedScene, dir.path);
+    if (!parsed) return;
+    const Scene& scene = *parsed;
+    const Group& group = *scene.group;
+    Tally tally("parsed mixed scene");
+    for (const int threads : {1, 3}) {
+        const SceneBvh bvh(group, threads);
+        const int share = threads == 1 ? 1 : 4;  // the second build gets a quarter of the rays
+        CHECK_EQ(bvh.objectCount(), countPrimitives(group).objects);
+        for (int j = 0; j < scene.camera.height(); ++j)
+            for (int i = 0; i < scene.camera.width(); ++i)
+                if ((i + j) % kDivisor == 0) compare(group, bvh, scene.camera.generateRay(i, j), tally, "camera");
+        for (int i = 0; i < scaled(3000) / share; ++i)
+            compare(group, bvh, randomRay(rng, {0, 0, 0}, 15), tally, "random");
+        // Near the far mesh, and toward it from the scene.
+        for (int i = 0; i < scaled(1000) / share; ++i) {
+            compare(group, bvh, randomRay(rng, {Real(1e6), Real(1e6), Real(1e6)}, 3), tally, "random near 1e6");
+            const auto& f = far.faces[pick(rng, static_cast<int>(far.faces.size()))];
+            const Vec3 o = uniformVec(rng, -10, 10);
+            compare(group, bvh, {o, far.vertices[f[0]] - o}, tally, "from the scene to the far mesh");
+        }
+        std::vector<Vec3> targets;
+        worldTargets(group, Mat4::identity(), targets);
+        for (int i = 0; i < scaled(3000) / share; ++i) {
+            const Vec3& target = targets[pick(rng, static_cast<int>(targets.size()))];
+            std::vector<Ray> rays;
+            const bool nearFar = target.x > 1e5;
+            aimedRays(rng, target, nearFar ? target : Vec3{0, 0, 0}, nearFar ? 5 : 15, rays);
+            for (const Ray& r : rays) compare(group, bvh, r, tally, "aimed at a world-space vertex");
+        }
+    }
+    CHECK(tally.hits > tally.rays / 4);
+}
+
+TEST(bvh_parsed_same_obj_twice_with_different_materials) {
+    Rng rng(0x5eed0009);
+    const TempDir dir;
+    const MeshData m = blob(rng, 10, 20);
+    writeObj(dir.path / "blob.obj", m);
+    const std::string text = R"(
+PerspectiveCamera { center 0 0 6 direction 0 0 -1 up 0 1 0 angle 30 width 40 height 40 }
+Materials { numMaterials 3 Material { diffuseColor 1 0 0 } Material { diffuseColor 0 1 0 } Material { diffuseColor 0 0 1 } }
+Group {
+    numObjects 4
+    MaterialIndex 2
+    Transform { Translate 0 0 0 TriangleMesh { obj_file blob.obj } }
+    MaterialIndex 1
+    TriangleMesh { obj_file blob.obj }
+    MaterialIndex 0
+    TriangleMesh { obj_file blob.obj }
+    Group { numObjects 1 TriangleMesh { obj_file blob.obj } }
+}
+)";
+    const std::optional<Scene> parsed = parseScene(text, dir.path);
+    if (!parsed) return;
+    const Scene& scene = *parsed;
+    const SceneBvh bvh(*scene.group, 2);
+    Tally tally("same OBJ four times");
+    for (int j = 0; j < scene.camera.height(); ++j)
+        for (int i = 0; i < scene.camera.width(); ++i) {
+            const Hit h = compare(*scene.group, bvh, scene.camera.generateRay(i, j), tally, "camera");
+            CHECK(!h.found() || h.material == 2);
+        }
+    for (int i = 0; i < scaled(3000); ++i) {
+        const Hit h = compare(*scene.group, bvh, randomRay(rng, {0, 0, 0}, 1.2), tally, "random");
+        CHECK(!h.found() || h.material == 2);
+    }
+}
+
+// ---------------------------------------------------------------- 5. threads
+
+TEST(bvh_layout_does_not_depend_on_threads) {
+    // Large enough (> 2 x 16384 primitives per half) for the parallel build.
+    Rng rng(0x5eed000a);
+    const MeshData m = soup(rng, 70000, 1, 0);
+    auto boundsOf = [&](std::size_t i) {
+        Bounds3 b;
+        for (const int v : m.faces[i]) b.extend(m.vertices[v]);
+        return b;
+    };
+    const Bvh one(m.faces.size(), boundsOf, 1);
+    for (const int threads : {2, 3, 4, 7}) {
+        const Bvh many(m.faces.size(), boundsOf, threads);
+        CHECK(one.order() == many.order());
+        CHECK_EQ(one.nodes().size(), many.nodes().size());
+        if (one.nodes().size() == many.nodes().size())
+            CHECK(std::memcmp(one.nodes().data(), many.nodes().data(), one.nodes().size() * sizeof(BvhNode)) == 0);
+    }
+}
+
+TEST(bvh_scene_with_1_and_4_threads_gives_identical_hits) {
+    Rng rng(0x5eed000b);
+    const MeshData big = soup(rng, 70000, 1, 0);
+    const MeshData loose = soup(rng, 36000, 2, 0);
+    Objects objects;
+    objects.push_back(mesh(big, 0));
+    for (auto& t : triangles(loose, 1)) objects.push_back(std::move(t));
+    objects.push_back(placed(Mat4::translation({0, 0, 3}) * Mat4::scaling({2, 1, 1}), mesh(big, 2)));
+    const Group group(std::move(objects));
+    const SceneBvh one(group, 1), four(group, 4);
+    CHECK_EQ(one.nodeCount(), four.nodeCount());
+    CHECK_EQ(one.triangleCount(), four.triangleCount());
+    CHECK_EQ(one.objectCount(), four.objectCount());
+    Tally tally("1 vs 4 threads");
+    for (int i = 0; i < scaled(3000); ++i) compare(one, four, randomRay(rng, {0, 0, 0}, 2), tally, "1 vs 4 threads");
+    Tally brute("1 / 4 threads vs brute force");
+    for (int i = 0; i < scaled(40); ++i) {
+        const Ray r = randomRay(rng, {0, 0, 0}, 2);
+        compare(group, one, r, brute, "1 thread");
+        compare(group, four, r, brute, "4 threads");
+    }
+}
+
+// ---------------------------------------------------------------- 6. degenerate builds
+
+TEST(bvh_identical_centroids) {
+    // 2000 different triangles whose boxes are symmetric about one point, so
+    // every centroid is the same (exactly, at the origin; nearly, elsewhere):
+    // no SAH split exists and the build must fall back to median splits.
+    Rng rng(0x5eed000c);
+    Tally tally("identical centroids");
+    for (const Vec3 centre : {Vec3{0, 0, 0}, Vec3{0.3, 0.7, -0.2}, Vec3{1e6, -1e6, 3}}) {
+        MeshData m;
+        for (int i = 0; i < 2000; ++i) {
+            const Vec3 a{uniform(rng, 0.1, 1), uniform(rng, 0.1, 1), uniform(rng, 0.1, 1)};
+            const Vec3 b{uniform(rng, -1, 1) * a.x, uniform(rng, -1, 1) * a.y, uniform(rng, -1, 1) * a.z};
+            const int v = static_cast<int>(m.vertices.size());
+            m.vertices.push_back(centre + a);
+            m.vertices.push_back(centre - a);
+            m.vertices.push_back(centre + b);
+            m.faces.push_back({v, v + 1, v + 2});
+        }
+        {
+            Objects objects;
+            objects.push_back(mesh(m, 0));
+            const Pair pair(std::move(objects));
+            for (int i = 0; i < scaled(1000); ++i) {
+                const Ray r = randomRay(rng, centre, 1);
+                compare(*pair.group, *pair.bvh, r, tally, "random");
+            }
+            std::vector<Ray> rays;
+            for (int i = 0; i < scaled(400); ++i) aimedRays(rng, m.vertices[pick(rng, 6000)], centre, 1, rays);
+            for (const Ray& r : rays) compare(*pair.group, *pair.bvh, r, tally, "aimed at a vertex");
+        }
+        {
+            const Pair pair(triangles(m, 1));
+            for (int i = 0; i < scaled(800); ++i) compare(*pair.group, *pair.bvh, randomRay(rng, centre, 1), tally, "random");
+        }
+    }
+}
+
+TEST(bvh_exponentially_spaced_triangles_on_a_line) {
+    // Triangles across a line (x = +-2^(k/2), from 2^-60 to 2^100) and along a
+    // diagonal: the binned SAH peels a few off per level, the depth limit then
+    // forces median splits.
+    Rng rng(0x5eed000d);
+    Tally tally("exponential line");
+    for (int variant = 0; variant < 2; ++variant) {
+        MeshData m;
+        const Vec3 axis = variant == 0 ? Vec3{1, 0, 0} : normalize(Vec3{1, 1, 1});
+        const Vec3 side1 = variant == 0 ? Vec3{0, 1, 0} : normalize(Vec3{1, -1, 0});
+        const Vec3 side2 = cross(axis, side1);
+        std::vector<Real> positions;
+        for (int k = -120; k <= 200; ++k) {
+            positions.push_back(static_cast<Real>(std::pow(2.0, k / 2.0)));
+            positions.push_back(-positions.back());
+        }
+        for (const Real x : positions) {
+            const Real s = std::max<Real>(1, std::abs(x) * Real(1e-3));
+            const int v = static_cast<int>(m.vertices.size());
+            m.vertices.push_back(axis * x + side1 * (-s) + side2 * (-s));
+            m.vertices.push_back(axis * x + side1 * s + side2 * Real(uniform(rng, -1, 1)) * s);
+            m.vertices.push_back(axis * x + side1 * Real(uniform(rng, -1, 1)) * s + side2 * s);
+            m.faces.push_back({v, v + 1, v + 2});
+        }
+        {
+            Objects objects;
+            objects.push_back(mesh(m, 0));
+            const Pair pair(std::move(objects));
+            for (const Real x : positions) {
+                // Along the line from beyond its ends, from just beside it, and
+                // aimed at vertices from near the origin.
+                const Real big = static_cast<Real>(std::pow(2.0, 101));
+                compare(*pair.group, *pair.bvh, {axis * x + side1 * Real(0.25), axis}, tally, "along +axis");
+                compare(*pair.group, *pair.bvh, {axis * x + side1 * Real(0.25), -axis}, tally, "along -axis");
+                compare(*pair.group, *pair.bvh, {axis * (-big) + side2 * Real(0.5), axis}, tally, "from the far end");
+                const int v = pick(rng, static_cast<int>(m.vertices.size()));
+                const Vec3 o = uniformVec(rng, -3, 3);
+                compare(*pair.group, *pair.bvh, {o, m.vertices[v] - o}, tally, "aimed at a vertex");
+            }
+            for (int i = 0; i < scaled(3000); ++i)
+                compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 2), tally, "random");
+        }
+        {
+            const Pair pair(triangles(m, 1));
+            for (int i = 0; i < scaled(3000); ++i)
+                compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 2), tally, "random (Triangles)");
+            for (const Real x : positions)
+                compare(*pair.group, *pair.bvh, {axis * x + side1 * Real(0.25), axis}, tally, "along +axis (Triangles)");
+        }
+    }
+}
+
+TEST(bvh_empty_and_plane_only_scenes) {
+    Rng rng(0x5eed000e);
+    Tally tally("empty and plane-only scenes");
+    {
+        const Pair pair(Objects{});
+        CHECK_EQ(pair.bvh->objectCount(), std::size_t(0));
+        for (int i = 0; i < 100; ++i) {
+            const Hit h = compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 1), tally, "empty");
+            CHECK(!h.found());
+        }
+    }
+    {
+        Objects objects;
+        objects.push_back(std::make_unique<Plane>(Vec3{0, 1, 0}, -1, 0));
+        objects.push_back(placed(Mat4::rotationX(Real(0.3)), std::make_unique<Plane>(Vec3{0, 1, 0}, 1, 1)));
+        objects.push_back(std::make_unique<Group>(Objects{}));
+        const Pair pair(std::move(objects));
+        for (int i = 0; i < 1000; ++i) compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 3), tally, "planes");
+    }
+}
+
+// ---------------------------------------------------------------- 7. extreme scales
+
+TEST(bvh_extreme_scales_and_distances) {
+    // A Transform by s carries the ray into object space with its direction
+    // divided by s, and the object's coordinates are 1/s. By 1e+-30 and 1e36
+    // all stays in float's normal range; by 1e40 the coordinates and the
+    // carried direction (1e-40) are float denormals, whose inverse overflows;
+    // by 1e-50 the carried direction (1e50) has a float inverse of 0. Then hit
+    // distances beyond float's range. All must give the brute-force hits.
+    // This test runs last, output flushed first: when it was written, the
+    // 1e-50 case overflowed the traversal stack (an all-NaN slab test "met" a
+    // node's empty lanes, whose child index 0 is the root).
+    std::cout.flush();
+    Rng rng(0x5eed000f);
+    Tally tally("extreme scales and distances");
+    for (const double s : {1e-30, 1e30, 1e36, 1e40, 1e-50}) {
+        MeshData m = cube();
+        for (Vec3& v : m.vertices) v = v / static_cast<Real>(s);
+        MeshData lumpy = blob(rng, 6, 10);
+        for (Vec3& v : lumpy.vertices) v = v / static_cast<Real>(s);
+        const Real scale = static_cast<Real>(s);
+        if (!std::isfinite(scale) || scale == 0) continue;  // out of range for a float Real build
+        Objects objects;
+        objects.push_back(placed(Mat4::scaling({scale, scale, scale}), mesh(m, 0)));
+        objects.push_back(placed(Mat4::translation({3, 0, 0}) * Mat4::scaling({scale, scale, scale}), mesh(lumpy, 1)));
+        objects.push_back(std::make_unique<Sphere>(Vec3{-3, 0, 0}, 1, 2));
+        const Pair pair(std::move(objects));
+        std::fflush(stdout);
+        for (int i = 0; i < scaled(1000); ++i) compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 4), tally, "random");
+    }
+    if constexpr (std::is_same_v<Real, double>) {
+        // Hit distances beyond float's range: rays of length down to 1e-39,
+        // and a sphere 1e38 away (t = 1e38 for a unit ray).
+        Objects objects;
+        objects.push_back(mesh(MeshData{{{-1, -1, 0}, {1, -1, 0}, {0, 1, 0}}, {{0, 1, 2}}}, 0));
+        objects.push_back(std::make_unique<Sphere>(Vec3{5, 5, 5}, 1, 1));
+        objects.push_back(std::make_unique<Sphere>(Vec3{0, 3, -2e38}, 1e38, 2));
+        const Pair pair(std::move(objects));
+        for (const double l : {1.0, 1e-30, 1e-37, 1e-38, 1e-39, 1e-300}) {
+            const Real length = static_cast<Real>(l);
+            compare(*pair.group, *pair.bvh, {{0.1, 0.1, 1}, {0, 0, -length}}, tally, "short ray onto the triangle");
+            compare(*pair.group, *pair.bvh, {{0.1, 0.1, 1}, Vec3{0.01, 0.02, -1} * length}, tally,
+                    "short oblique ray onto the triangle");
+            compare(*pair.group, *pair.bvh, {{0, 3, 1e37}, {0, 0, -length}}, tally, "ray onto the far sphere");
+        }
+    }
+    CHECK(tally.hits > 0);
+}
+
+CHECK_MAIN()
