@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <future>
+#include <thread>
 
 #include "raycast/memory.h"
 
@@ -74,8 +75,6 @@ class Builder {
 public:
     // Subtrees are handed to new threads down to `spawnDepth` only.
     Builder(std::vector<PrimRef>& prims, int spawnDepth) : prims_(prims), spawnDepth_(spawnDepth) {}
-
-    Range whole() const { return measure(0, static_cast<std::uint32_t>(prims_.size())); }
 
     // Fills nodes[slot] with the subtree over `range`, appending its
     // descendants to `nodes` in depth-first order.
@@ -267,25 +266,66 @@ std::uint32_t collapse(const std::vector<BinaryNode>& binary, std::uint32_t b, s
 
 }  // namespace
 
+Bounds3 Bvh::bounds() const {
+    Bounds3 b;
+    if (nodes_.empty() || exceedsFloat_) return b;
+    const BvhNode& root = nodes_[0];
+    for (int k = 0; k < BvhNode::kWidth; ++k) {
+        if (!(root.lo[0][k] <= root.hi[0][k])) continue;  // an empty lane
+        b.extend(Vec3{root.lo[0][k], root.lo[1][k], root.lo[2][k]});
+        b.extend(Vec3{root.hi[0][k], root.hi[1][k], root.hi[2][k]});
+    }
+    return b;
+}
+
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     if (count == 0) return;
     std::vector<PrimRef> prims;
     reserveLarge(prims, count);
-    for (std::size_t i = 0; i < count; ++i) {
-        const Bounds3 b = boundsOf(i);
-        Float4 lo{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z), 0};
-        Float4 hi{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
-        // Keep the build's arithmetic finite (centroids, areas, bins).
+    prims.resize(count);
+    // The PrimRefs, and the root's two boxes, in chunks on all threads.
+    struct Chunk {
+        Box bounds, centroids;
+        bool exceedsFloat = false;
+        double reach = 0;
+    };
+    const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
+    std::vector<Chunk> results(chunks);
+    auto fill = [&](int c) {
+        Chunk& out = results[c];
+        const std::size_t begin = count * c / chunks, end = count * (c + 1) / chunks;
         constexpr float kMax = std::numeric_limits<float>::max();
+        for (std::size_t i = begin; i < end; ++i) {
+            const Bounds3 b = boundsOf(i);
+            Float4 lo{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z), 0};
+            Float4 hi{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
+            // Keep the build's arithmetic finite (centroids, areas, bins).
+            for (int a = 0; a < 3; ++a)
+                if (!(lo[a] >= -kMax && hi[a] <= kMax)) {
+                    out.exceedsFloat = true;
+                    lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
+                    hi[a] = std::clamp(hi[a], -kMax, kMax);
+                }
+            lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
+            prims[i] = {lo, hi};
+            out.bounds.extend(lo, hi);
+            out.centroids.extend(prims[i].centroid());
+        }
         for (int a = 0; a < 3; ++a)
-            if (!(lo[a] >= -kMax && hi[a] <= kMax)) {
-                exceedsFloat_ = true;
-                lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
-                hi[a] = std::clamp(hi[a], -kMax, kMax);
-            }
-        for (int a = 0; a < 3; ++a) reach_ = std::max({reach_, std::abs(double(lo[a])), std::abs(double(hi[a]))});
-        lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
-        prims.push_back({lo, hi});
+            out.reach = std::max({out.reach, std::abs(double(out.bounds.lo[a])), std::abs(double(out.bounds.hi[a]))});
+    };
+    {
+        std::vector<std::thread> helpers;
+        for (int c = 1; c < chunks; ++c) helpers.emplace_back(fill, c);
+        fill(0);
+        for (auto& t : helpers) t.join();
+    }
+    Range whole{0, static_cast<std::uint32_t>(count), {}, {}};
+    for (const Chunk& c : results) {
+        whole.bounds.extend(c.bounds);
+        whole.centroids.extend(c.centroids);
+        exceedsFloat_ = exceedsFloat_ || c.exceedsFloat;
+        reach_ = std::max(reach_, c.reach);
     }
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
@@ -295,7 +335,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     int spawnDepth = 0;
     while ((1 << spawnDepth) < threads) ++spawnDepth;
     Builder builder(prims, spawnDepth);
-    builder.build(binary, 0, builder.whole(), 0);
+    builder.build(binary, 0, whole, 0);
     reserveLarge(order_, count);
     for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
     prims = {};

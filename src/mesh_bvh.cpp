@@ -26,7 +26,9 @@ MeshBvh::MeshBvh(const Mesh& mesh, int threads)
 }
 
 Bounds3 MeshBvh::bounds() const {
-    Bounds3 b;
+    Bounds3 b = bvh_.bounds();
+    if (!b.empty()) return b;
+    // Beyond float's range: the exact box, from the vertices.
     for (const SlotTriangle& t : triangles_) {
         b.extend(vertices_[t.v0]);
         b.extend(vertices_[t.v1]);

@@ -143,6 +143,10 @@ public:
     // Slot -> primitive index: leaves cover runs of slots.
     const std::vector<std::uint32_t>& order() const { return order_; }
     bool empty() const { return nodes_.empty(); }
+    // The box around everything, as the tree stores it (rounded outward);
+    // empty when some primitive lies beyond float's range, where the stored
+    // boxes are clamped and bound nothing.
+    Bounds3 bounds() const;
 
     // Visits, nearest first along the ray, every leaf whose box the ray meets
     // at some t <= tMax (inclusive: equal-t hits still compete); `tMax` may
