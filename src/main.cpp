@@ -70,6 +70,11 @@ struct UsageFailure {
     std::string message;
 };
 
+// The scene file itself cannot be read: an I/O failure, reported with the usage.
+struct SceneUnreadable {
+    std::string message;
+};
+
 int runDiff(const std::vector<std::string_view>& args) {
     std::vector<std::string> files;
     int tolerance = 0;
@@ -230,9 +235,17 @@ int runRender(const std::vector<std::string_view>& args) {
     if (!depthPath.empty()) checkOutputPath(depthPath);
     if (!normalsPath.empty()) checkOutputPath(normalsPath);
 
-    Scene scene = loadScene(scenePath, [&](const std::string& warning) {
-        if (!quiet) std::cerr << warning << '\n';
-    });
+    // An unreadable scene is a misuse too: the usage follows the message.
+    const auto readScene = [&] {
+        try {
+            return loadScene(scenePath, [&](const std::string& warning) {
+                if (!quiet) std::cerr << warning << '\n';
+            });
+        } catch (const IoError& e) {
+            throw SceneUnreadable{e.what()};
+        }
+    };
+    Scene scene = readScene();
     if (sizeWidth > 0) scene.camera = scene.camera.withResolution(sizeWidth, sizeHeight);
     const double parseSeconds = secondsSince(start);
 
@@ -303,6 +316,9 @@ int main(int argc, char** argv) {
     } catch (const UsageFailure& e) {
         std::cerr << "raycast: error: " << e.message << '\n' << kUsage;
         return static_cast<int>(ExitCode::Usage);
+    } catch (const SceneUnreadable& e) {
+        std::cerr << "raycast: " << e.message << '\n' << kUsage;
+        return static_cast<int>(ExitCode::Io);
     } catch (const InputError& e) {
         std::cerr << e.what() << '\n';
         return static_cast<int>(e.code());

@@ -23,6 +23,8 @@
 #                           first stderr line must start with TEXT; on exit 2 the
 #                           rest must be the usage text (exactly what `raycast
 #                           --help` begins with), otherwise there is no rest.
+#   expect-usage: yes       the usage text follows the message whatever the exit
+#                           status (an unreadable scene: exit 4 with the usage).
 #
 # Placeholders in args and expect-stderr: @SCENE@ (the scene path as given, relative
 # to CWD), @SCENE_DIR@ (its folder), @OUT@ (an existing file holding known bytes),
@@ -42,7 +44,7 @@ foreach(var RAYCAST CASE CWD WORK)
 endforeach()
 
 # ---- read the expectation -----------------------------------------------------
-set(known_keys expect-exit expect-error expect-error-file expect-warning args expect-stderr)
+set(known_keys expect-exit expect-error expect-error-file expect-warning args expect-stderr expect-usage)
 set(expect_warning "")
 file(STRINGS "${CASE}" header_lines)
 foreach(line IN LISTS header_lines)
@@ -192,7 +194,7 @@ elseif(DEFINED expect_stderr)
     string(FIND "${stderr}" "\n" first_end)
     math(EXPR rest_begin "${first_end} + 1")
     string(SUBSTRING "${stderr}" ${rest_begin} -1 rest)
-    if(expect_exit EQUAL 2)
+    if(expect_exit EQUAL 2 OR expect_usage)
       # The usage text is what `raycast --help` begins with (up to its first blank line).
       execute_process(COMMAND ${RAYCAST} --help OUTPUT_VARIABLE help RESULT_VARIABLE help_status)
       string(FIND "${help}" "\n\n" usage_end)
