@@ -49,14 +49,18 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
     auto pixel = [&](int i, int j, Hit& first) {
         if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j), first);
-        Vec3 sum;
+        // A running mean, m += (x - m) / k: equal samples give exactly that
+        // sample (a sum then a division drifts by an ulp, which truncating
+        // quantization can turn into a level).
+        Vec3 mean;
         for (int s = 0; s < sampler.count(); ++s) {
             Real dx = 0, dy = 0;
             sampler.offset(i, j, s, dx, dy);
             Hit hit;
-            sum += traceRay(scene, objects, camera.generateRay(i + dx, j + dy), s == 0 ? first : hit);
+            const Vec3 sample = traceRay(scene, objects, camera.generateRay(i + dx, j + dy), s == 0 ? first : hit);
+            mean += (sample - mean) / Real(s + 1);
         }
-        return sum / Real(sampler.count());
+        return mean;
     };
     auto work = [&] {
         for (int tile = nextTile++; tile < tiles; tile = nextTile++) {

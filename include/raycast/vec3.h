@@ -1,5 +1,7 @@
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "raycast/real.h"
 
@@ -31,7 +33,19 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline Real length(const Vec3& a) { return std::sqrt(dot(a, a)); }
-inline Vec3 normalize(const Vec3& a) { return a / length(a); }
+// a / |a|. When |a|^2 would overflow or underflow (components beyond about
+// 1e154 or below 1e-154 in double), a is first scaled by its largest
+// component, so the direction survives at any scale; otherwise the plain
+// formula, so that ordinary results keep their last bit.
+inline Vec3 normalize(const Vec3& a) {
+    const Real squared = dot(a, a);
+    if (squared >= std::numeric_limits<Real>::min() && squared <= std::numeric_limits<Real>::max())
+        return a / std::sqrt(squared);
+    const Real largest = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+    if (!(largest > 0) || !std::isfinite(largest)) return a / std::sqrt(squared);  // zero or not finite: as is
+    const Vec3 scaled = a / largest;
+    return scaled / std::sqrt(dot(scaled, scaled));
+}
 inline bool isFinite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 
 }  // namespace raycast

@@ -1,0 +1,15 @@
+cmake_minimum_required(VERSION 3.20)
+# Every case of stability_test is registered with CTest, and every registered
+# name is a case: `stability_test --list` must print exactly CASES.
+execute_process(COMMAND ${EXE} --list RESULT_VARIABLE status OUTPUT_VARIABLE listed)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "${EXE} --list failed (${status})")
+endif()
+string(REGEX REPLACE "\n$" "" listed "${listed}")
+string(REPLACE "\n" ";" listed "${listed}")
+list(SORT listed)
+set(registered ${CASES})
+list(SORT registered)
+if(NOT listed STREQUAL registered)
+  message(FATAL_ERROR "cases in stability_test: ${listed}\nregistered in CMakeLists.txt: ${registered}")
+endif()
