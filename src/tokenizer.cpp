@@ -1,5 +1,7 @@
 #include "raycast/tokenizer.h"
 
+#include <limits>
+
 
 namespace raycast {
 
@@ -52,6 +54,9 @@ Token Tokenizer::scan() {
         }
     }
     token.text = std::string_view(source_).substr(start, pos_ - start);
+    if (token.text.size() > kMaxTokenLength)
+        throw InputError(token.loc, "word of " + std::to_string(token.text.size()) + " characters (at most " +
+                                        std::to_string(kMaxTokenLength) + ")");
     return token;
 }
 
@@ -85,9 +90,14 @@ Real Tokenizer::readReal(std::string_view what) {
 int Tokenizer::readCount(std::string_view what) {
     const std::string_view text = current_.text;
     int value = 0;
-    if (!parseInt(text, value) || value < 0)
+    if (!parseInt(text, value) || value < 0) {
+        const bool digits = !text.empty() && text.find_first_not_of("+0123456789") == std::string_view::npos;
+        if (digits && (text[0] != '+' || text.size() > 1))
+            throw InputError(current_.loc, std::string(what) + " " + std::string(text) + " is too large (at most " +
+                                               std::to_string(std::numeric_limits<int>::max()) + ")");
         throw InputError(current_.loc, "expected a non-negative integer for " + std::string(what) + ", found " +
                                            inQuotes(text));
+    }
     next();
     return value;
 }

@@ -19,6 +19,9 @@ struct Token {
 // The typed readers throw InputError at the offending token.
 class Tokenizer {
 public:
+    // Longer words are refused: no keyword, number or path needs more.
+    static constexpr std::size_t kMaxTokenLength = 4096;
+
     Tokenizer(std::string source, std::string fileName);
 
     const Token& peek() const { return current_; }

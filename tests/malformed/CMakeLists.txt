@@ -49,3 +49,11 @@ foreach(case ${selftests})
     set_tests_properties(malformed.selftest.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${fails_with}")
   endif()
 endforeach()
+
+# Nesting far beyond the limit (10^5 levels) is refused, not a stack overflow.
+foreach(kind group transform)
+  add_test(NAME malformed.deep_nesting_${kind}
+    COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DKIND=${kind}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/deep
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/deep_nesting.cmake)
+endforeach()
