@@ -142,7 +142,6 @@ public:
     const std::vector<BvhNode>& nodes() const { return nodes_; }
     // Slot -> primitive index: leaves cover runs of slots.
     const std::vector<std::uint32_t>& order() const { return order_; }
-    bool empty() const { return nodes_.empty(); }
     // The box around everything, as the tree stores it (rounded outward);
     // empty when some primitive lies beyond float's range, where the stored
     // boxes are clamped and bound nothing.
