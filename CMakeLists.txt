@@ -34,6 +34,7 @@ add_library(raycast_lib STATIC
   src/scene_bvh.cpp
   src/scene_parser.cpp
   src/sphere.cpp
+  src/tile.cpp
   src/tokenizer.cpp
   src/transform.cpp
   src/triangle.cpp

@@ -13,6 +13,7 @@
 #include <thread>
 #include <iostream>
 #include <new>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "raycast/renderer.h"
 #include "raycast/scene_bvh.h"
 #include "raycast/scene_parser.h"
+#include "raycast/tile.h"
 
 using namespace raycast;
 
@@ -33,7 +35,9 @@ namespace {
 
 constexpr std::string_view kUsage =
     "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
-    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--stats] [--quiet] SCENE.txt OUT.bmp\n"
+    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--stats] [--quiet]\n"
+    "               SCENE.txt OUT.bmp\n"
+    "       raycast merge OUT.bmp TILE...\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
@@ -53,6 +57,8 @@ constexpr std::string_view kHelp =
     "  --depth FILE [NEAR FAR]  also write the hit distance as grey, white at NEAR, black\n"
     "                       at FAR and for misses (default: the range of the hits)\n"
     "  --normals FILE       also write |normal| per channel, black for misses\n"
+    "  --tile K/N           render only band K (0..N-1, 0 at the top) of N equal row bands,\n"
+    "                       into a tile file for `raycast merge` instead of a BMP\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
@@ -62,6 +68,10 @@ constexpr std::string_view kHelp =
     "share of pixels off by more than LEVELS (default 0); it exits 0 when that share is\n"
     "at most F (default 0), 1 when not, 2 when an image cannot be read. --out writes a\n"
     "picture of the difference: A in dim grey, offending pixels in red.\n"
+    "\n"
+    "merge assembles the tiles of one render into OUT.bmp, byte for byte the image of the\n"
+    "whole render; it refuses tiles that are missing, given twice, or from another scene,\n"
+    "size or setting.\n"
     "\n"
     "Exit codes: 0 success, 1 images differ (diff), 2 bad usage, 3 malformed scene or mesh,\n"
     "4 file cannot be read or written.\n";
@@ -126,6 +136,35 @@ int runDiff(const std::vector<std::string_view>& args) {
     return diff.fractionOver <= maxFraction ? 0 : 1;
 }
 
+int runMerge(const std::vector<std::string_view>& args) {
+    if (args.size() < 2) throw UsageFailure{"merge needs OUT.bmp and at least one tile"};
+    const std::string out(args[0]);
+    for (const auto a : args)
+        if (a.size() > 1 && a[0] == '-') throw UsageFailure{"unknown option '" + std::string(a) + "'"};
+    checkOutputPath(out);
+    std::vector<std::string> names(args.begin() + 1, args.end());
+    std::vector<TileFile> tiles;
+    for (const std::string& name : names) tiles.push_back(decodeTile(readFile(name), name));
+    writeFileAtomically(out, encodeBmp(mergeTiles(tiles, names)));
+    return 0;
+}
+
+TileSpec parseTile(std::string_view v) {
+    const std::size_t slash = v.find('/');
+    TileSpec tile;
+    if (slash == std::string_view::npos || !parseInt(v.substr(0, slash), tile.index) ||
+        !parseInt(v.substr(slash + 1), tile.count) || tile.count < 1 || tile.index < 0 || tile.index >= tile.count)
+        throw UsageFailure{"--tile takes K/N with 0 <= K < N, not '" + std::string(v) + "'"};
+    return tile;
+}
+
+// What the pixel bytes depend on besides the scene and the size: a tile's
+// `settings`, so that only tiles of one render merge.
+std::string renderSettings(int samplesPerPixel, std::uint64_t seed) {
+    return std::string("raycast=") + RAYCAST_VERSION + " real=" + (sizeof(Real) == sizeof(float) ? "float" : "double") +
+           " spp=" + std::to_string(samplesPerPixel) + " seed=" + std::to_string(seed);
+}
+
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -178,6 +217,7 @@ int runRender(const std::vector<std::string_view>& args) {
     std::string depthPath, normalsPath;
     bool depthRangeGiven = false;
     Real depthNear = 0, depthFar = 0;
+    std::optional<TileSpec> tile;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -218,6 +258,8 @@ int runRender(const std::vector<std::string_view>& args) {
             }
         } else if (a == "--normals") {
             normalsPath = std::string(value());
+        } else if (a == "--tile") {
+            tile = parseTile(value());
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -229,6 +271,8 @@ int runRender(const std::vector<std::string_view>& args) {
         }
     }
     if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
+    if (tile && (!depthPath.empty() || !normalsPath.empty()))
+        throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
     const std::string& scenePath = files[0];
     const std::string& outPath = files[1];
     checkOutputPath(outPath);
@@ -247,6 +291,15 @@ int runRender(const std::vector<std::string_view>& args) {
     };
     Scene scene = readScene();
     if (sizeWidth > 0) scene.camera = scene.camera.withResolution(sizeWidth, sizeHeight);
+    if (tile && tile->count > scene.camera.height())
+        throw UsageFailure{"--tile " + std::to_string(tile->index) + "/" + std::to_string(tile->count) +
+                           ": the image has only " + std::to_string(scene.camera.height()) + " rows"};
+    std::string sceneFingerprint;
+    if (tile) {
+        Fingerprint fingerprint;
+        for (const std::string& file : scene.sourceFiles) fingerprint.add(readFile(file));
+        sceneFingerprint = fingerprint.hex();
+    }
     const double parseSeconds = secondsSince(start);
 
     const auto buildStart = Clock::now();
@@ -260,6 +313,7 @@ int runRender(const std::vector<std::string_view>& args) {
     options.threads = threads;
     options.samplesPerPixel = samplesPerPixel;
     options.seed = seed;
+    if (tile) options.rows = tileRows(scene.camera.height(), *tile);
     ProgressBar bar;
     if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
     PixelHits hits;
@@ -268,7 +322,13 @@ int runRender(const std::vector<std::string_view>& args) {
     const double renderSeconds = secondsSince(renderStart);
 
     const auto writeStart = Clock::now();
-    writeFileAtomically(outPath, encodeBmp(image));
+    if (tile) {
+        const TileFile tileFile{sceneFingerprint, renderSettings(samplesPerPixel, seed),
+                                scene.camera.width(), scene.camera.height(), *tile, image};
+        writeFileAtomically(outPath, encodeTile(tileFile));
+    } else {
+        writeFileAtomically(outPath, encodeBmp(image));
+    }
     if (!depthPath.empty()) {
         if (!depthRangeGiven) {
             depthNear = std::numeric_limits<Real>::infinity();
@@ -312,6 +372,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!args.empty() && args[0] == "diff") return runDiff({args.begin() + 1, args.end()});
+        if (!args.empty() && args[0] == "merge") return runMerge({args.begin() + 1, args.end()});
         return runRender(args);
     } catch (const UsageFailure& e) {
         std::cerr << "raycast: error: " << e.message << '\n' << kUsage;

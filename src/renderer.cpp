@@ -15,7 +15,7 @@ namespace raycast {
 
 namespace {
 
-constexpr int kTileSize = 32;
+constexpr int kBlockSize = 32;
 
 }  // namespace
 
@@ -35,17 +35,18 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
     return color;
 }
 
-// Calls store(i, j, colour, hit of the first sample) once for every pixel,
-// from `options.threads` threads.
+// Calls store(i, j, colour, hit of the first sample) once for every pixel of
+// `options.rows`, from `options.threads` threads; j counts from the first row.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
     const PerspectiveCamera& camera = scene.camera;
-    const int width = camera.width(), height = camera.height();
-    const int tilesX = (width + kTileSize - 1) / kTileSize;
-    const int tilesY = (height + kTileSize - 1) / kTileSize;
-    const int tiles = tilesX * tilesY;
-    std::atomic<int> nextTile{0};
-    std::atomic<int> doneTiles{0};
+    const RowRange rows = options.rows.value_or(RowRange{0, camera.height()});
+    const int width = camera.width(), height = rows.size();
+    const int blocksX = (width + kBlockSize - 1) / kBlockSize;
+    const int blocksY = (height + kBlockSize - 1) / kBlockSize;
+    const int blocks = blocksX * blocksY;
+    std::atomic<int> nextBlock{0};
+    std::atomic<int> doneBlocks{0};
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
     auto pixel = [&](int i, int j, Hit& first) {
         if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j), first);
@@ -63,19 +64,19 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         return mean;
     };
     auto work = [&] {
-        for (int tile = nextTile++; tile < tiles; tile = nextTile++) {
-            const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
-            const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
+        for (int block = nextBlock++; block < blocks; block = nextBlock++) {
+            const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
+            const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
             for (int j = y0; j < y1; ++j)
                 for (int i = x0; i < x1; ++i) {
                     Hit first;
-                    const Vec3 colour = pixel(i, j, first);
+                    const Vec3 colour = pixel(i, rows.begin + j, first);
                     store(i, j, colour, first);
                 }
-            ++doneTiles;
+            ++doneBlocks;
         }
     };
-    const int threads = std::clamp(options.threads, 1, tiles);
+    const int threads = std::clamp(options.threads, 1, blocks);
     if (threads == 1 && !options.progress) {
         work();
         return;
@@ -83,8 +84,8 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     std::vector<std::thread> workers;
     for (int t = 0; t < threads; ++t) workers.emplace_back(work);
     if (options.progress) {
-        while (doneTiles < tiles) {
-            options.progress(double(doneTiles) / tiles);
+        while (doneBlocks < blocks) {
+            options.progress(double(doneBlocks) / blocks);
             std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
         options.progress(1.0);
@@ -92,14 +93,22 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     for (auto& worker : workers) worker.join();
 }
 
+namespace {
+
+int renderedRows(const Scene& scene, const RenderOptions& options) {
+    return options.rows ? options.rows->size() : scene.camera.height();
+}
+
+}  // namespace
+
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
-    Image image(scene.camera.width(), scene.camera.height());
+    Image image(scene.camera.width(), renderedRows(scene, options));
     renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
     return image;
 }
 
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
-    RgbImage image{scene.camera.width(), scene.camera.height(), {}};
+    RgbImage image{scene.camera.width(), renderedRows(scene, options), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
     reserveLarge(image.rgb, bytes);
     image.rgb.resize(bytes);

@@ -86,7 +86,9 @@ Scene SceneParser::parse() {
         if (index >= static_cast<int>(materials_.size()))
             throw InputError(loc, "MaterialIndex " + std::to_string(index) + " out of range (" +
                                       std::to_string(materials_.size()) + " materials)");
-    return Scene{*camera, std::move(lights_), background_, std::move(materials_), std::move(group)};
+    std::vector<std::string> sources{std::string(tokens_.fileName())};
+    sources.insert(sources.end(), meshFiles_.begin(), meshFiles_.end());
+    return Scene{*camera, std::move(lights_), background_, std::move(materials_), std::move(group), std::move(sources)};
 }
 
 PerspectiveCamera SceneParser::parseCamera() {
@@ -392,6 +394,7 @@ MeshData SceneParser::parseMesh(const Token& keyword) {
     ObjResult obj;
     try {
         obj = loadObj(resolved.string());
+        meshFiles_.push_back(resolved.string());
     } catch (const IoError& e) {
         throw InputError(fileLoc, e.reason());
     }

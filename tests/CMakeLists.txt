@@ -19,3 +19,4 @@ add_subdirectory(malformed)
 add_test(NAME signal.interrupt
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
 add_subdirectory(stability)
+add_subdirectory(tiles)

@@ -17,6 +17,13 @@ struct Image {
     const Vec3& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
+// Rows [begin, end) of an image, row 0 the bottom.
+struct RowRange {
+    int begin = 0;
+    int end = 0;
+    int size() const { return end - begin; }
+};
+
 // 8-bit RGB triples, row 0 the bottom: what a BMP holds.
 struct RgbImage {
     int width = 0;

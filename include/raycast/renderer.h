@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "raycast/image.h"
@@ -21,13 +22,15 @@ struct RenderOptions {
     // Samples per pixel (PixelSampler); 1 is the course's single ray at (i, j).
     int samplesPerPixel = 1;
     std::uint64_t seed = 0;
+    // Only these rows of the camera's image (a --tile band); all when empty.
+    std::optional<RowRange> rows;
     // Called now and then from the calling thread with the finished share, 0..1.
     std::function<void(double)> progress;
 };
 
 // One ray per pixel through image-plane point (i, j), the course convention,
 // or the mean of samplesPerPixel rays, unclamped, quantized only after.
-// Tiles are handed to threads as they come free; each pixel depends only on
+// 32x32 blocks are handed to threads as they come free; each pixel depends only on
 // its own ray, so the image does not depend on the thread count.
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options);
 
@@ -41,7 +44,8 @@ struct PixelHits {
 
 // The same pixels, quantized as they are computed: what the command line
 // writes, without holding 24 bytes of Real colour per pixel. With `hits`,
-// also what each pixel's first ray met, at no extra intersection.
+// also what each pixel's first ray met, at no extra intersection. With
+// `options.rows`, the image holds just those rows (its row 0 their first).
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options,
                      PixelHits* hits = nullptr);
 

@@ -1,5 +1,6 @@
 #pragma once
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "raycast/camera.h"
@@ -16,6 +17,9 @@ struct Scene {
     Vec3 background{0.5, 0.5, 0.5};
     std::vector<PhongMaterial> materials;
     std::unique_ptr<Group> group;
+    // The files it was read from, the scene file first, then each mesh as
+    // used: what a --tile fingerprint covers.
+    std::vector<std::string> sourceFiles;
 };
 
 // What --stats reports: primitives after flattening Groups (a mesh is one

@@ -50,6 +50,7 @@ private:
     // MaterialIndex values, checked once Materials is known (it may come last).
     std::vector<std::pair<int, FileLoc>> materialUses_;
     WarningSink warningSink_;
+    std::vector<std::string> meshFiles_;
 };
 
 // Reads and parses the scene file at `path` (IoError when it cannot be read).
