@@ -93,3 +93,41 @@ foreach(scene ${scenes})
               -P ${CMAKE_CURRENT_SOURCE_DIR}/aux_compare.cmake)
   endif()
 endforeach()
+
+# The same depth and normal goldens, made again by the independent reference
+# renderer (tests/reference: brute force, its own intersection formulas) with
+# --depth (NEAR/FAR from the range of the hits) and --normals.
+#   reference_aux.NAME   the reference's images equal depth/NAME.bmp and
+#                        normals/NAME.bmp.
+# Two renderers with different intersection formulas may round apart where
+# t or a normal component lands within ~1e-15 of a quantization level, or
+# hit/miss on a silhouette pixel; as for reference.NAME, at most 0.1% of the
+# pixels may differ, by any amount (TOLERANCE 0, so an off-by-one offset over a
+# region still counts). Measured (double build, 200x200 each): both images of
+# scene01..07 are byte-identical to the goldens: max difference 0, 0 pixels
+# over tolerance, for depth and for normals on every scene.
+foreach(scene ${scenes})
+  get_filename_component(name ${scene} NAME_WE)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/depth/${name}.bmp)
+    add_test(NAME reference_aux.${name}
+      COMMAND ${CMAKE_COMMAND} -DREFERENCE=$<TARGET_FILE:reference_render> -DRAYCAST=$<TARGET_FILE:raycast>
+              -DSCENE=${scene}
+              -DDEPTH_GOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/depth/${name}.bmp
+              -DNORMALS_GOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/normals/${name}.bmp
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.reference_aux
+              -DTOLERANCE=0 -DMAX_FRACTION=0.001
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/reference_aux_compare.cmake)
+  endif()
+endforeach()
+# An explicit range, --depth FILE 9 13, on scene01: its hits run from t ~ 8.2
+# (front of the nearest spheres) out along the floor plane, so the range clips
+# at both ends (22% of the pixels clamp to white, the far floor to black). The
+# reference's depth and normal images are compared with raycast run the same
+# way. Measured (double build): byte-identical, max difference 0. A float build
+# of raycast gets its own 1-level allowance, as for the goldens above.
+add_test(NAME reference_aux.scene01_basic.range
+  COMMAND ${CMAKE_COMMAND} -DREFERENCE=$<TARGET_FILE:reference_render> -DRAYCAST=$<TARGET_FILE:raycast>
+          -DSCENE=${PROJECT_SOURCE_DIR}/testcases/scene01_basic.txt "-DRANGE=9;13"
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene01_basic.reference_aux_range
+          -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=0.001
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/reference_aux_compare.cmake)

@@ -4,7 +4,19 @@
 // code with the main program: one file, C++20 standard library only, double
 // precision everywhere, every ray tested against every primitive.
 //
-// Usage:  reference_render SCENE.txt OUT.bmp
+// Usage:  reference_render [--depth FILE [NEAR FAR]] [--normals FILE] SCENE.txt OUT.bmp
+//
+// Besides the colour image OUT.bmp it can write, from the same primary ray and
+// the same nearest hit used for shading:
+//   * --depth FILE [NEAR FAR]: grey g = (FAR - t) / (FAR - NEAR), t the hit's
+//     distance along the unit-length camera ray (world distance): white at
+//     NEAR, black at FAR, black for a miss. Without NEAR FAR, NEAR and FAR are
+//     the smallest and largest t of any hit in the image; NEAR == FAR makes
+//     every hit white;
+//   * --normals FILE: (|n.x|, |n.y|, |n.z|) of the unit world-space shading
+//     normal, black for a miss.
+// Every channel is quantised like the colour image: int(v * 255) truncated
+// toward zero, clamped to 0..255, NaN -> 0.
 //
 // Formula choices (deliberately independent of a "typical" implementation):
 //   * ray/sphere: plain quadratic a t^2 + b t + c = 0 with the un-normalised
@@ -694,7 +706,15 @@ void writeBmp(const std::string& path, long w, long h, const std::vector<V3>& px
 }
 
 // ---------------------------------------------------------------- render
-std::vector<V3> render(const Scene& sc) {
+// Per pixel (same order as the image): did the primary ray hit, the hit's t
+// and the unit world-space shading normal. Filled by render().
+struct Aux {
+    std::vector<char> hit;
+    std::vector<double> t;
+    std::vector<V3> n;
+};
+
+std::vector<V3> render(const Scene& sc, Aux& aux) {
     for (const Prim& p : sc.prims)
         if (p.material < -1 || p.material >= static_cast<int>(sc.materials.size()))
             fail("MaterialIndex " + std::to_string(p.material) + " out of range");
@@ -708,6 +728,9 @@ std::vector<V3> render(const Scene& sc) {
     const Material defaultMat;
 
     std::vector<V3> img(static_cast<std::size_t>(sc.width * sc.height));
+    aux.hit.assign(img.size(), 0);
+    aux.t.assign(img.size(), 0.0);
+    aux.n.assign(img.size(), V3{});
     for (long j = 0; j < sc.height; ++j) {
         for (long i = 0; i < sc.width; ++i) {
             double x = (static_cast<double>(i) - halfW) / f;
@@ -754,30 +777,98 @@ std::vector<V3> render(const Scene& sc) {
                     col = col + hadamard(L.color, term);
                 }
             }
-            img[static_cast<std::size_t>(j * sc.width + i)] = col;
+            const std::size_t k = static_cast<std::size_t>(j * sc.width + i);
+            img[k] = col;
+            if (any) {
+                aux.hit[k] = 1;
+                aux.t[k] = best;
+                aux.n[k] = bestN;
+            }
         }
     }
     return img;
 }
 
+// Depth image: g = (FAR - t) / (FAR - NEAR), white (1) at NEAR, black at FAR
+// and for misses. Without an explicit range NEAR/FAR are the extreme hit t's.
+std::vector<V3> depthImage(const Aux& aux, bool haveRange, double nearT, double farT) {
+    if (!haveRange) {
+        bool first = true;
+        for (std::size_t k = 0; k < aux.t.size(); ++k) {
+            if (!aux.hit[k]) continue;
+            if (first || aux.t[k] < nearT) nearT = aux.t[k];
+            if (first || aux.t[k] > farT) farT = aux.t[k];
+            first = false;
+        }
+    }
+    std::vector<V3> img(aux.t.size());
+    for (std::size_t k = 0; k < aux.t.size(); ++k) {
+        if (!aux.hit[k]) continue;  // black
+        double g = (nearT == farT) ? 1.0 : (farT - aux.t[k]) / (farT - nearT);
+        img[k] = {g, g, g};
+    }
+    return img;
+}
+
+std::vector<V3> normalImage(const Aux& aux) {
+    std::vector<V3> img(aux.n.size());
+    for (std::size_t k = 0; k < aux.n.size(); ++k)
+        if (aux.hit[k])
+            img[k] = {std::fabs(aux.n[k].x), std::fabs(aux.n[k].y), std::fabs(aux.n[k].z)};
+    return img;
+}
+
+int usage(const char* argv0) {
+    std::cerr << "usage: " << (argv0 ? argv0 : "reference_render")
+              << " [--depth FILE [NEAR FAR]] [--normals FILE] SCENE.txt OUT.bmp\n";
+    return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc != 3) {
-        std::cerr << "usage: " << (argc > 0 ? argv[0] : "reference_render")
-                  << " SCENE.txt OUT.bmp\n";
-        return 2;
+    const char* argv0 = argc > 0 ? argv[0] : nullptr;
+    // The last two arguments are SCENE and OUT; everything before is options.
+    std::string depthFile, normalsFile;
+    bool haveRange = false;
+    double nearT = 0, farT = 0;
+    if (argc < 3) return usage(argv0);
+    const int nOpt = argc - 2;
+    for (int a = 1; a < nOpt; ++a) {
+        std::string opt = argv[a];
+        if (opt == "--depth") {
+            if (a + 1 >= nOpt) return usage(argv0);
+            depthFile = argv[++a];
+            double v;
+            if (a + 1 < nOpt && parseDouble(argv[a + 1], v)) {
+                if (a + 2 >= nOpt || !parseDouble(argv[a + 2], farT)) return usage(argv0);
+                nearT = v;
+                haveRange = true;
+                a += 2;
+            }
+        } else if (opt == "--normals") {
+            if (a + 1 >= nOpt) return usage(argv0);
+            normalsFile = argv[++a];
+        } else {
+            return usage(argv0);
+        }
     }
     try {
-        std::filesystem::path scenePath(argv[1]);
+        std::filesystem::path scenePath(argv[nOpt]);
         std::string text = readFile(scenePath);
         Scene scene;
         std::filesystem::path dir = scenePath.parent_path();
         Parser parser(tokenize(text), dir, scene);
         parser.parseAll();
         if (!scene.haveCamera) fail("scene has no PerspectiveCamera");
-        std::vector<V3> img = render(scene);
-        writeBmp(argv[2], scene.width, scene.height, img);
+        Aux aux;
+        std::vector<V3> img = render(scene, aux);
+        writeBmp(argv[nOpt + 1], scene.width, scene.height, img);
+        if (!depthFile.empty())
+            writeBmp(depthFile, scene.width, scene.height,
+                     depthImage(aux, haveRange, nearT, farT));
+        if (!normalsFile.empty())
+            writeBmp(normalsFile, scene.width, scene.height, normalImage(aux));
     } catch (const std::exception& e) {
         std::cerr << "reference_render: error: " << e.what() << "\n";
         return 1;
