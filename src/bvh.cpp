@@ -245,8 +245,8 @@ std::uint32_t collapse(const std::vector<BinaryNode>& binary, std::uint32_t b, s
     wide.emplace_back();
     for (int k = 0; k < BvhNode::kWidth; ++k) {
         for (int a = 0; a < 3; ++a) {
-            wide[index].lo[a][k] = k < count ? binary[members[k]].lo[a] : std::numeric_limits<float>::infinity();
-            wide[index].hi[a][k] = k < count ? binary[members[k]].hi[a] : -std::numeric_limits<float>::infinity();
+            wide[index].bounds[0][a][k] = k < count ? binary[members[k]].lo[a] : std::numeric_limits<float>::infinity();
+            wide[index].bounds[1][a][k] = k < count ? binary[members[k]].hi[a] : -std::numeric_limits<float>::infinity();
         }
         wide[index].child[k] = 0;
         wide[index].count[k] = 0;
@@ -271,9 +271,9 @@ Bounds3 Bvh::bounds() const {
     if (nodes_.empty() || exceedsFloat_) return b;
     const BvhNode& root = nodes_[0];
     for (int k = 0; k < BvhNode::kWidth; ++k) {
-        if (!(root.lo[0][k] <= root.hi[0][k])) continue;  // an empty lane
-        b.extend(Vec3{root.lo[0][k], root.lo[1][k], root.lo[2][k]});
-        b.extend(Vec3{root.hi[0][k], root.hi[1][k], root.hi[2][k]});
+        if (!(root.bounds[0][0][k] <= root.bounds[1][0][k])) continue;  // an empty lane
+        b.extend(Vec3{root.bounds[0][0][k], root.bounds[0][1][k], root.bounds[0][2][k]});
+        b.extend(Vec3{root.bounds[1][0][k], root.bounds[1][1][k], root.bounds[1][2][k]});
     }
     return b;
 }
@@ -344,8 +344,8 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
         BvhNode root{};
         for (int a = 0; a < 3; ++a)
             for (int k = 0; k < BvhNode::kWidth; ++k) {
-                root.lo[a][k] = k == 0 ? binary[0].lo[a] : INFINITY;
-                root.hi[a][k] = k == 0 ? binary[0].hi[a] : -INFINITY;
+                root.bounds[0][a][k] = k == 0 ? binary[0].lo[a] : INFINITY;
+                root.bounds[1][a][k] = k == 0 ? binary[0].hi[a] : -INFINITY;
             }
         root.child[0] = binary[0].first;
         root.count[0] = binary[0].count;

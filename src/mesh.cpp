@@ -8,14 +8,17 @@ bool Mesh::intersect(const Ray& ray, Hit& hit) const {
     const auto& v = data_.vertices;
     int nearest = -1;
     Real tMax = hit.t;
-    for (std::size_t i = 0; i < data_.faces.size(); ++i) {
-        const auto& f = data_.faces[i];
-        Real t = 0;
-        if (intersectTriangle(ray, v[f[0]], v[f[1]], v[f[2]], tMax, t)) {
-            tMax = t;
-            nearest = static_cast<int>(i);
+    const WatertightRay shear(ray.direction);
+    withPermutation(shear, [&]<int Kx, int Ky, int Kz>() {
+        for (std::size_t i = 0; i < data_.faces.size(); ++i) {
+            const auto& f = data_.faces[i];
+            Real t = 0;
+            if (intersectTriangle<Kx, Ky, Kz>(ray, shear, v[f[0]], v[f[1]], v[f[2]], tMax, t)) {
+                tMax = t;
+                nearest = static_cast<int>(i);
+            }
         }
-    }
+    });
     if (nearest < 0) return false;
     // The normal of the nearest face only: one normalization per ray, not per candidate.
     const auto& f = data_.faces[nearest];

@@ -40,18 +40,23 @@ Bounds3 MeshBvh::bounds() const {
 bool MeshBvh::intersect(const Ray& ray, Hit& hit) const {
     Real nearest = hit.t;
     const SlotTriangle* best = nullptr;
+    const WatertightRay shear(ray.direction);
     bvh_.traverse(ray, nearest, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
-        for (std::uint32_t slot = first; slot < first + count; ++slot) {
-            const SlotTriangle& tri = triangles_[slot];
-            // Once a face is found, an equal t may still win with a lower face index.
-            const Real bound = best ? nextUp(nearest) : nearest;
-            Real t = 0;
-            if (!intersectTriangle(ray, vertices_[tri.v0], vertices_[tri.v1], vertices_[tri.v2], bound, t)) continue;
-            if (!best || t < nearest || tri.face < best->face) {
-                nearest = t;
-                best = &tri;
+        withPermutation(shear, [&]<int Kx, int Ky, int Kz>() __attribute__((always_inline)) {
+            for (std::uint32_t slot = first; slot < first + count; ++slot) {
+                const SlotTriangle& tri = triangles_[slot];
+                // Once a face is found, an equal t may still win with a lower face index.
+                const Real bound = best ? nextUp(nearest) : nearest;
+                Real t = 0;
+                if (!intersectTriangle<Kx, Ky, Kz>(ray, shear, vertices_[tri.v0], vertices_[tri.v1],
+                                                   vertices_[tri.v2], bound, t))
+                    continue;
+                if (!best || t < nearest || tri.face < best->face) {
+                    nearest = t;
+                    best = &tri;
+                }
             }
-        }
+        });
     });
     if (!best) return false;
     const Vec3& v0 = vertices_[best->v0];

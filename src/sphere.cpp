@@ -7,7 +7,7 @@ namespace raycast {
 bool Sphere::intersect(const Ray& ray, Hit& hit) const {
     Real t = 0;
     if (!intersectSphere(ray, center_, radius_, hit.t, t)) return false;
-    hit = {t, (ray.at(t) - center_) / radius_, material_};
+    hit = {t, normalize(ray.at(t) - center_), material_};
     return true;
 }
 

@@ -15,6 +15,15 @@ namespace raycast {
 using Float4 = float __attribute__((vector_size(16)));
 using Mask4 = std::int32_t __attribute__((vector_size(16)));
 
+// Bit k set when lane k of `mask` is (all ones): one instruction on SSE.
+inline unsigned laneBits(Mask4 mask) {
+#if defined(__SSE__)
+    return static_cast<unsigned>(__builtin_ia32_movmskps(reinterpret_cast<Float4>(mask)));
+#else
+    return (mask[0] & 1u) | (mask[1] & 2u) | (mask[2] & 4u) | (mask[3] & 8u);
+#endif
+}
+
 // A four-wide node: the children's boxes in float, rounded outward from the
 // Real boxes (conservative for Real rays), laid out axis by axis so that one
 // ray meets all four boxes at once. A child is an inner node (count 0) or a
@@ -22,7 +31,7 @@ using Mask4 = std::int32_t __attribute__((vector_size(16)));
 // which no ray enters.
 struct alignas(16) BvhNode {
     static constexpr int kWidth = 4;
-    Float4 lo[3], hi[3];
+    Float4 bounds[2][3];  // [0]: the low faces, [1]: the high faces, per axis
     std::uint32_t child[kWidth];  // inner: node index; leaf: first slot
     std::uint32_t count[kWidth];  // primitives in a leaf child; 0 for an inner child
 };
@@ -40,6 +49,7 @@ struct RayBoxTest {
     Float4 inv[3];
     Float4 nearOrigin[3], farOrigin[3];
     bool negative[3];  // per axis: the ray enters through the box's hi face
+    int nearSide[3];   // per axis: the BvhNode::bounds side the ray enters by (1 when negative)
     bool flat[3];      // per axis: the direction component is zero
     bool anyFlat;
     // The ray's inverse or origin is beyond float's normal range (a Transform
@@ -52,6 +62,7 @@ struct RayBoxTest {
         for (int a = 0; a < 3; ++a) {
             const Real d = ray.direction[a];
             negative[a] = d < 0;  // -0 is flat, not negative
+            nearSide[a] = negative[a] ? 1 : 0;
             flat[a] = d == 0;
             const float inverse = flat[a] ? 0.0f : static_cast<float>(1 / d);
             // Round to nearest lands within half an ulp (2^-24 relative) of the
@@ -93,14 +104,15 @@ struct RayBoxTest {
         if (General && outOfRange) {
             // Met at distance 0, except the empty lanes (lo > hi) of a node.
             const Float4 zero{}, infinity = zero + std::numeric_limits<float>::infinity();
-            return node.lo[0] <= node.hi[0] ? zero : infinity;
+            return node.bounds[0][0] <= node.bounds[1][0] ? zero : infinity;
         }
-        Float4 nx = ((negative[0] ? node.hi[0] : node.lo[0]) - nearOrigin[0]) * inv[0];
-        Float4 ny = ((negative[1] ? node.hi[1] : node.lo[1]) - nearOrigin[1]) * inv[1];
-        Float4 nz = ((negative[2] ? node.hi[2] : node.lo[2]) - nearOrigin[2]) * inv[2];
-        Float4 fx = ((negative[0] ? node.lo[0] : node.hi[0]) - farOrigin[0]) * inv[0];
-        Float4 fy = ((negative[1] ? node.lo[1] : node.hi[1]) - farOrigin[1]) * inv[1];
-        Float4 fz = ((negative[2] ? node.lo[2] : node.hi[2]) - farOrigin[2]) * inv[2];
+        const int n0 = nearSide[0], n1 = nearSide[1], n2 = nearSide[2];
+        Float4 nx = (node.bounds[n0][0] - nearOrigin[0]) * inv[0];
+        Float4 ny = (node.bounds[n1][1] - nearOrigin[1]) * inv[1];
+        Float4 nz = (node.bounds[n2][2] - nearOrigin[2]) * inv[2];
+        Float4 fx = (node.bounds[1 - n0][0] - farOrigin[0]) * inv[0];
+        Float4 fy = (node.bounds[1 - n1][1] - farOrigin[1]) * inv[1];
+        Float4 fz = (node.bounds[1 - n2][2] - farOrigin[2]) * inv[2];
         const Float4 zero{}, limit = zero + bound;
         const Float4 infinity = zero + std::numeric_limits<float>::infinity();
         if (General && anyFlat) {
@@ -109,7 +121,7 @@ struct RayBoxTest {
             for (int a = 0; a < 3; ++a) {
                 if (!flat[a]) continue;
                 // nearOrigin and farOrigin bracket the origin (above, below).
-                const Mask4 inside = (node.lo[a] <= nearOrigin[a]) & (node.hi[a] >= farOrigin[a]);
+                const Mask4 inside = (node.bounds[0][a] <= nearOrigin[a]) & (node.bounds[1][a] >= farOrigin[a]);
                 *nears[a] = inside ? -infinity : infinity;
                 *fars[a] = inside ? infinity : -infinity;
             }
@@ -185,7 +197,7 @@ private:
                 const BvhNode& node = nodes_[current.index];
                 const Float4 tNear = test.template enter<General>(node, bound);
                 const Mask4 met = tNear <= (Float4{} + bound);
-                const unsigned bits = (met[0] & 1u) | (met[1] & 2u) | (met[2] & 4u) | (met[3] & 8u);
+                const unsigned bits = laneBits(met);
                 if (bits != 0 && (bits & (bits - 1)) == 0) {
                     // One child met, the usual case deep in the tree: go straight on.
                     const int k = std::countr_zero(bits);

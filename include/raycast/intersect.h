@@ -38,20 +38,38 @@ inline bool intersectSphere(const Ray& ray, const Vec3& center, Real radius, Rea
 // sharing an edge are computed from the same numbers and a ray through the edge
 // hits at least one of them. Edge functions of exactly zero count as inside.
 // Degenerate (zero projected area) triangles are never hit.
-inline bool intersectTriangle(const Ray& ray, const Vec3& v0, const Vec3& v1, const Vec3& v2, Real tMax, Real& t) {
-    const Vec3& d = ray.direction;
-    const Real ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-    int kz = ax > ay ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
-    int kx = kz == 2 ? 0 : kz + 1;
-    int ky = kx == 2 ? 0 : kx + 1;
-    if (d[kz] < 0) std::swap(kx, ky);  // keep the winding, hence the sign of det
-    const Real sz = 1 / d[kz];
-    const Real sx = d[kx] * sz, sy = d[ky] * sz;
+//
+// The shear depends on the ray only, so it is set up once per ray (the
+// paper's split): WatertightRay, then intersectTriangle per triangle. The
+// axis permutation is a template parameter, so the per-triangle code reads
+// fixed components; `permutation()` selects it, and every way of calling gives
+// the same bits.
+struct WatertightRay {
+    int kx, ky, kz;  // the axes that become x, y and z (z: the largest |d|)
+    Real sx, sy, sz;
 
+    explicit WatertightRay(const Vec3& d) {
+        const Real ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+        kz = ax > ay ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (d[kz] < 0) std::swap(kx, ky);  // keep the winding, hence the sign of det
+        sz = 1 / d[kz];
+        sx = d[kx] * sz;
+        sy = d[ky] * sz;
+    }
+    // 0..5: kz times 2, plus 1 when x and y were swapped.
+    int permutation() const { return 2 * kz + (kx != (kz == 2 ? 0 : kz + 1)); }
+};
+
+template <int Kx, int Ky, int Kz>
+inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const Vec3& v0, const Vec3& v1,
+                              const Vec3& v2, Real tMax, Real& t) {
     const Vec3 a = v0 - ray.origin, b = v1 - ray.origin, c = v2 - ray.origin;
-    const Real axs = a[kx] - sx * a[kz], ays = a[ky] - sy * a[kz];
-    const Real bxs = b[kx] - sx * b[kz], bys = b[ky] - sy * b[kz];
-    const Real cxs = c[kx] - sx * c[kz], cys = c[ky] - sy * c[kz];
+    const Real sx = shear.sx, sy = shear.sy;
+    const Real axs = a[Kx] - sx * a[Kz], ays = a[Ky] - sy * a[Kz];
+    const Real bxs = b[Kx] - sx * b[Kz], bys = b[Ky] - sy * b[Kz];
+    const Real cxs = c[Kx] - sx * c[Kz], cys = c[Ky] - sy * c[Kz];
 
     const Real u = cxs * bys - cys * bxs;
     const Real v = axs * cys - ays * cxs;
@@ -60,11 +78,33 @@ inline bool intersectTriangle(const Ray& ray, const Vec3& v0, const Vec3& v1, co
     const Real det = u + v + w;
     if (det == 0) return false;
 
-    const Real tScaled = (u * a[kz] + v * b[kz] + w * c[kz]) * sz;
+    const Real tScaled = (u * a[Kz] + v * b[Kz] + w * c[Kz]) * shear.sz;
     const Real hitT = tScaled / det;
     if (!(hitT > 0 && hitT < tMax)) return false;
     t = hitT;
     return true;
+}
+
+// Calls body.template operator()<Kx, Ky, Kz>() for the ray's permutation: one
+// switch per call, so that loops inside `body` run with fixed axes.
+template <typename Body>
+inline decltype(auto) withPermutation(const WatertightRay& shear, Body&& body) {
+    switch (shear.permutation()) {
+        case 0: return body.template operator()<1, 2, 0>();
+        case 1: return body.template operator()<2, 1, 0>();
+        case 2: return body.template operator()<2, 0, 1>();
+        case 3: return body.template operator()<0, 2, 1>();
+        case 4: return body.template operator()<0, 1, 2>();
+        default: return body.template operator()<1, 0, 2>();
+    }
+}
+
+// The single-triangle form, shear and all.
+inline bool intersectTriangle(const Ray& ray, const Vec3& v0, const Vec3& v1, const Vec3& v2, Real tMax, Real& t) {
+    const WatertightRay shear(ray.direction);
+    return withPermutation(shear, [&]<int Kx, int Ky, int Kz>() {
+        return intersectTriangle<Kx, Ky, Kz>(ray, shear, v0, v1, v2, tMax, t);
+    });
 }
 
 }  // namespace raycast

@@ -146,6 +146,18 @@ TEST(sphere_respects_the_hit_bound) {
     CHECK_EQ(h.material, 5);
 }
 
+TEST(sphere_normal_is_unit_length_seen_from_afar) {
+    // From 1e12 radii away the hit point carries an error of about 1e-4 radii,
+    // so (p - c) / r is off unit length by as much; the normal is normalized.
+    for (const Real distance : {Real(1e6), Real(1e9), Real(1e12)}) {
+        const Sphere s({0, 0, 0}, 1, 0);
+        Hit h;
+        CHECK(s.intersect(ray({0.3, 0.2, distance}, {0, 0, -1}), h));
+        const Real length = std::sqrt(dot(h.normal, h.normal));
+        CHECK_NEAR(length, 1, 1e-15);
+    }
+}
+
 // ---------------------------------------------------------------- Group
 
 TEST(group_keeps_the_nearest_hit_whatever_the_order) {
