@@ -20,3 +20,11 @@ add_test(NAME signal.interrupt
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
 add_subdirectory(stability)
 add_subdirectory(tiles)
+
+# Out of memory is a clear error (tests/oom). Sanitizer builds reserve vast
+# address ranges of their own, which an address-space limit would break.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_test(NAME oom.address_space_limit
+    COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/oom
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/oom/out_of_memory.cmake)
+endif()

@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+# An allocation failure is a clear error, not an abort: raycast runs under a
+# 100 MB address-space limit (ulimit -v) on scenes that need more, and must
+# exit 4 with "out of memory", leaving an existing output untouched and no
+# temporary file. A positive control renders a small scene under the same
+# limit, so that the limit itself is not what fails.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK}/out)
+set(limit_kb 100000)
+set(scene_head "PerspectiveCamera {\n center 0 0 10\n direction 0 0 -1\n up 0 1 0\n angle 30\n")
+string(CONCAT scene_tail "}\nLights {\n numLights 1\n DirectionalLight { direction 0 0 -1 color 1 1 1 }\n}\n"
+               "Materials {\n numMaterials 1\n Material { diffuseColor 1 0 0 }\n}\n"
+               "Group {\n numObjects 1\n MaterialIndex 0\n")
+# 2^28 pixels, the largest image allowed: 768 MiB of RGB bytes.
+file(WRITE ${WORK}/huge_image.txt "${scene_head} width 16384\n height 16384\n${scene_tail} Sphere { center 0 0 0 radius 1 }\n}\n")
+# Four million vertices: 96 MiB of coordinates.
+string(REPEAT "v 1 2 3\n" 4000000 vertices)
+file(WRITE ${WORK}/huge.obj "${vertices}v 0 0 0\nv 1 0 0\nf 4000001 4000002 1\n")
+set(mesh_scene "${scene_head} width 8\n height 8\n${scene_tail} TriangleMesh { obj_file huge.obj }\n}\n")
+file(WRITE ${WORK}/huge_mesh.txt "${mesh_scene}")
+file(WRITE ${WORK}/small.txt "${scene_head} width 8\n height 8\n${scene_tail} Sphere { center 0 0 0 radius 1 }\n}\n")
+
+function(run_limited scene out status_var errors_var)
+  execute_process(COMMAND bash -c "ulimit -v ${limit_kb} && exec \"$0\" --threads 2 \"$1\" \"$2\""
+                          ${RAYCAST} ${scene} ${out}
+                  RESULT_VARIABLE status ERROR_VARIABLE errors)
+  set(${status_var} ${status} PARENT_SCOPE)
+  set(${errors_var} "${errors}" PARENT_SCOPE)
+endfunction()
+
+run_limited(${WORK}/small.txt ${WORK}/out/small.bmp status errors)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "the positive control failed under the limit (${status}): ${errors}")
+endif()
+
+foreach(case huge_image huge_mesh)
+  set(out ${WORK}/out/${case}.bmp)
+  file(WRITE ${out} "existing image\n")
+  run_limited(${WORK}/${case}.txt ${out} status errors)
+  if(NOT status EQUAL 4)
+    message(FATAL_ERROR "${case}: exit ${status}, expected 4 (out of memory): ${errors}")
+  endif()
+  if(NOT errors MATCHES "^raycast: error: out of memory\n$")
+    message(FATAL_ERROR "${case}: stderr was\n${errors}\nexpected 'raycast: error: out of memory'")
+  endif()
+  file(READ ${out} kept)
+  if(NOT kept STREQUAL "existing image\n")
+    message(FATAL_ERROR "${case}: the existing output was changed")
+  endif()
+endforeach()
+file(GLOB left ${WORK}/out/*)
+list(LENGTH left count)
+if(NOT count EQUAL 3)
+  message(FATAL_ERROR "files left beside the outputs: ${left}")
+endif()
