@@ -24,6 +24,7 @@ add_library(raycast_lib STATIC
   src/memory.cpp
   src/mesh.cpp
   src/mesh_bvh.cpp
+  src/object3d.cpp
   src/obj_loader.cpp
   src/output_file.cpp
   src/parse_number.cpp
@@ -45,6 +46,18 @@ target_link_libraries(raycast_lib PUBLIC Threads::Threads)
 # No fused multiply-add contraction: the bytes of an image must not depend on the compiler's mood.
 target_compile_options(raycast_lib PUBLIC -ffp-contract=off)
 target_compile_options(raycast_lib PUBLIC -Wall -Wextra)
+# The packet traversal is as wide as the target's vectors (ray_packet.h):
+# 4 x 4 rays with AVX2 or AVX-512, 2 x 2 with SSE. ON compiles for this
+# machine's CPU; OFF gives a binary for any CPU of the architecture (and one
+# that valgrind, which lacks AVX-512, can run). The images are the same.
+option(RAYCAST_NATIVE "Compile for the building machine's CPU (-march=native)" ON)
+if(RAYCAST_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native RAYCAST_HAS_MARCH_NATIVE)
+  if(RAYCAST_HAS_MARCH_NATIVE)
+    target_compile_options(raycast_lib PUBLIC -march=native)
+  endif()
+endif()
 if(RAYCAST_REAL STREQUAL "float")
   target_compile_definitions(raycast_lib PUBLIC RAYCAST_REAL_FLOAT)
 elseif(NOT RAYCAST_REAL STREQUAL "double")

@@ -4,6 +4,7 @@
 #include "raycast/sampler.h"
 
 #include <algorithm>
+#include <bit>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -24,8 +25,10 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
     return traceRay(scene, objects, ray, hit);
 }
 
-Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit) {
-    if (!objects.intersect(ray, hit)) return scene.background;
+namespace {
+
+// The course's Phong sum over all lights at a found hit (no shadows).
+Vec3 shade(const Scene& scene, const Ray& ray, const Hit& hit) {
     const PhongMaterial& material = scene.materials[hit.material];
     const Vec3 point = ray.at(hit.t);
     const Vec3 toViewer = -normalize(ray.direction);
@@ -35,10 +38,22 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
     return color;
 }
 
+}  // namespace
+
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit) {
+    if (!objects.intersect(ray, hit)) return scene.background;
+    return shade(scene, ray, hit);
+}
+
 // Calls store(i, j, colour, hit of the first sample) once for every pixel of
 // `options.rows`, from `options.threads` threads; j counts from the first row.
+// Within a block, squares of pixels are traced as packets (ray_packet.h),
+// sample by sample; each pixel's samples are averaged in sample order, as a
+// pixel traced alone would average them.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
+    constexpr int kSquare = kPacketSide;
+    static_assert(kSquare * kSquare == kPacketSize, "a packet is a square of pixels");
     const PerspectiveCamera& camera = scene.camera;
     const RowRange rows = options.rows.value_or(RowRange{0, camera.height()});
     const int width = camera.width(), height = rows.size();
@@ -48,31 +63,45 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     std::atomic<int> nextBlock{0};
     std::atomic<int> doneBlocks{0};
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
-    auto pixel = [&](int i, int j, Hit& first) {
-        if (sampler.count() == 1) return traceRay(scene, objects, camera.generateRay(i, j), first);
-        // A running mean, m += (x - m) / k: equal samples give exactly that
-        // sample (a sum then a division drifts by an ulp, which truncating
-        // quantization can turn into a level).
-        Vec3 mean;
+    // The pixels of the square at (x0, y0): lane k is (x0 + k % side, y0 + k / side).
+    auto square = [&](int x0, int y0, int x1, int y1) {
+        LaneMask lanes = 0;
+        for (int k = 0; k < kPacketSize; ++k)
+            if (x0 + k % kSquare < x1 && y0 + k / kSquare < y1) lanes |= 1u << k;
+        RayPacket packet;
+        Hit first[kPacketSize];
+        Vec3 mean[kPacketSize];
         for (int s = 0; s < sampler.count(); ++s) {
-            Real dx = 0, dy = 0;
-            sampler.offset(i, j, s, dx, dy);
-            Hit hit;
-            const Vec3 sample = traceRay(scene, objects, camera.generateRay(i + dx, j + dy), s == 0 ? first : hit);
-            mean += (sample - mean) / Real(s + 1);
+            for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                const int i = x0 + k % kSquare, j = rows.begin + y0 + k / kSquare;
+                Real dx = 0, dy = 0;
+                if (sampler.count() > 1) sampler.offset(i, j, s, dx, dy);
+                packet.rays[k] = sampler.count() > 1 ? camera.generateRay(i + dx, j + dy) : camera.generateRay(i, j);
+            }
+            Hit hits[kPacketSize];
+            const LaneMask found = objects.intersectPacket(packet, lanes, hits);
+            for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                const Vec3 sample = (found >> k) & 1u ? shade(scene, packet.rays[k], hits[k]) : scene.background;
+                // A running mean, m += (x - m) / k: equal samples give exactly
+                // that sample (a sum then a division drifts by an ulp, which
+                // truncating quantization can turn into a level).
+                mean[k] = s == 0 ? sample : mean[k] + (sample - mean[k]) / Real(s + 1);
+                if (s == 0) first[k] = hits[k];
+            }
         }
-        return mean;
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            store(x0 + k % kSquare, y0 + k / kSquare, mean[k], first[k]);
+        }
     };
     auto work = [&] {
         for (int block = nextBlock++; block < blocks; block = nextBlock++) {
             const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
             const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
-            for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) {
-                    Hit first;
-                    const Vec3 colour = pixel(i, rows.begin + j, first);
-                    store(i, j, colour, first);
-                }
+            for (int y = y0; y < y1; y += kSquare)
+                for (int x = x0; x < x1; x += kSquare) square(x, y, x1, y1);
             ++doneBlocks;
         }
     };

@@ -1,6 +1,10 @@
 #include "raycast/scene_bvh.h"
 
 #include "raycast/plane.h"
+
+#include <bit>
+
+#include "raycast/bvh_packet.h"
 #include "raycast/sphere.h"
 #include "raycast/triangle.h"
 
@@ -54,17 +58,44 @@ std::size_t SceneBvh::nodeCount() const {
     return n;
 }
 
+namespace {
+
+// An instance earlier in the file wins a tie, as in the brute-force walk.
+Real searchBound(const Hit& best, int bestOrder, int fileOrder) {
+    return bestOrder >= 0 && fileOrder < bestOrder ? nextUp(best.t) : best.t;
+}
+
+}  // namespace
+
 void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const {
     Ray local = ray;
     for (const Transform* t : instance.chain) local = t->toObject(local);
     Hit candidate;
-    // An instance earlier in the file wins a tie, as in the brute-force walk.
-    candidate.t = bestOrder >= 0 && instance.fileOrder < bestOrder ? nextUp(best.t) : best.t;
+    candidate.t = searchBound(best, bestOrder, instance.fileOrder);
     if (!instance.object->intersect(local, candidate)) return;
     for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
         candidate.normal = (*t)->normalToWorld(candidate.normal);
     best = candidate;
     bestOrder = instance.fileOrder;
+}
+
+void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
+                          int* bestOrder) const {
+    RayPacket local;
+    Hit candidates[kPacketSize];
+    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+        const int k = std::countr_zero(rest);
+        local.rays[k] = packet.rays[k];
+        for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+        candidates[k].t = searchBound(best[k], bestOrder[k], instance.fileOrder);
+    }
+    for (LaneMask found = instance.object->intersectPacket(local, lanes, candidates); found != 0; found &= found - 1) {
+        const int k = std::countr_zero(found);
+        for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
+            candidates[k].normal = (*t)->normalToWorld(candidates[k].normal);
+        best[k] = candidates[k];
+        bestOrder[k] = instance.fileOrder;
+    }
 }
 
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
@@ -79,6 +110,26 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
         for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
     });
     return bestOrder >= 0;
+}
+
+LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    int bestOrder[kPacketSize];
+    std::fill(bestOrder, bestOrder + kPacketSize, -1);
+    for (const Instance& plane : planes_) testPacket(plane, packet, lanes, hits, bestOrder);
+    if (instances_.size() == 1) {
+        testPacket(instances_[0], packet, lanes, hits, bestOrder);
+    } else {
+        Real tMax[kPacketSize] = {};
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
+        top_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+            for (std::uint32_t slot = first; slot < first + count; ++slot) testPacket(instances_[slot], packet, active, hits, bestOrder);
+            for (LaneMask rest = active; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
+        });
+    }
+    LaneMask found = 0;
+    for (int k = 0; k < kPacketSize; ++k)
+        if (bestOrder[k] >= 0) found |= 1u << k;
+    return found & lanes;
 }
 
 }  // namespace raycast

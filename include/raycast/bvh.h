@@ -6,6 +6,7 @@
 
 #include "raycast/bounds.h"
 #include "raycast/ray.h"
+#include "raycast/ray_packet.h"
 #include "raycast/robust.h"
 
 namespace raycast {
@@ -176,6 +177,12 @@ public:
         else
             walk<false>(test, tMax, leaf);
     }
+
+    // The same for the rays of a packet, defined in bvh_packet.h: visits each
+    // leaf once, with the lanes whose rays meet its box at t <= tMax[k];
+    // `leaf(firstSlot, count, lanes)` may lower tMax[k] of those lanes.
+    template <typename Leaf>
+    void traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const;
 
 private:
     template <bool General, typename Leaf>

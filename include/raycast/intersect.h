@@ -45,9 +45,10 @@ inline bool intersectSphere(const Ray& ray, const Vec3& center, Real radius, Rea
 // fixed components; `permutation()` selects it, and every way of calling gives
 // the same bits.
 struct WatertightRay {
-    int kx, ky, kz;  // the axes that become x, y and z (z: the largest |d|)
-    Real sx, sy, sz;
+    int kx = 0, ky = 1, kz = 2;  // the axes that become x, y and z (z: the largest |d|)
+    Real sx = 0, sy = 0, sz = 0;
 
+    WatertightRay() = default;
     explicit WatertightRay(const Vec3& d) {
         const Real ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
         kz = ax > ay ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);

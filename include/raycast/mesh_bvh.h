@@ -8,6 +8,8 @@
 
 namespace raycast {
 
+struct WatertightRay;
+
 // A Mesh's triangles under a BVH. It reports exactly the hit Mesh::intersect
 // (brute force) reports: the same arithmetic per triangle, and among equal t
 // the lowest face index, as the brute-force loop's strict comparison gives.
@@ -15,6 +17,7 @@ class MeshBvh final : public Object3D {
 public:
     MeshBvh(const Mesh& mesh, int threads);
     bool intersect(const Ray& ray, Hit& hit) const override;
+    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
 
     Bounds3 bounds() const;
     std::size_t nodeCount() const { return bvh_.nodes().size(); }
@@ -26,6 +29,16 @@ private:
     struct SlotTriangle {
         std::uint32_t v0, v1, v2, face;
     };
+
+    // The nearest hit so far of one ray: its t and triangle (null: none yet).
+    struct Nearest {
+        Real t;
+        const SlotTriangle* triangle = nullptr;
+    };
+    // Tests the triangles of slots [first, first + count) against the ray.
+    void testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
+                   Nearest& nearest) const;
+    Hit hitOf(const Nearest& nearest) const;
 
     const std::vector<Vec3>& vertices_;
     int material_;

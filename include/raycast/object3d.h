@@ -1,6 +1,7 @@
 #pragma once
 #include "raycast/hit.h"
 #include "raycast/ray.h"
+#include "raycast/ray_packet.h"
 
 namespace raycast {
 
@@ -12,6 +13,10 @@ public:
     // Replaces `hit` and returns true when the ray meets this object at
     // 0 < t < hit.t; leaves it untouched otherwise.
     virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+    // The same for the rays of `lanes`, hits[k] for rays[k]: returns the lanes
+    // whose hit was replaced. Exactly what intersect() gives each ray alone;
+    // acceleration structures override it to walk their trees once per packet.
+    virtual LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const;
 };
 
 }  // namespace raycast

@@ -20,6 +20,7 @@ class SceneBvh final : public Object3D {
 public:
     SceneBvh(const Group& root, int threads);
     bool intersect(const Ray& ray, Hit& hit) const override;
+    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
 
     std::size_t objectCount() const { return instances_.size() + planes_.size(); }
     std::size_t triangleCount() const { return triangles_; }
@@ -36,6 +37,9 @@ private:
     Bounds3 worldBounds(const Instance& instance) const;
     // Tries one instance against the best hit so far (with its file order).
     void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
+    // The same for the rays of `lanes`, through the object's packet test.
+    void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
+                    int* bestOrder) const;
 
     std::vector<std::unique_ptr<MeshBvh>> meshes_;
     std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order

@@ -1,5 +1,5 @@
 // Property tests of the acceleration structures: for many rays, SceneBvh (the
-// four-wide BVH over instances and meshes) must report exactly the hit of
+// four-wide BVH over instances and meshes), alone and in packets, must report exactly the hit of
 // Group::intersect, the brute-force reference: the same found/not-found, the
 // same t and normal bit for bit, the same material (among equal t the first
 // object in file order, and within a mesh the lowest face index, wins).
@@ -9,6 +9,7 @@
 // be replayed as a one-line reproducer.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,17 +75,29 @@ std::string str(const Hit& h) {
     return std::string(buf) + str(h.normal) + " material=" + std::to_string(h.material);
 }
 
+// The last kPacketSize rays of a test: every compare() also casts them as a
+// packet (ray_packet.h), whose lanes then hold unrelated rays (mixed signs,
+// zero components, far and near ones side by side), and each lane must get
+// exactly the hit the same object gives that ray alone.
+struct PacketRing {
+    RayPacket packet;
+    LaneMask filled = 0;
+    int next = 0;
+};
+
 // Tallies the rays one test casts; prints the first few mismatches in full.
 struct Tally {
     const char* name;
-    long rays = 0, hits = 0, mismatches = 0, missingHits = 0;
+    long rays = 0, hits = 0, mismatches = 0, missingHits = 0, packetLanes = 0;
+    PacketRing ring;
     std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 
     explicit Tally(const char* n) : name(n) {}
     ~Tally() {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::printf("      %s: %ld rays, %ld hits, %ld mismatches, %ld required hits missing (%.2f s)\n", name, rays,
-                    hits, mismatches, missingHits, seconds);
+        std::printf("      %s: %ld rays, %ld hits, %ld mismatches, %ld required hits missing, %ld packet lanes "
+                    "(%.2f s)\n",
+                    name, rays, hits, mismatches, missingHits, packetLanes, seconds);
     }
 };
 
@@ -97,8 +110,45 @@ bool sameHit(const Hit& a, const Hit& b) {
            sameBits(a.normal.z, b.normal.z) && a.material == b.material;
 }
 
+void reportMismatch(Tally& tally, const std::string& message) {
+    if (tally.mismatches++ < kPrintLimit)
+        check::fail(__FILE__, __LINE__, message);
+    else
+        ++check::failures();
+}
+
+// Adds the ray to the tally's ring and, every fourth ray, casts the ring as a packet (now and
+// then without one lane, so that partial packets are tried too) and checks
+// every lane against the single-ray hit of the same object.
+void comparePacket(const Object3D& accelerated, const Ray& ray, Tally& tally) {
+    PacketRing& ring = tally.ring;
+    const int lane = ring.next;
+    ring.next = (ring.next + 1) % kPacketSize;
+    ring.packet.rays[lane] = ray;
+    ring.filled |= 1u << lane;
+    if (tally.rays % 4 != 0) return;  // each ray still rides in four packets
+    LaneMask lanes = ring.filled;
+    if (tally.rays % 3 == 0) lanes &= ~(1u << ((lane + 1 + tally.rays / 3) % kPacketSize));
+    Hit hits[kPacketSize];
+    const LaneMask found = accelerated.intersectPacket(ring.packet, lanes, hits);
+    if (found & ~lanes) reportMismatch(tally, std::string(tally.name) + ": a packet reports a hit in an unused lane");
+    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+        const int k = std::countr_zero(rest);
+        ++tally.packetLanes;
+        Hit alone;
+        const bool expected = accelerated.intersect(ring.packet.rays[k], alone);
+        const bool hit = (found >> k) & 1u;
+        if (hit == expected && (!hit || sameHit(alone, hits[k]))) continue;
+        reportMismatch(tally, std::string(tally.name) + ": lane " + std::to_string(k) + " of a packet differs from " +
+                                  "its single ray, origin " + str(ring.packet.rays[k].origin) + " direction " +
+                                  str(ring.packet.rays[k].direction) + "\n    alone:  " +
+                                  (expected ? "hit " + str(alone) : std::string("miss")) +
+                                  "\n    packet: " + (hit ? "hit " + str(hits[k]) : std::string("miss")));
+    }
+}
+
 // Casts `ray` through both paths from a default Hit and checks they agree
-// exactly. Returns the reference hit.
+// exactly, alone and in a packet. Returns the reference hit.
 Hit compare(const Object3D& reference, const Object3D& accelerated, const Ray& ray, Tally& tally,
             const char* what = "") {
     Hit expected, actual;
@@ -118,6 +168,7 @@ Hit compare(const Object3D& reference, const Object3D& accelerated, const Ray& r
             ++check::failures();
         }
     }
+    comparePacket(accelerated, ray, tally);
     return expected;
 }
 

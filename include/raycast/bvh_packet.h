@@ -1,0 +1,145 @@
+#pragma once
+// Bvh::traversePacket: a packet of rays walks the tree together, a ray per
+// SIMD lane of each box test. Every ray visits every leaf its own RayBoxTest
+// would accept (the lanes compute the very same distances), so each gets its
+// single-ray answer: nearest hit with a fixed tie-break does not depend on the
+// order in which leaves come.
+#include <bit>
+#include <cstring>
+
+#include "raycast/bvh.h"
+
+namespace raycast {
+
+using FloatP = float __attribute__((vector_size(4 * kPacketSize)));
+using MaskP = std::int32_t __attribute__((vector_size(4 * kPacketSize)));
+
+// Bit k set when lane k of `mask` is set.
+inline LaneMask lanesSet(const MaskP& mask) {
+    LaneMask bits = 0;
+    for (int q = 0; q < kPacketSize / 4; ++q) {
+        Mask4 part;
+        std::memcpy(&part, reinterpret_cast<const char*>(&mask) + sizeof(Mask4) * q, sizeof part);
+        bits |= laneBits(part) << (4 * q);
+    }
+    return bits;
+}
+
+// RayBoxTest, a ray per lane. A box's low face is always met with the origin
+// bracketed from above and its high face from below, whichever of the two is
+// the near one, so the lanes need no per-ray choice and compute RayBoxTest's
+// own distances. Rays RayBoxTest would send down its general path (a zero
+// direction component, values beyond float's range) are not `usable`: they
+// are traced alone.
+struct PacketBoxTest {
+    FloatP inv[3];
+    FloatP originAbove[3], originBelow[3];
+    LaneMask usable = 0;
+
+    PacketBoxTest(const RayPacket& packet, LaneMask lanes, double reach, bool exceedsFloat) {
+        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
+        for (int k = 0; k < kPacketSize; ++k) {
+            const bool inUse = (lanes >> k) & 1u;
+            const RayBoxTest test(packet.rays[inUse ? k : std::countr_zero(lanes)]);
+            const bool general = test.anyFlat || test.outOfRange || exceedsFloat ||
+                                 (reach + test.largestOrigin) * test.largestInverse > kLargestDistance;
+            if (inUse && !general) usable |= 1u << k;
+            for (int a = 0; a < 3; ++a) {
+                inv[a][k] = test.inv[a][0];
+                originAbove[a][k] = test.negative[a] ? test.farOrigin[a][0] : test.nearOrigin[a][0];
+                originBelow[a][k] = test.negative[a] ? test.nearOrigin[a][0] : test.farOrigin[a][0];
+            }
+        }
+    }
+
+    // Entry distances into child `c` of `node` per lane; +infinity for a miss.
+    // (Results by reference: a 64-byte vector by value has no stable ABI.)
+    void enter(const BvhNode& node, int c, const FloatP& bound, FloatP& entry) const {
+        constexpr float grow = 1 + 2 * gammaFloat(3);
+        FloatP nearT{}, farT = bound;
+        for (int a = 0; a < 3; ++a) {
+            const FloatP toLow = (node.bounds[0][a][c] - originAbove[a]) * inv[a];
+            const FloatP toHigh = (node.bounds[1][a][c] - originBelow[a]) * inv[a];
+            const MaskP lowIsNear = toLow < toHigh;
+            const FloatP nearA = lowIsNear ? toLow : toHigh, farA = lowIsNear ? toHigh : toLow;
+            nearT = nearA > nearT ? nearA : nearT;
+            farT = farA < farT ? farA : farT;
+        }
+        const FloatP infinity = FloatP{} + std::numeric_limits<float>::infinity();
+        entry = nearT <= farT * grow ? nearT : infinity;
+    }
+};
+
+template <typename Leaf>
+void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const {
+    if (nodes_.empty() || lanes == 0) return;
+    const PacketBoxTest test(packet, lanes, reach_, exceedsFloat_);
+    for (LaneMask alone = lanes & ~test.usable; alone != 0; alone &= alone - 1) {
+        const int k = std::countr_zero(alone);
+        traverse(packet.rays[k], tMax[k], [&](std::uint32_t first, std::uint32_t count) { leaf(first, count, 1u << k); });
+    }
+    if (test.usable == 0) return;
+
+    // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
+    // distance) for lanes outside the walk.
+    FloatP bound = FloatP{} - 1;
+    const auto refresh = [&](LaneMask changed) {
+        for (; changed != 0; changed &= changed - 1) {
+            const int k = std::countr_zero(changed);
+            bound[k] = RayBoxTest::searchBound(tMax[k]);
+        }
+    };
+    refresh(test.usable);
+
+    struct Pending {
+        FloatP tNear;
+        std::uint32_t index, count;  // a node (count 0) or a leaf's slots
+        float key;                   // the distance that orders siblings
+    };
+    Pending stack[kStackSize];
+    int top = 0;
+    Pending current{FloatP{}, 0, 0, 0.0f};
+    for (;;) {
+        if (current.count > 0) {
+            const LaneMask active = lanesSet(current.tNear <= bound);
+            if (active != 0) {
+                leaf(current.index, current.count, active);
+                refresh(active);
+            }
+        } else {
+            const BvhNode& node = nodes_[current.index];
+            Pending met[BvhNode::kWidth];
+            int metCount = 0;
+            for (int c = 0; c < BvhNode::kWidth; ++c) {
+                if (!(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
+                FloatP tNear;
+                test.enter(node, c, bound, tNear);
+                const LaneMask lanesIn = lanesSet(tNear <= bound);
+                if (lanesIn == 0) continue;
+                // Siblings are ordered by one ray's distance, the first lane's in.
+                met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
+            }
+            if (metCount == 1) {
+                current = met[0];
+                continue;
+            }
+            // Push farthest first, so that the nearest pops next.
+            const int base = top;
+            for (int m = 0; m < metCount; ++m) {
+                int at = top++;
+                while (at > base && stack[at - 1].key < met[m].key) {
+                    stack[at] = stack[at - 1];
+                    --at;
+                }
+                stack[at] = met[m];
+            }
+        }
+        // Pop, skipping what hits found since the push have put out of reach.
+        do {
+            if (top == 0) return;
+            current = stack[--top];
+        } while (lanesSet(current.tNear <= bound) == 0);
+    }
+}
+
+}  // namespace raycast

@@ -1,0 +1,16 @@
+#include "raycast/object3d.h"
+
+#include <bit>
+
+namespace raycast {
+
+LaneMask Object3D::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    LaneMask found = 0;
+    for (; lanes != 0; lanes &= lanes - 1) {
+        const int k = std::countr_zero(lanes);
+        if (intersect(packet.rays[k], hits[k])) found |= 1u << k;
+    }
+    return found;
+}
+
+}  // namespace raycast
