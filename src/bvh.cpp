@@ -4,6 +4,8 @@
 #include <array>
 #include <bit>
 #include <future>
+#include <memory>
+#include <span>
 #include <thread>
 
 #include "raycast/memory.h"
@@ -30,16 +32,23 @@ struct BinaryNode {
     std::uint32_t count;  // 0 for an inner node
 };
 
+// The x, y and z lanes, the fourth set to zero by bits, not arithmetic: read
+// as a float, a PrimRef's index lane is mostly a denormal, and arithmetic on
+// denormals is slow on many CPUs (it cost the build a third of its time).
+Float4 xyz(Float4 v) { return reinterpret_cast<Float4>(reinterpret_cast<Mask4>(v) & Mask4{-1, -1, -1, 0}); }
+
 // A primitive's box in float, already rounded outward, with the primitive's
 // index in the unused fourth lane of `lo` (as Embree's PrimRef does): the
 // build moves these 32 bytes, not indices into another array. The fourth lane
-// of `hi` holds the bin of the split being made.
+// of `hi` is zero.
 struct PrimRef {
     Float4 lo, hi;
     std::uint32_t index() const { return std::bit_cast<std::uint32_t>(lo[3]); }
     // The centroid, halved before the sum so that boxes reaching the largest
     // floats do not overflow.
-    Float4 centroid() const { return lo * 0.5f + hi * 0.5f; }
+    // (The index lane is zeroed first: read as a float it is mostly a
+    // denormal, which would make every centroid slow on some CPUs.)
+    Float4 centroid() const { return xyz(lo) * 0.5f + hi * 0.5f; }
 };
 
 Float4 min4(Float4 a, Float4 b) { return a < b ? a : b; }
@@ -57,7 +66,7 @@ struct Box {
     void extend(Float4 point) { extend(point, point); }
     float area() const {
         if (lo[0] > hi[0]) return 0;
-        const Float4 d = hi - lo;
+        const Float4 d = xyz(hi) - xyz(lo);
         return 2 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]);
     }
 };
@@ -74,7 +83,7 @@ struct Range {
 class Builder {
 public:
     // Subtrees are handed to new threads down to `spawnDepth` only.
-    Builder(std::vector<PrimRef>& prims, int spawnDepth) : prims_(prims), spawnDepth_(spawnDepth) {}
+    Builder(std::span<PrimRef> prims, int spawnDepth) : prims_(prims), spawnDepth_(spawnDepth) {}
 
     // Fills nodes[slot] with the subtree over `range`, appending its
     // descendants to `nodes` in depth-first order.
@@ -141,16 +150,15 @@ private:
 
         const float origin = centroids.lo[axis];
         const float scale = kBins / extent;
-        auto binOf = [&](const PrimRef& p) {
-            const int b = static_cast<int>((p.centroid()[axis] - origin) * scale);
+        auto binOf = [&](Float4 centroid) {
+            const int b = static_cast<int>((centroid[axis] - origin) * scale);
             return std::clamp(b, 0, kBins - 1);
         };
         std::array<Box, kBins> binBounds;
         std::array<std::uint32_t, kBins> binCounts{};
         for (std::uint32_t i = range.begin; i < range.end; ++i) {
-            PrimRef& p = prims_[i];
-            const int b = binOf(p);
-            p.hi[3] = static_cast<float>(b);  // the spare lane remembers the bin for the partition
+            const PrimRef& p = prims_[i];
+            const int b = binOf(p.centroid());
             binBounds[b].extend(p.lo, p.hi);
             ++binCounts[b];
         }
@@ -185,13 +193,22 @@ private:
         if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return false;
         if (bestBin < 0) return medianSplit(range, axis, first, second);
 
-        // Partition in place (Hoare), gathering each side's centroid box on the way.
+        // Partition in place (Hoare), gathering each side's centroid box on the
+        // way; the bins are computed again rather than stored (a write to every
+        // PrimRef would cost more than the arithmetic).
         Box leftCentroids, rightCentroids;
-        const auto splitBin = static_cast<float>(bestBin);
         std::uint32_t i = range.begin, j = range.end;
         while (true) {
-            while (i < j && prims_[i].hi[3] < splitBin) leftCentroids.extend(prims_[i++].centroid());
-            while (i < j && prims_[j - 1].hi[3] >= splitBin) rightCentroids.extend(prims_[--j].centroid());
+            for (; i < j; ++i) {
+                const Float4 c = prims_[i].centroid();
+                if (binOf(c) >= bestBin) break;
+                leftCentroids.extend(c);
+            }
+            for (; i < j; --j) {
+                const Float4 c = prims_[j - 1].centroid();
+                if (binOf(c) < bestBin) break;
+                rightCentroids.extend(c);
+            }
             if (i >= j) break;
             std::swap(prims_[i], prims_[j - 1]);
         }
@@ -214,7 +231,7 @@ private:
         return true;
     }
 
-    std::vector<PrimRef>& prims_;
+    std::span<PrimRef> prims_;
     int spawnDepth_;
 };
 
@@ -280,9 +297,11 @@ Bounds3 Bvh::bounds() const {
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     if (count == 0) return;
-    std::vector<PrimRef> prims;
-    reserveLarge(prims, count);
-    prims.resize(count);
+    // Not value-initialized: the threads below write every PrimRef first, and
+    // so fault its pages in on all cores rather than in one memset.
+    const auto primStorage = std::make_unique_for_overwrite<PrimRef[]>(count);
+    adviseHugePages(primStorage.get(), count * sizeof(PrimRef));
+    const std::span<PrimRef> prims(primStorage.get(), count);
     // The PrimRefs, and the root's two boxes, in chunks on all threads.
     struct Chunk {
         Box bounds, centroids;
@@ -332,13 +351,14 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     std::vector<BinaryNode> binary;
     reserveLarge(binary, 2 * count);
     binary.resize(1);
+    // A few subtrees per thread, so that uneven splits still keep every core busy.
     int spawnDepth = 0;
     while ((1 << spawnDepth) < threads) ++spawnDepth;
+    if (threads > 1) spawnDepth += 2;
     Builder builder(prims, spawnDepth);
     builder.build(binary, 0, whole, 0);
     reserveLarge(order_, count);
     for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
-    prims = {};
     if (binary[0].count > 0) {
         // A single leaf: a wide root with one child.
         BvhNode root{};

@@ -47,13 +47,11 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 
 // Calls store(i, j, colour, hit of the first sample) once for every pixel of
 // `options.rows`, from `options.threads` threads; j counts from the first row.
-// Within a block, squares of pixels are traced as packets (ray_packet.h),
+// Within a block, rectangles of pixels are traced as packets (ray_packet.h),
 // sample by sample; each pixel's samples are averaged in sample order, as a
 // pixel traced alone would average them.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
-    constexpr int kSquare = kPacketSide;
-    static_assert(kSquare * kSquare == kPacketSize, "a packet is a square of pixels");
     const PerspectiveCamera& camera = scene.camera;
     const RowRange rows = options.rows.value_or(RowRange{0, camera.height()});
     const int width = camera.width(), height = rows.size();
@@ -63,18 +61,18 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     std::atomic<int> nextBlock{0};
     std::atomic<int> doneBlocks{0};
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
-    // The pixels of the square at (x0, y0): lane k is (x0 + k % side, y0 + k / side).
-    auto square = [&](int x0, int y0, int x1, int y1) {
+    // The pixels of the packet at (x0, y0): lane k is (x0 + k % width, y0 + k / width).
+    auto packetAt = [&](int x0, int y0, int x1, int y1) {
         LaneMask lanes = 0;
         for (int k = 0; k < kPacketSize; ++k)
-            if (x0 + k % kSquare < x1 && y0 + k / kSquare < y1) lanes |= 1u << k;
+            if (x0 + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1) lanes |= 1u << k;
         RayPacket packet;
         Hit first[kPacketSize];
         Vec3 mean[kPacketSize];
         for (int s = 0; s < sampler.count(); ++s) {
             for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
                 const int k = std::countr_zero(rest);
-                const int i = x0 + k % kSquare, j = rows.begin + y0 + k / kSquare;
+                const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
                 Real dx = 0, dy = 0;
                 if (sampler.count() > 1) sampler.offset(i, j, s, dx, dy);
                 packet.rays[k] = sampler.count() > 1 ? camera.generateRay(i + dx, j + dy) : camera.generateRay(i, j);
@@ -93,15 +91,15 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         }
         for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
             const int k = std::countr_zero(rest);
-            store(x0 + k % kSquare, y0 + k / kSquare, mean[k], first[k]);
+            store(x0 + k % kPacketWidth, y0 + k / kPacketWidth, mean[k], first[k]);
         }
     };
     auto work = [&] {
         for (int block = nextBlock++; block < blocks; block = nextBlock++) {
             const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
             const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
-            for (int y = y0; y < y1; y += kSquare)
-                for (int x = x0; x < x1; x += kSquare) square(x, y, x1, y1);
+            for (int y = y0; y < y1; y += kPacketHeight)
+                for (int x = x0; x < x1; x += kPacketWidth) packetAt(x, y, x1, y1);
             ++doneBlocks;
         }
     };

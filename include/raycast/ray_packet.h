@@ -8,15 +8,17 @@ namespace raycast {
 // Primary rays of neighbouring pixels run nearly parallel through the same
 // BVH nodes, so a packet of them walks a tree together (bvh_packet.h). Each
 // ray still gets exactly the answer it would get alone.
-// A square of pixels, as wide as a vector of floats: 4 x 4 where the target
-// has 256- or 512-bit vectors (AVX2, AVX-512), 2 x 2 for 128-bit ones (SSE,
-// NEON). The size changes the speed only, never an image byte.
-#if defined(__AVX2__)
-constexpr int kPacketSize = 16;
+// A rectangle of pixels, a ray per float of the target's vectors: 4 x 4 with
+// AVX-512, 4 x 2 with AVX2, 2 x 2 with 128-bit vectors (SSE, NEON). The size
+// changes the speed only, never an image byte.
+#if defined(__AVX512F__)
+constexpr int kPacketWidth = 4, kPacketHeight = 4;
+#elif defined(__AVX2__)
+constexpr int kPacketWidth = 4, kPacketHeight = 2;
 #else
-constexpr int kPacketSize = 4;
+constexpr int kPacketWidth = 2, kPacketHeight = 2;
 #endif
-constexpr int kPacketSide = kPacketSize == 16 ? 4 : 2;
+constexpr int kPacketSize = kPacketWidth * kPacketHeight;
 using LaneMask = std::uint32_t;  // bit k: lane k
 static_assert(kPacketSize <= 32, "a LaneMask holds a bit per lane");
 
