@@ -764,7 +764,7 @@ done
 if ((${#testcases[@]})); then
     # what starting any process costs here, measured the way the testcases are
     pairs=()
-    for ((k = 1; k <= 11; k++)); do t0=$EPOCHREALTIME; (exec /bin/true); pairs+=("$t0" "$EPOCHREALTIME"); done
+    for ((k = 1; k <= 11; k++)); do t0=$EPOCHREALTIME; /bin/true; pairs+=("$t0" "$EPOCHREALTIME"); done
     echo "# process_start_ms: $(py elapsed-ms "${pairs[@]}")" >>"$RAW"
     note "course testcases (1 warm-up run for the peak RSS + $TESTCASE_RUNS timed runs each, round robin)"
     declare -A tc_ok
@@ -784,10 +784,14 @@ if ((${#testcases[@]})); then
             LOG=$OUT/logs/$name.$k
             # started directly (no /usr/bin/time, no timeout: they would add their own start-up
             # to a time of a few ms); the warm-up run above has shown that it terminates
+            # and from the testcase's folder, entered before the clock starts: between T0 and
+            # T1 there is only bash's fork and exec of raycast itself (no subshell, no dirname)
             RC=0
+            cd "${f%/*}"
             T0=$EPOCHREALTIME
-            (cd "$(dirname "$f")" && exec "$RAYCAST" "${tc_opts[@]}" "$f" "$OUT/out/$name.bmp") >"$LOG.out" 2>"$LOG.err" || RC=$?
+            "$RAYCAST" "${tc_opts[@]}" "$f" "$OUT/out/$name.bmp" >"$LOG.out" 2>"$LOG.err" || RC=$?
             T1=$EPOCHREALTIME
+            cd "$ROOT"
             record "$f" kind=testcase scene="$name" prog=raycast k="$k" >/dev/null
             line+=" ${name%%_*}"
         done
