@@ -151,7 +151,6 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
                                                              fileNames[0] + ": the tiles are not from one render");
     };
     const auto sizeOf = [](const TileFile& t) { return std::to_string(t.width) + " " + std::to_string(t.height); };
-    std::vector<int> owner(static_cast<std::size_t>(first.tile.count), -1);
     for (std::size_t i = 0; i < tiles.size(); ++i) {
         const TileFile& t = tiles[i];
         if (t.scene != first.scene) differs(i, kSceneLine, "the scene fingerprint", t.scene, first.scene);
@@ -160,21 +159,34 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
             differs(i, kSizeLine, "the image size", sizeOf(t), sizeOf(first));
         if (t.tile.count != first.tile.count)
             differs(i, kTileLine, "the tile count", std::to_string(t.tile.count), std::to_string(first.tile.count));
-        int& seen = owner[static_cast<std::size_t>(t.tile.index)];
-        if (seen >= 0)
-            throw InputError(FileLoc{fileNames[i], kTileLine, 1},
-                             "tile " + std::to_string(t.tile.index) + "/" + std::to_string(t.tile.count) +
-                                 " overlaps: it is also in " + fileNames[static_cast<std::size_t>(seen)]);
-        seen = static_cast<int>(i);
     }
-    std::string missing;
-    int missingCount = 0;
-    for (std::size_t k = 0; k < owner.size(); ++k)
-        if (owner[k] < 0 && ++missingCount <= 10) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
-    if (missingCount > 0)
+    // By index (argument order among equals), without a table as long as the
+    // tile count: a tiny forged file may claim 2^28 tiles.
+    std::vector<std::size_t> byIndex(tiles.size());
+    for (std::size_t i = 0; i < byIndex.size(); ++i) byIndex[i] = i;
+    std::stable_sort(byIndex.begin(), byIndex.end(),
+                     [&](std::size_t a, std::size_t b) { return tiles[a].tile.index < tiles[b].tile.index; });
+    for (std::size_t n = 1; n < byIndex.size(); ++n)
+        if (tiles[byIndex[n]].tile.index == tiles[byIndex[n - 1]].tile.index) {
+            const TileFile& t = tiles[byIndex[n]];
+            throw InputError(FileLoc{fileNames[byIndex[n]], kTileLine, 1},
+                             "tile " + std::to_string(t.tile.index) + "/" + std::to_string(t.tile.count) +
+                                 " overlaps: it is also in " + fileNames[byIndex[n - 1]]);
+        }
+    const long long missingCount = static_cast<long long>(first.tile.count) - static_cast<long long>(tiles.size());
+    if (missingCount > 0) {
+        std::string missing;
+        int listed = 0, expected = 0;
+        for (std::size_t n = 0; n <= byIndex.size() && listed < 10; ++n) {
+            const int next = n < byIndex.size() ? tiles[byIndex[n]].tile.index : first.tile.count;
+            for (; expected < next && listed < 10; ++expected, ++listed)
+                missing += (missing.empty() ? "" : ", ") + std::to_string(expected);
+            expected = next + 1;
+        }
         throw Error(ExitCode::Input, "error: incomplete: " + std::to_string(missingCount) + " of " +
                                          std::to_string(first.tile.count) + " tiles missing (" + missing +
-                                         (missingCount > 10 ? ", ..." : "") + ")");
+                                         (missingCount > listed ? ", ..." : "") + ")");
+    }
 
     RgbImage image{first.width, first.height, std::vector<std::uint8_t>(3 * std::size_t(first.width) * first.height)};
     for (const TileFile& t : tiles) {

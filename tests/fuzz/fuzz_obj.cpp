@@ -5,7 +5,8 @@
 // parses must have faces, all indices in range and no zero-area face; then a
 // few rays aimed at face centroids from outside the mesh's box must meet the
 // same Hit (found, t, normal, material) through Mesh::intersect (brute force)
-// and through a MeshBvh; otherwise __builtin_trap(). No file is read.
+// and through a MeshBvh, and the same again cast as packets; otherwise
+// __builtin_trap(). No file is read.
 //
 // And a differential check of the number fast path: the first words of the
 // input are read as a vertex coordinate by `v X 0 0` (the fast path, Clinger's
@@ -20,11 +21,13 @@
 #include <cstring>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "raycast/error.h"
 #include "raycast/mesh.h"
 #include "raycast/mesh_bvh.h"
 #include "raycast/obj_loader.h"
+#include "packet_check.h"
 
 namespace {
 
@@ -108,12 +111,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto& v = mesh.data().vertices;
     const auto& fs = mesh.data().faces;
     const std::size_t samples = std::min<std::size_t>(fs.size(), 8);
+    std::vector<raycast::Ray> cast;
     for (std::size_t s = 0; s < samples; ++s) {
         const auto& f = fs[s * fs.size() / samples];
         const Vec3 target = (v[f[0]] + v[f[1]] + v[f[2]]) / Real(3);
         for (const Vec3& origin : origins) {
             const raycast::Ray ray{origin, target - origin};
             if (!raycast::isFinite(ray.origin) || !raycast::isFinite(ray.direction)) continue;
+            cast.push_back(ray);
             raycast::Hit brute, fast;
             const bool hitBrute = mesh.intersect(ray, brute);
             const bool hitFast = bvh.intersect(ray, fast);
@@ -131,5 +136,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             }
         }
     }
+    fuzzcheck::checkPackets(bvh, cast);
     return 0;
 }

@@ -5,7 +5,8 @@
 // a bug. A scene that parses is then traced for a 5x5 grid of pixels (never at
 // its own resolution, which may be 2^28 pixels), once through the brute-force
 // Group and once through a SceneBvh, and the two must agree on every Hit
-// (found, t, normal, material) and every colour; otherwise __builtin_trap().
+// (found, t, normal, material) and every colour; cast as packets, every lane
+// must get the SceneBvh's single-ray hit; otherwise __builtin_trap().
 //
 // Files: `TriangleMesh { obj_file PATH }` reads PATH, so a fuzzed scene could
 // name any file. The parser's scene folder is a fresh temporary folder that
@@ -27,11 +28,13 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "raycast/error.h"
 #include "raycast/renderer.h"
 #include "raycast/scene_bvh.h"
 #include "raycast/scene_parser.h"
+#include "packet_check.h"
 
 #ifndef RAYCAST_SOURCE_DIR
 #define RAYCAST_SOURCE_DIR "."
@@ -135,9 +138,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // Corners, centre and the quarters between them: 25 pixels at most.
     const int xs[5] = {0, w / 4, w / 2, (3 * w) / 4, w - 1};
     const int ys[5] = {0, h / 4, h / 2, (3 * h) / 4, h - 1};
+    std::vector<raycast::Ray> cast;
     for (const int i : xs)
         for (const int j : ys) {
             const raycast::Ray ray = scene.camera.generateRay(i, j);
+            cast.push_back(ray);
             raycast::Hit brute, fast;
             const bool hitBrute = scene.group->intersect(ray, brute);
             const bool hitFast = bvh.intersect(ray, fast);
@@ -155,5 +160,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 __builtin_trap();
             }
         }
+    // As packets of those rays, and of the square of pixels the renderer
+    // would cast at the image centre.
+    fuzzcheck::checkPackets(bvh, cast);
+    cast.clear();
+    for (int k = 0; k < raycast::kPacketSize; ++k)
+        cast.push_back(scene.camera.generateRay(std::min(w - 1, w / 2 + k % raycast::kPacketWidth),
+                                                std::min(h - 1, h / 2 + k / raycast::kPacketWidth)));
+    fuzzcheck::checkPackets(bvh, cast);
     return 0;
 }

@@ -141,6 +141,14 @@ TEST(merge_refuses_anything_but_one_complete_render) {
     CHECK(refused(otherCount));
 }
 
+TEST(a_forged_tile_count_is_refused_without_a_table_of_that_size) {
+    // One row of a 2^28-row image: a 3-byte tile that claims 2^28 tiles.
+    const int height = 1 << 28;
+    const TileFile tile = makeTile(1, height, {0, height});
+    CHECK_EQ(tile.band.rgb.size(), std::size_t(3));
+    CHECK_THROWS(mergeTiles({tile}, {"t"}), Error, "incomplete: 268435455 of 268435456 tiles missing (1, 2, 3");
+}
+
 TEST(fingerprints_tell_contents_and_their_order_apart) {
     auto of = [](const std::vector<std::string>& contents) {
         Fingerprint fingerprint;

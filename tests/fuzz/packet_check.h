@@ -1,0 +1,51 @@
+#pragma once
+// Shared by the fuzz targets: rays cast as packets (ray_packet.h) must get
+// exactly the hits the same object gives each ray alone.
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "raycast/object3d.h"
+
+namespace fuzzcheck {
+
+inline bool sameBits(raycast::Real a, raycast::Real b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Casts `rays` in packets of raycast::kPacketSize (the last one partial) and
+// traps on the first lane whose hit differs from the single-ray hit.
+inline void checkPackets(const raycast::Object3D& object, const std::vector<raycast::Ray>& rays) {
+    using namespace raycast;
+    for (std::size_t first = 0; first < rays.size(); first += kPacketSize) {
+        RayPacket packet;
+        LaneMask lanes = 0;
+        for (int k = 0; k < kPacketSize && first + k < rays.size(); ++k) {
+            packet.rays[k] = rays[first + k];
+            lanes |= 1u << k;
+        }
+        Hit hits[kPacketSize];
+        const LaneMask found = object.intersectPacket(packet, lanes, hits);
+        if (found & ~lanes) __builtin_trap();
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            Hit alone;
+            const bool hit = object.intersect(packet.rays[k], alone);
+            const bool packetHit = (found >> k) & 1u;
+            if (hit == packetHit && (!hit || (sameBits(alone.t, hits[k].t) && sameBits(alone.normal.x, hits[k].normal.x) &&
+                                              sameBits(alone.normal.y, hits[k].normal.y) &&
+                                              sameBits(alone.normal.z, hits[k].normal.z) &&
+                                              alone.material == hits[k].material)))
+                continue;
+            const Ray& r = packet.rays[k];
+            std::fprintf(stderr,
+                         "fuzz: lane %d of a packet differs from its single ray (%.17g %.17g %.17g) + t (%.17g %.17g "
+                         "%.17g): alone found %d t %.17g, packet found %d t %.17g\n",
+                         k, r.origin.x, r.origin.y, r.origin.z, r.direction.x, r.direction.y, r.direction.z, hit,
+                         alone.t, packetHit, hits[k].t);
+            __builtin_trap();
+        }
+    }
+}
+
+}  // namespace fuzzcheck
