@@ -61,6 +61,12 @@ foreach(name scene01_basic scene06_bunny_1k scene09_transforms)
             "-DARGS=--spp;1" -DSCENE=${scene} -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/${name}.bmp
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp1.bmp -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=${golden_fraction}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render_and_compare.cmake)
+  # Packets of jittered rays through the BVHs against every primitive, ray by ray.
+  add_test(NAME spp.${name}.5.bruteforce
+    COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${scene}
+            "-DARGS_A=--spp;5;--seed;3" "-DARGS_B=--spp;5;--seed;3;--accel;none;--threads;1"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.spp5.none
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)
   foreach(spp 4 5)
     add_test(NAME spp.${name}.${spp}.threads
       COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${scene}
