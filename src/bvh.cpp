@@ -150,6 +150,11 @@ private:
 
         const float origin = centroids.lo[axis];
         const float scale = kBins / extent;
+        // A denormal extent makes the scale infinite (and 0 * infinity a NaN
+        // bin), an infinite one (centroids near both ends of float) makes it 0:
+        // such ranges are halved at the median instead.
+        if (!(scale > 0 && scale < std::numeric_limits<float>::infinity()))
+            return count <= kMaxLeaf ? false : medianSplit(range, axis, first, second);
         auto binOf = [&](Float4 centroid) {
             const int b = static_cast<int>((centroid[axis] - origin) * scale);
             return std::clamp(b, 0, kBins - 1);

@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # Fuzzes the scene parser (with a tiny render and a BVH-versus-brute-force
-# check) and the OBJ parser with libFuzzer, AddressSanitizer and
+# check), the OBJ parser and the tile file reader of `raycast merge` with libFuzzer, AddressSanitizer and
 # UndefinedBehaviorSanitizer.
 #
 #   tests/fuzz/run.sh [SECONDS]      # SECONDS per target, default 60
 #
 # 1. configures build-fuzz with clang++ and the sanitizer flags, builds
-#    fuzz_scene and fuzz_obj;
-# 2. replays every input in tests/fuzz/regressions/{scene,obj}/ (stops with
+#    fuzz_scene, fuzz_obj and fuzz_tile;
+# 2. replays every input in tests/fuzz/regressions/{scene,obj,tile}/ (stops with
 #    status 1 if one still fails, unless RAYCAST_FUZZ_KEEP_GOING=1);
-# 3. seeds build-fuzz/corpus/{scene,obj} from testcases/ and tests/malformed/
+# 3. seeds build-fuzz/corpus/{scene,obj} from testcases/ and tests/malformed/,
+#    build-fuzz/corpus/tile from tests/fuzz/seeds/tile/
 #    (the corpora are kept and grow from run to run);
 # 4. runs each target for SECONDS seconds, one process at a time, from an empty
-#    temporary working directory. Findings go to build-fuzz/artifacts/{scene,obj}/;
+#    temporary working directory. Findings go to build-fuzz/artifacts/{scene,obj,tile}/;
 #    the status is non-zero if any target found a crash, timeout, leak or OOM.
 #
 # A finding is minimized with
@@ -44,7 +45,7 @@ echo "== configure and build $build ($cxx)"
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
       -DRAYCAST_FUZZ=ON -DBUILD_TESTING=OFF >/dev/null
-cmake --build "$build" -j"$jobs" --target fuzz_scene fuzz_obj
+cmake --build "$build" -j"$jobs" --target fuzz_scene fuzz_obj fuzz_tile
 
 # Every run of a target happens in a fresh empty folder: fuzzed scenes can name
 # relative obj_file paths, which the parser also looks up in the working directory.
@@ -69,7 +70,7 @@ fi
 
 echo "== replay tests/fuzz/regressions"
 regression_failures=0
-for target in scene obj; do
+for target in scene obj tile; do
   shopt -s nullglob
   inputs=("$fuzz_src/regressions/$target"/*)
   shopt -u nullglob
@@ -90,18 +91,21 @@ if [[ $regression_failures -gt 0 && ${RAYCAST_FUZZ_KEEP_GOING:-0} != 1 ]]; then
 fi
 
 echo "== seed corpora"
-mkdir -p "$build/corpus/scene" "$build/corpus/obj" "$build/artifacts/scene" "$build/artifacts/obj"
+mkdir -p "$build"/corpus/{scene,obj,tile} "$build"/artifacts/{scene,obj,tile}
 cp -f "$root"/testcases/*.txt "$root"/tests/malformed/*.txt "$build/corpus/scene/"
 cp -f "$root"/testcases/mesh/*.obj "$root"/tests/malformed/mesh/*.obj "$build/corpus/obj/"
+cp -f "$fuzz_src"/seeds/tile/*.tile "$build/corpus/tile/"
 
 status=$([[ $regression_failures -gt 0 ]] && echo 1 || echo 0)
-for target in scene obj; do
+for target in scene obj tile; do
   echo "== fuzz_$target for $seconds s"
+  dict=()
+  [[ -f $fuzz_src/$target.dict ]] && dict=(-dict="$fuzz_src/$target.dict")
   log=$build/fuzz_$target.log
   rc=0
   # One fuzzing process (no -jobs/-workers: those would fork children).
   (cd "$(empty_dir)" && TMPDIR=$scratch exec "$build/tests/fuzz/fuzz_$target" "${common[@]}" \
-        -max_total_time="$seconds" -dict="$fuzz_src/$target.dict" \
+        -max_total_time="$seconds" "${dict[@]}" \
         -artifact_prefix="$build/artifacts/$target/" -print_final_stats=1 -report_slow_units=1 \
         "${keep_going[@]}" "$build/corpus/$target") >"$log" 2>&1 || rc=$?
   grep -E "INITED|DONE|Slowest|ERROR|SUMMARY|runtime error|differ|artifact|stat::" "$log" | head -30 || true

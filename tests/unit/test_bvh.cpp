@@ -1007,6 +1007,33 @@ TEST(bvh_identical_centroids) {
     }
 }
 
+TEST(bvh_centroids_a_denormal_or_all_of_float_apart) {
+    // Parallel triangles whose centroids differ only in x, by denormal floats
+    // (1e-44) or by nearly the whole float range (+-3e38): binning by
+    // extent would divide by a denormal (an infinite scale, 0 * inf bins) or
+    // by infinity; the build halves such ranges at the median instead (a
+    // fuzz_obj finding under UBSan).
+    Rng rng(0x5eed0011);
+    Tally tally("centroids a denormal or all of float apart");
+    for (const Real step : {Real(1e-44), Real(3e38)}) {
+        MeshData m;
+        for (int i = 0; i < 12; ++i) {
+            const Real x = (i - 6) * step / 6;
+            const int v = static_cast<int>(m.vertices.size());
+            m.vertices.push_back({x, -1, -1});
+            m.vertices.push_back({x, 1, -1});
+            m.vertices.push_back({x, 0, 1});
+            m.faces.push_back({v, v + 1, v + 2});
+        }
+        Objects objects;
+        objects.push_back(mesh(m, 0));
+        const Pair pair(std::move(objects));
+        for (int i = 0; i < scaled(400); ++i) compare(*pair.group, *pair.bvh, randomRay(rng, {0, 0, 0}, 1), tally, "random");
+        for (int i = 0; i < 12; ++i)
+            compare(*pair.group, *pair.bvh, {{m.vertices[3 * i].x + 1, 0.1, 0}, {-1, 0, 0}}, tally, "along x");
+    }
+}
+
 TEST(bvh_exponentially_spaced_triangles_on_a_line) {
     // Triangles across a line (x = +-2^(k/2), from 2^-60 to 2^100) and along a
     // diagonal: the binned SAH peels a few off per level, the depth limit then
