@@ -118,6 +118,11 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
                 if (lanesIn == 0) continue;
                 // Siblings are ordered by one ray's distance, the first lane's in.
                 met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
+                // Large trees are walked at memory speed: ask for the node early.
+                if (node.count[c] == 0) {
+                    __builtin_prefetch(&nodes_[node.child[c]]);
+                    __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
+                }
             }
             if (metCount == 1) {
                 current = met[0];
