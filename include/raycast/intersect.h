@@ -3,9 +3,11 @@
 // nearest parameter t with 0 < t < tMax, or false. Rays need not be unit length.
 
 #include <cmath>
+#include <algorithm>
 #include <utility>
 
 #include "raycast/ray.h"
+#include "raycast/robust.h"
 
 namespace raycast {
 
@@ -82,6 +84,24 @@ inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const 
     const Real tScaled = (u * a[Kz] + v * b[Kz] + w * c[Kz]) * shear.sz;
     const Real hitT = tScaled / det;
     if (!(hitT > 0 && hitT < tMax)) return false;
+    // Only a t that is certainly positive counts: pbrt-v4's conservative bound
+    // on the rounding error of t (Pharr, Jakob and Humphreys, "Physically Based
+    // Rendering", 4th ed., section 6.8.7). It also rejects rays lying in the
+    // triangle's plane: their u, v, w and det are rounding noise, and so is t
+    // (which could otherwise land anywhere on the ray, outside the triangle).
+    // (pbrt bounds the error of the sheared x and y with the scaled z, which
+    // is close to the vertex z only for unit directions; rays here keep their
+    // length in object space, so the vertex z stands there, |sx|, |sy| <= 1.)
+    const Real maxVertexZ = std::max({std::abs(a[Kz]), std::abs(b[Kz]), std::abs(c[Kz])});
+    const Real maxZ = maxVertexZ * std::abs(shear.sz);
+    const Real maxX = std::max({std::abs(axs), std::abs(bxs), std::abs(cxs)});
+    const Real maxY = std::max({std::abs(ays), std::abs(bys), std::abs(cys)});
+    const Real deltaZ = gamma(3) * maxZ;
+    const Real deltaX = gamma(5) * (maxX + maxVertexZ), deltaY = gamma(5) * (maxY + maxVertexZ);
+    const Real deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
+    const Real maxE = std::max({std::abs(u), std::abs(v), std::abs(w)});
+    const Real deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / std::abs(det);
+    if (!(hitT > deltaT)) return false;
     t = hitT;
     return true;
 }

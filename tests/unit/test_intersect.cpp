@@ -1,6 +1,7 @@
 // Ray/primitive intersection: Sphere, Plane, Triangle, Mesh, Group, Transform.
 // Every expected t, point and normal is derived by hand in the comments.
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -154,7 +155,7 @@ TEST(sphere_normal_is_unit_length_seen_from_afar) {
         Hit h;
         CHECK(s.intersect(ray({0.3, 0.2, distance}, {0, 0, -1}), h));
         const Real length = std::sqrt(dot(h.normal, h.normal));
-        CHECK_NEAR(length, 1, 1e-15);
+        CHECK_NEAR(length, 1, 4 * std::numeric_limits<Real>::epsilon());
     }
 }
 
@@ -271,6 +272,18 @@ TEST(plane_respects_the_hit_bound) {
 }
 
 // ---------------------------------------------------------------- Triangle
+
+TEST(triangle_ray_in_its_plane_outside_it_misses) {
+    // The ray lies in the triangle's plane (-2x + y = 3) but never meets the
+    // triangle (x stays above -1): u, v, w and det are rounding noise, and a
+    // t from them (0.75, a point far outside the triangle) must not count.
+    // A fuzz_obj finding: the BVH culled the box, brute force reported the hit.
+    const Triangle tri({-2, -1, -1}, {-1, 1, 1}, {-1, 1, 0}, 0);
+    const Vec3 origin{-0.5, 2, -6};
+    const Vec3 target{-0.33333333333333331, 2.3333333333333335, 0.66666666666666663};
+    Hit h;
+    CHECK(!tri.intersect(ray(origin, target - origin), h));
+}
 
 TEST(triangle_interior_hit) {
     // normal = cross((1,0,0), (0,1,0)) = (0,0,1)
