@@ -294,6 +294,8 @@ int runRender(const std::vector<std::string_view>& args) {
     if (tile && tile->count > scene.camera.height())
         throw UsageFailure{"--tile " + std::to_string(tile->index) + "/" + std::to_string(tile->count) +
                            ": the image has only " + std::to_string(scene.camera.height()) + " rows"};
+    // The files are read a second time for this, and only for tiles: hashing
+    // them during every parse would cost plain renders the time.
     std::string sceneFingerprint;
     if (tile) {
         Fingerprint fingerprint;

@@ -1,9 +1,9 @@
 #include "raycast/mesh_bvh.h"
 
+#include <bit>
+
 #include "raycast/bvh_packet.h"
 #include "raycast/intersect.h"
-
-#include <bit>
 #include "raycast/memory.h"
 
 namespace raycast {

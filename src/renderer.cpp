@@ -4,8 +4,8 @@
 #include "raycast/sampler.h"
 
 #include <algorithm>
-#include <bit>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,6 +17,11 @@ namespace raycast {
 namespace {
 
 constexpr int kBlockSize = 32;
+
+// The camera rows a render covers: options.rows, or all of them.
+RowRange renderedRows(const Scene& scene, const RenderOptions& options) {
+    return options.rows.value_or(RowRange{0, scene.camera.height()});
+}
 
 }  // namespace
 
@@ -53,7 +58,7 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
     const PerspectiveCamera& camera = scene.camera;
-    const RowRange rows = options.rows.value_or(RowRange{0, camera.height()});
+    const RowRange rows = renderedRows(scene, options);
     const int width = camera.width(), height = rows.size();
     const int blocksX = (width + kBlockSize - 1) / kBlockSize;
     const int blocksY = (height + kBlockSize - 1) / kBlockSize;
@@ -73,9 +78,10 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
             for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
                 const int k = std::countr_zero(rest);
                 const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
+                // One sample is the course's ray through (i, j): offsets 0, exactly.
                 Real dx = 0, dy = 0;
                 if (sampler.count() > 1) sampler.offset(i, j, s, dx, dy);
-                packet.rays[k] = sampler.count() > 1 ? camera.generateRay(i + dx, j + dy) : camera.generateRay(i, j);
+                packet.rays[k] = camera.generateRay(i + dx, j + dy);
             }
             Hit hits[kPacketSize];
             const LaneMask found = objects.intersectPacket(packet, lanes, hits);
@@ -120,22 +126,14 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     for (auto& worker : workers) worker.join();
 }
 
-namespace {
-
-int renderedRows(const Scene& scene, const RenderOptions& options) {
-    return options.rows ? options.rows->size() : scene.camera.height();
-}
-
-}  // namespace
-
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
-    Image image(scene.camera.width(), renderedRows(scene, options));
+    Image image(scene.camera.width(), renderedRows(scene, options).size());
     renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
     return image;
 }
 
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
-    RgbImage image{scene.camera.width(), renderedRows(scene, options), {}};
+    RgbImage image{scene.camera.width(), renderedRows(scene, options).size(), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
     reserveLarge(image.rgb, bytes);
     image.rgb.resize(bytes);

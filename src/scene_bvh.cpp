@@ -1,10 +1,10 @@
 #include "raycast/scene_bvh.h"
 
-#include "raycast/plane.h"
-
+#include <algorithm>
 #include <bit>
 
 #include "raycast/bvh_packet.h"
+#include "raycast/plane.h"
 #include "raycast/sphere.h"
 #include "raycast/triangle.h"
 
@@ -81,15 +81,20 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
 
 void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
                           int* bestOrder) const {
+    // Rays go into the object's space only under a Transform; else as they are.
     RayPacket local;
+    const bool transformed = !instance.chain.empty();
     Hit candidates[kPacketSize];
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
-        local.rays[k] = packet.rays[k];
-        for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+        if (transformed) {
+            local.rays[k] = packet.rays[k];
+            for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+        }
         candidates[k].t = searchBound(best[k], bestOrder[k], instance.fileOrder);
     }
-    for (LaneMask found = instance.object->intersectPacket(local, lanes, candidates); found != 0; found &= found - 1) {
+    const RayPacket& rays = transformed ? local : packet;
+    for (LaneMask found = instance.object->intersectPacket(rays, lanes, candidates); found != 0; found &= found - 1) {
         const int k = std::countr_zero(found);
         for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
             candidates[k].normal = (*t)->normalToWorld(candidates[k].normal);
@@ -119,11 +124,16 @@ LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit*
     if (instances_.size() == 1) {
         testPacket(instances_[0], packet, lanes, hits, bestOrder);
     } else {
+        // The walk's bounds: each lane's best t so far.
         Real tMax[kPacketSize] = {};
-        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
+        const auto copyBounds = [&](LaneMask rest) {
+            for (; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
+        };
+        copyBounds(lanes);
         top_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-            for (std::uint32_t slot = first; slot < first + count; ++slot) testPacket(instances_[slot], packet, active, hits, bestOrder);
-            for (LaneMask rest = active; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
+            for (std::uint32_t slot = first; slot < first + count; ++slot)
+                testPacket(instances_[slot], packet, active, hits, bestOrder);
+            copyBounds(active);
         });
     }
     LaneMask found = 0;

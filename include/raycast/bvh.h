@@ -166,12 +166,7 @@ public:
     template <typename Leaf>
     void traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
         if (nodes_.empty()) return;
-        RayBoxTest test(ray);
-        // Distances of up to (reach + |origin|) / |direction| must stay far
-        // inside float's range, or a far box would seem out of reach.
-        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
-        if (exceedsFloat_ || (reach_ + test.largestOrigin) * test.largestInverse > kLargestDistance)
-            test.outOfRange = true;
+        const RayBoxTest test = prepare(ray);
         if (test.anyFlat || test.outOfRange)
             walk<true>(test, tMax, leaf);
         else
@@ -185,6 +180,17 @@ public:
     void traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const;
 
 private:
+    // The ray's box test against this tree: out of range also where this
+    // tree's distances of up to (reach + |origin|) / |direction| would not
+    // stay far inside float's range (a far box would seem out of reach).
+    RayBoxTest prepare(const Ray& ray) const {
+        RayBoxTest test(ray);
+        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
+        if (exceedsFloat_ || (reach_ + test.largestOrigin) * test.largestInverse > kLargestDistance)
+            test.outOfRange = true;
+        return test;
+    }
+
     template <bool General, typename Leaf>
     void walk(const RayBoxTest& test, const Real& tMax, Leaf& leaf) const {
         struct Pending {

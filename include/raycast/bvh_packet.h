@@ -36,14 +36,13 @@ struct PacketBoxTest {
     FloatP originAbove[3], originBelow[3];
     LaneMask usable = 0;
 
-    PacketBoxTest(const RayPacket& packet, LaneMask lanes, double reach, bool exceedsFloat) {
-        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
+    // `prepare(ray)` gives a ray's RayBoxTest against the tree (Bvh::prepare).
+    template <typename Prepare>
+    PacketBoxTest(const RayPacket& packet, LaneMask lanes, Prepare&& prepare) {
         for (int k = 0; k < kPacketSize; ++k) {
             const bool inUse = (lanes >> k) & 1u;
-            const RayBoxTest test(packet.rays[inUse ? k : std::countr_zero(lanes)]);
-            const bool general = test.anyFlat || test.outOfRange || exceedsFloat ||
-                                 (reach + test.largestOrigin) * test.largestInverse > kLargestDistance;
-            if (inUse && !general) usable |= 1u << k;
+            const RayBoxTest test = prepare(packet.rays[inUse ? k : std::countr_zero(lanes)]);
+            if (inUse && !test.anyFlat && !test.outOfRange) usable |= 1u << k;
             for (int a = 0; a < 3; ++a) {
                 inv[a][k] = test.inv[a][0];
                 originAbove[a][k] = test.negative[a] ? test.farOrigin[a][0] : test.nearOrigin[a][0];
@@ -73,7 +72,7 @@ struct PacketBoxTest {
 template <typename Leaf>
 void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const {
     if (nodes_.empty() || lanes == 0) return;
-    const PacketBoxTest test(packet, lanes, reach_, exceedsFloat_);
+    const PacketBoxTest test(packet, lanes, [this](const Ray& ray) { return prepare(ray); });
     for (LaneMask alone = lanes & ~test.usable; alone != 0; alone &= alone - 1) {
         const int k = std::countr_zero(alone);
         traverse(packet.rays[k], tMax[k], [&](std::uint32_t first, std::uint32_t count) { leaf(first, count, 1u << k); });
