@@ -75,14 +75,16 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         Hit first[kPacketSize];
         Vec3 mean[kPacketSize];
         for (int s = 0; s < sampler.count(); ++s) {
-            for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-                const int k = std::countr_zero(rest);
+            Real x[kPacketSize], y[kPacketSize];
+            for (int k = 0; k < kPacketSize; ++k) {
                 const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
                 // One sample is the course's ray through (i, j): offsets 0, exactly.
                 Real dx = 0, dy = 0;
-                if (sampler.count() > 1) sampler.offset(i, j, s, dx, dy);
-                packet.rays[k] = camera.generateRay(i + dx, j + dy);
+                if (sampler.count() > 1 && ((lanes >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
+                x[k] = i + dx;
+                y[k] = j + dy;
             }
+            camera.generatePacket(x, y, packet);
             Hit hits[kPacketSize];
             const LaneMask found = objects.intersectPacket(packet, lanes, hits);
             for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {

@@ -1,5 +1,5 @@
 #pragma once
-#include "raycast/ray.h"
+#include "raycast/ray_packet.h"
 
 namespace raycast {
 
@@ -14,6 +14,9 @@ public:
     // The ray through image-plane point (x, y) in pixels, y = 0 the bottom row;
     // the course samples pixel (i, j) at exactly (i, j). Unit direction.
     Ray generateRay(Real x, Real y) const;
+    // generateRay for every lane (x[k], y[k]): the same operations in the same
+    // order, lane by lane in the vector unit, so the very same bits.
+    void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
 
     int width() const { return width_; }
     int height() const { return height_; }
