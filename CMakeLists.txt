@@ -45,9 +45,10 @@ find_package(Threads REQUIRED)
 target_link_libraries(raycast_lib PUBLIC Threads::Threads)
 # No fused multiply-add contraction: the bytes of an image must not depend on the compiler's mood.
 target_compile_options(raycast_lib PUBLIC -ffp-contract=off)
-# Nothing reads errno after a math call: without it, sqrt over a packet's lanes
-# is one vector instruction (the results are the same bits).
-target_compile_options(raycast_lib PUBLIC -fno-math-errno)
+# Nothing reads errno or the floating-point exception flags: without them,
+# loops over a packet's lanes (sqrt, a division beside a select) become vector
+# instructions. Neither option changes a single result bit.
+target_compile_options(raycast_lib PUBLIC -fno-math-errno -fno-trapping-math)
 target_compile_options(raycast_lib PUBLIC -Wall -Wextra)
 # The packet traversal is as wide as the target's vectors (ray_packet.h):
 # 4 x 4 rays with AVX2 or AVX-512, 2 x 2 with SSE. ON compiles for this

@@ -37,6 +37,51 @@ struct alignas(16) BvhNode {
     std::uint32_t count[kWidth];  // primitives in a leaf child; 0 for an inner child
 };
 
+// One axis of a ray's set-up for slab tests in float (RayBoxTest below), for
+// a Real (one ray) or a RealLanes (rays of a packet, a register's worth: the
+// same operations lane by lane, so the same bits): the float inverse of the
+// direction component (0 where it is zero, "flat") and two floats bracketing
+// the Real origin. `Flag` is bool for one ray, a mask vector for lanes.
+// RealLanes is one native register (as FloatP is): wider vectors would be
+// split by the compiler into scalar code.
+constexpr int kRealLanes = 4 * kPacketSize / sizeof(Real);
+using RealLanes = Real __attribute__((vector_size(sizeof(Real) * kRealLanes)));
+using FloatLanes = float __attribute__((vector_size(4 * kRealLanes)));
+inline float toFloat(Real x) { return static_cast<float>(x); }
+inline FloatLanes toFloat(RealLanes x) { return __builtin_convertvector(x, FloatLanes); }
+inline Real toReal(float x) { return x; }
+inline RealLanes toReal(FloatLanes x) { return __builtin_convertvector(x, RealLanes); }
+inline Real magnitudeOf(Real x) { return std::abs(x); }
+inline RealLanes magnitudeOf(RealLanes x) { return x < 0 ? -x : x; }  // (-0 stays -0: equal to +0 in all use)
+
+template <typename R>
+struct SlabAxis {
+    using F = decltype(toFloat(R{}));
+    using Flag = decltype(R{} == R{});
+    F inverse;
+    F below, above;  // below <= origin <= above
+    Flag flat;
+    Flag outOfRange;  // the inverse or the origin beyond float's normal range
+
+    SlabAxis(R origin, R direction) {
+        constexpr Real kLow = std::numeric_limits<float>::min(), kHigh = std::numeric_limits<float>::max();
+        const R zero{};
+        flat = direction == 0;
+        inverse = toFloat(flat ? zero : (zero + 1) / direction);
+        // Round to nearest lands within half an ulp (2^-24 relative) of the
+        // origin; four ulps (2^-22) and the smallest denormal each way then
+        // bracket it for certain, without branching on the bits.
+        const R margin = magnitudeOf(origin) * Real(0x1p-22) + Real(std::numeric_limits<float>::denorm_min());
+        below = toFloat(origin - margin);
+        above = toFloat(origin + margin);
+        // Compared in Real, where the floats are exact: | and &, no branches.
+        const R magnitude = magnitudeOf(toReal(inverse));
+        const Flag inverseInRange = (magnitude >= kLow) & (magnitude <= kHigh);
+        const Flag originInRange = magnitudeOf(toReal(toFloat(origin))) <= kHigh;
+        outOfRange = ((!flat) & (!inverseInRange)) | (!originInRange);
+    }
+};
+
 // The ray prepared for slab tests in float (after pbrt-v4's robust ray/box
 // test, section 6.8.2): every distance carries at most three roundings (the
 // difference, the product, the float inverse), so far distances are enlarged
@@ -62,28 +107,17 @@ struct RayBoxTest {
     explicit RayBoxTest(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
             const Real d = ray.direction[a];
+            const SlabAxis<Real> axis(ray.origin[a], d);
             negative[a] = d < 0;  // -0 is flat, not negative
             nearSide[a] = negative[a] ? 1 : 0;
-            flat[a] = d == 0;
-            const float inverse = flat[a] ? 0.0f : static_cast<float>(1 / d);
-            // Round to nearest lands within half an ulp (2^-24 relative) of the
-            // origin; four ulps (2^-22) and the smallest denormal each way then
-            // bracket it for certain, without branching on the bits.
-            const Real o = ray.origin[a];
-            const Real margin = std::abs(o) * Real(0x1p-22) + Real(std::numeric_limits<float>::denorm_min());
-            const auto rounded = static_cast<float>(o);
-            const auto below = static_cast<float>(o - margin), above = static_cast<float>(o + margin);
-            nearOrigin[a] = Float4{} + (negative[a] ? below : above);
-            farOrigin[a] = Float4{} + (negative[a] ? above : below);
-            inv[a] = Float4{} + inverse;
+            flat[a] = axis.flat;
+            nearOrigin[a] = Float4{} + (negative[a] ? axis.below : axis.above);
+            farOrigin[a] = Float4{} + (negative[a] ? axis.above : axis.below);
+            inv[a] = Float4{} + axis.inverse;
             anyFlat = a == 0 ? flat[0] : anyFlat || flat[a];
-            const float magnitude = std::abs(inverse);
-            largestInverse = std::max(largestInverse, double(magnitude));
-            largestOrigin = std::max(largestOrigin, std::abs(double(o)));
-            if (!flat[a] && !(magnitude >= std::numeric_limits<float>::min() &&
-                              magnitude <= std::numeric_limits<float>::max()))
-                outOfRange = true;
-            if (!std::isfinite(rounded)) outOfRange = true;
+            largestInverse = std::max(largestInverse, double(std::abs(axis.inverse)));
+            largestOrigin = std::max(largestOrigin, std::abs(double(ray.origin[a])));
+            outOfRange = outOfRange || axis.outOfRange;
         }
     }
 
@@ -185,10 +219,12 @@ private:
     // stay far inside float's range (a far box would seem out of reach).
     RayBoxTest prepare(const Ray& ray) const {
         RayBoxTest test(ray);
-        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
-        if (exceedsFloat_ || (reach_ + test.largestOrigin) * test.largestInverse > kLargestDistance)
-            test.outOfRange = true;
+        if (beyondReach(test.largestOrigin, test.largestInverse)) test.outOfRange = true;
         return test;
+    }
+    bool beyondReach(double largestOrigin, double largestInverse) const {
+        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
+        return exceedsFloat_ || (reach_ + largestOrigin) * largestInverse > kLargestDistance;
     }
 
     template <bool General, typename Leaf>

@@ -36,17 +36,40 @@ struct PacketBoxTest {
     FloatP originAbove[3], originBelow[3];
     LaneMask usable = 0;
 
-    // `prepare(ray)` gives a ray's RayBoxTest against the tree (Bvh::prepare).
-    template <typename Prepare>
-    PacketBoxTest(const RayPacket& packet, LaneMask lanes, Prepare&& prepare) {
+    // `beyondReach(largestOrigin, largestInverse)`: Bvh::prepare's test of a
+    // ray against the tree's reach. Lanes outside `lanes` copy the first lane.
+    template <typename BeyondReach>
+    PacketBoxTest(const RayPacket& packet, LaneMask lanes, BeyondReach&& beyondReach) {
+        // In groups of kRealLanes lanes, one register each.
+        constexpr int kGroups = kPacketSize / kRealLanes;
+        RealLanes origin[kGroups][3], direction[kGroups][3];
         for (int k = 0; k < kPacketSize; ++k) {
-            const bool inUse = (lanes >> k) & 1u;
-            const RayBoxTest test = prepare(packet.rays[inUse ? k : std::countr_zero(lanes)]);
-            if (inUse && !test.anyFlat && !test.outOfRange) usable |= 1u << k;
+            const Ray& ray = packet.rays[(lanes >> k) & 1u ? k : std::countr_zero(lanes)];
             for (int a = 0; a < 3; ++a) {
-                inv[a][k] = test.inv[a][0];
-                originAbove[a][k] = test.negative[a] ? test.farOrigin[a][0] : test.nearOrigin[a][0];
-                originBelow[a][k] = test.negative[a] ? test.nearOrigin[a][0] : test.farOrigin[a][0];
+                origin[k / kRealLanes][a][k % kRealLanes] = ray.origin[a];
+                direction[k / kRealLanes][a][k % kRealLanes] = ray.direction[a];
+            }
+        }
+        for (int g = 0; g < kGroups; ++g) {
+            RealLanes largestInverse{}, largestOrigin{};
+            decltype(RealLanes{} == RealLanes{}) general{};  // RayBoxTest's anyFlat || outOfRange
+            for (int a = 0; a < 3; ++a) {
+                const SlabAxis<RealLanes> axis(origin[g][a], direction[g][a]);
+                std::memcpy(reinterpret_cast<char*>(&inv[a]) + sizeof(FloatLanes) * g, &axis.inverse, sizeof(FloatLanes));
+                std::memcpy(reinterpret_cast<char*>(&originAbove[a]) + sizeof(FloatLanes) * g, &axis.above,
+                            sizeof(FloatLanes));
+                std::memcpy(reinterpret_cast<char*>(&originBelow[a]) + sizeof(FloatLanes) * g, &axis.below,
+                            sizeof(FloatLanes));
+                general |= axis.flat | axis.outOfRange;
+                const RealLanes inverse = magnitudeOf(toReal(axis.inverse)), at = magnitudeOf(origin[g][a]);
+                largestInverse = inverse > largestInverse ? inverse : largestInverse;
+                largestOrigin = at > largestOrigin ? at : largestOrigin;
+            }
+            for (int l = 0; l < kRealLanes; ++l) {
+                const int k = g * kRealLanes + l;
+                if ((lanes >> k) & 1u && !general[l] &&
+                    !beyondReach(double(largestOrigin[l]), double(largestInverse[l])))
+                    usable |= 1u << k;
             }
         }
     }
@@ -72,7 +95,9 @@ struct PacketBoxTest {
 template <typename Leaf>
 void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const {
     if (nodes_.empty() || lanes == 0) return;
-    const PacketBoxTest test(packet, lanes, [this](const Ray& ray) { return prepare(ray); });
+    const PacketBoxTest test(packet, lanes, [this](double largestOrigin, double largestInverse) {
+        return beyondReach(largestOrigin, largestInverse);
+    });
     for (LaneMask alone = lanes & ~test.usable; alone != 0; alone &= alone - 1) {
         const int k = std::countr_zero(alone);
         traverse(packet.rays[k], tMax[k], [&](std::uint32_t first, std::uint32_t count) { leaf(first, count, 1u << k); });
