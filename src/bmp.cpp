@@ -13,11 +13,11 @@ namespace {
 constexpr std::size_t kFileHeaderSize = 14;
 constexpr std::size_t kInfoHeaderSize = 40;
 
-void put16(std::string& out, std::uint32_t v) {
+void put16(LargeString& out, std::uint32_t v) {
     out.push_back(static_cast<char>(v & 0xff));
     out.push_back(static_cast<char>((v >> 8) & 0xff));
 }
-void put32(std::string& out, std::uint32_t v) {
+void put32(LargeString& out, std::uint32_t v) {
     put16(out, v & 0xffff);
     put16(out, v >> 16);
 }
@@ -30,12 +30,11 @@ std::uint32_t get(std::string_view bytes, std::size_t offset, int size) {
 
 }  // namespace
 
-std::string encodeBmp(const RgbImage& image) {
+LargeString encodeBmp(const RgbImage& image) {
     const std::size_t rowBytes = (3 * static_cast<std::size_t>(image.width) + 3) / 4 * 4;
     const std::size_t dataSize = rowBytes * image.height;
-    std::string out;
+    LargeString out;
     out.reserve(kFileHeaderSize + kInfoHeaderSize + dataSize);
-    adviseHugePages(out.data(), out.capacity());
     out += "BM";
     put32(out, static_cast<std::uint32_t>(kFileHeaderSize + kInfoHeaderSize + dataSize));
     put32(out, 0);

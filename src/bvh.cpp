@@ -87,7 +87,7 @@ public:
 
     // Fills nodes[slot] with the subtree over `range`, appending its
     // descendants to `nodes` in depth-first order.
-    void build(std::vector<BinaryNode>& nodes, std::uint32_t slot, const Range& range, int depth) {
+    void build(LargeVector<BinaryNode>& nodes, std::uint32_t slot, const Range& range, int depth) {
         BinaryNode& node = nodes[slot];
         for (int a = 0; a < 3; ++a) {
             node.lo[a] = range.bounds.lo[a];
@@ -106,8 +106,8 @@ public:
         if (depth < spawnDepth_ && first.size() >= kParallelMin && second.size() >= kParallelMin) {
             // The second child grows in a vector of its own and is relocated
             // after the first: the same layout as the serial order gives.
-            std::vector<BinaryNode> secondNodes;
-            reserveLarge(secondNodes, 2 * second.size());
+            LargeVector<BinaryNode> secondNodes;
+            secondNodes.reserve(2 * second.size());
             secondNodes.resize(1);
             auto task = std::async(std::launch::async, [&] { build(secondNodes, 0, second, depth + 1); });
             build(nodes, children, first, depth + 1);
@@ -248,7 +248,7 @@ float area(const BinaryNode& n) {
 // Makes the wide node for binary node `b` (an inner one) and, depth first,
 // those below it: the children of `b` are opened, largest box first, until
 // four grandchildren or leaves stand in their place (as in Embree's BVH4).
-std::uint32_t collapse(const std::vector<BinaryNode>& binary, std::uint32_t b, std::vector<BvhNode>& wide) {
+std::uint32_t collapse(const LargeVector<BinaryNode>& binary, std::uint32_t b, LargeVector<BvhNode>& wide) {
     std::uint32_t members[BvhNode::kWidth] = {binary[b].first, binary[b].first + 1};
     int count = 2;
     while (count < BvhNode::kWidth) {
@@ -304,8 +304,9 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     if (count == 0) return;
     // Not value-initialized: the threads below write every PrimRef first, and
     // so fault its pages in on all cores rather than in one memset.
-    const auto primStorage = std::make_unique_for_overwrite<PrimRef[]>(count);
-    adviseHugePages(primStorage.get(), count * sizeof(PrimRef));
+    const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
+    const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
+        static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
     const std::span<PrimRef> prims(primStorage.get(), count);
     // The PrimRefs, and the root's two boxes, in chunks on all threads.
     struct Chunk {
@@ -353,8 +354,8 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     }
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
-    std::vector<BinaryNode> binary;
-    reserveLarge(binary, 2 * count);
+    LargeVector<BinaryNode> binary;
+    binary.reserve(2 * count);
     binary.resize(1);
     // A few subtrees per thread, so that uneven splits still keep every core busy.
     int spawnDepth = 0;
@@ -362,7 +363,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     if (threads > 1) spawnDepth += 2;
     Builder builder(prims, spawnDepth);
     builder.build(binary, 0, whole, 0);
-    reserveLarge(order_, count);
+    order_.reserve(count);
     for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
     if (binary[0].count > 0) {
         // A single leaf: a wide root with one child.
@@ -377,7 +378,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
         nodes_.push_back(root);
         return;
     }
-    reserveLarge(nodes_, binary.size() / 3 + 1);
+    nodes_.reserve(binary.size() / 3 + 1);
     collapse(binary, 0, nodes_);
 }
 

@@ -7,7 +7,7 @@ namespace raycast {
 
 ImageDiff compareImages(const RgbImage& a, const RgbImage& b, int tolerance) {
     ImageDiff diff;
-    diff.picture = {a.width, a.height, std::vector<std::uint8_t>(a.rgb.size())};
+    diff.picture = {a.width, a.height, LargeVector<std::uint8_t>(a.rgb.size())};
     long long sum = 0;
     const std::size_t pixels = static_cast<std::size_t>(a.width) * a.height;
     for (std::size_t p = 0; p < pixels; ++p) {

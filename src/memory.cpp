@@ -1,6 +1,7 @@
 #include "raycast/memory.h"
 
 #include <cstdint>
+#include <cstdlib>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -8,18 +9,39 @@
 
 namespace raycast {
 
-void adviseHugePages(const void* data, std::size_t bytes) {
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kLargeBlock = std::size_t{1} << 20;
+
+bool inHugePages(std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-    if (bytes < kHuge) return;
-    // Only whole huge pages inside the range: the advice applies to pages.
-    const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-    const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
-    if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    return bytes >= kLargeBlock;
 #else
-    (void)data;
     (void)bytes;
+    return false;
 #endif
+}
+
+}  // namespace
+
+void* allocateLarge(std::size_t bytes) {
+    if (!inHugePages(bytes)) return ::operator new(bytes);
+    if (bytes > std::numeric_limits<std::size_t>::max() - kHugePage) throw std::bad_alloc();
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* block = std::aligned_alloc(kHugePage, rounded);
+    if (!block) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    ::madvise(block, rounded, MADV_HUGEPAGE);  // advice only: 4 KiB pages if it fails
+#endif
+    return block;
+}
+
+void freeLarge(void* block, std::size_t bytes) noexcept {
+    if (!inHugePages(bytes))
+        ::operator delete(block);
+    else
+        std::free(block);
 }
 
 }  // namespace raycast

@@ -20,7 +20,7 @@ MeshBvh::MeshBvh(const Mesh& mesh, int threads)
            },
            threads) {
     const auto& faces = mesh.data().faces;
-    reserveLarge(triangles_, faces.size());
+    triangles_.reserve(faces.size());
     for (const std::uint32_t face : bvh_.order()) {
         const auto& f = faces[face];
         triangles_.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),

@@ -130,7 +130,7 @@ void skipBlanks(const char*& p, const char* end) {
 
 // `v X Y Z` with plain numbers and nothing after them; false to let the
 // general parser read (or reject) the line.
-bool fastVertex(const char* p, const char* end, std::vector<Vec3>& vertices) {
+bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices) {
     Real xyz[3];
     for (Real& c : xyz) {
         skipBlanks(p, end);
@@ -172,8 +172,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
     // Room for the usual line lengths (a vertex line of 24 bytes or more, a
     // face of 12 or more) at once: reallocating and copying a large mesh costs
     // more than parsing it, and capacity never touched costs no memory.
-    reserveLarge(vertices, text.size() / 24);
-    reserveLarge(faces, text.size() / 12);
+    vertices.reserve(text.size() / 24);
+    faces.reserve(text.size() / 12);
     std::vector<int> corners;
     int lineNumber = 0;
     std::size_t lineStart = 0;
@@ -234,22 +234,24 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
     return result;
 }
 
-std::string readFile(const std::string& path) {
+template <typename Text>
+Text readFile(const std::string& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw IoError("cannot read '" + path + "': it is a folder");
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
     const std::streamoff size = in.tellg();
     if (size < 0) throw IoError("cannot read '" + path + "': not a regular file");
-    std::string content;
-    content.reserve(static_cast<std::size_t>(size));
-    adviseHugePages(content.data(), static_cast<std::size_t>(size));
+    Text content;
     content.resize(static_cast<std::size_t>(size));
     in.seekg(0);
     if (!in.read(content.data(), size)) throw IoError("cannot read '" + path + "'");
     return content;
 }
 
-ObjResult loadObj(const std::string& path) { return parseObj(readFile(path), path); }
+template std::string readFile<std::string>(const std::string&);
+template LargeString readFile<LargeString>(const std::string&);
+
+ObjResult loadObj(const std::string& path) { return parseObj(readFile<LargeString>(path), path); }
 
 }  // namespace raycast

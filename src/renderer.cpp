@@ -137,7 +137,6 @@ Image render(const Scene& scene, const Object3D& objects, const RenderOptions& o
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
     RgbImage image{scene.camera.width(), renderedRows(scene, options).size(), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
-    reserveLarge(image.rgb, bytes);
     image.rgb.resize(bytes);
     if (hits) {
         const std::size_t pixels = bytes / 3;
@@ -159,7 +158,7 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
 }
 
 RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far) {
-    RgbImage image{width, height, std::vector<std::uint8_t>(3 * hits.distance.size())};
+    RgbImage image{width, height, LargeVector<std::uint8_t>(3 * hits.distance.size())};
     for (std::size_t p = 0; p < hits.distance.size(); ++p) {
         const Real t = hits.distance[p];
         if (!std::isfinite(t)) continue;
@@ -171,7 +170,7 @@ RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Rea
 }
 
 RgbImage normalImage(const PixelHits& hits, int width, int height) {
-    RgbImage image{width, height, std::vector<std::uint8_t>(3 * hits.normal.size())};
+    RgbImage image{width, height, LargeVector<std::uint8_t>(3 * hits.normal.size())};
     for (std::size_t p = 0; p < hits.normal.size(); ++p) {
         if (!std::isfinite(hits.distance[p])) continue;
         const Vec3& n = hits.normal[p];

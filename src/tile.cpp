@@ -136,7 +136,7 @@ TileFile decodeTile(std::string_view bytes, const std::string& fileName) {
     if (pixels.size() != expected)
         throw InputError(FileLoc{fileName, 1, 1}, "holds " + std::to_string(pixels.size()) + " bytes of pixels, not " +
                                                       std::to_string(expected) + " (truncated or damaged)");
-    tile.band = RgbImage{tile.width, rows.size(), std::vector<std::uint8_t>(pixels.begin(), pixels.end())};
+    tile.band = RgbImage{tile.width, rows.size(), LargeVector<std::uint8_t>(pixels.begin(), pixels.end())};
     return tile;
 }
 
@@ -188,7 +188,7 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
                                          (missingCount > listed ? ", ..." : "") + ")");
     }
 
-    RgbImage image{first.width, first.height, std::vector<std::uint8_t>(3 * std::size_t(first.width) * first.height)};
+    RgbImage image{first.width, first.height, LargeVector<std::uint8_t>(3 * std::size_t(first.width) * first.height)};
     for (const TileFile& t : tiles) {
         const RowRange rows = tileRows(t.height, t.tile);
         std::copy(t.band.rgb.begin(), t.band.rgb.end(),

@@ -8,7 +8,7 @@ namespace raycast {
 
 // A 24-bit uncompressed BMP (BITMAPINFOHEADER): BGR, rows bottom-up, each row
 // padded to a multiple of 4 bytes.
-std::string encodeBmp(const RgbImage& image);
+LargeString encodeBmp(const RgbImage& image);
 
 // Reads uncompressed 24- and 32-bit BMPs, bottom-up or top-down, as other
 // tools write them; IoError naming `name` for anything else.

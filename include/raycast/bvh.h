@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "raycast/bounds.h"
+#include "raycast/memory.h"
 #include "raycast/ray.h"
 #include "raycast/ray_packet.h"
 #include "raycast/robust.h"
@@ -186,9 +187,9 @@ public:
     // many cores build, not the result.
     Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads);
 
-    const std::vector<BvhNode>& nodes() const { return nodes_; }
+    const LargeVector<BvhNode>& nodes() const { return nodes_; }
     // Slot -> primitive index: leaves cover runs of slots.
-    const std::vector<std::uint32_t>& order() const { return order_; }
+    const LargeVector<std::uint32_t>& order() const { return order_; }
     // The box around everything, as the tree stores it (rounded outward);
     // empty when some primitive lies beyond float's range, where the stored
     // boxes are clamped and bound nothing.
@@ -274,8 +275,8 @@ private:
         }
     }
 
-    std::vector<BvhNode> nodes_;
-    std::vector<std::uint32_t> order_;
+    LargeVector<BvhNode> nodes_;
+    LargeVector<std::uint32_t> order_;
     // Some primitive reaches beyond float's range (|coordinate| > 3.4e38): its
     // box is clamped to the largest floats, which no longer bound it, so every
     // box counts as met and only the exact tests decide.

@@ -2,6 +2,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "raycast/memory.h"
+
 #include "raycast/vec3.h"
 
 namespace raycast {
@@ -28,7 +30,7 @@ struct RowRange {
 struct RgbImage {
     int width = 0;
     int height = 0;
-    std::vector<std::uint8_t> rgb;  // 3 * width * height
+    LargeVector<std::uint8_t> rgb;  // 3 * width * height
 
     const std::uint8_t* at(int x, int y) const { return &rgb[3 * (static_cast<std::size_t>(y) * width + x)]; }
 };

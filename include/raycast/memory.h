@@ -1,21 +1,42 @@
 #pragma once
 #include <cstddef>
+#include <limits>
+#include <new>
+#include <string>
 #include <vector>
 
 namespace raycast {
 
-// Asks the kernel to back [data, data + bytes) with huge pages where it can
-// (Linux's transparent huge pages in "madvise" mode; nothing elsewhere). On a
-// virtual machine a page fault costs microseconds: a mesh of millions of
-// triangles touches hundreds of megabytes, and 2 MiB pages make 512 times
-// fewer faults. Call it before the memory is first written.
-void adviseHugePages(const void* data, std::size_t bytes);
+// Memory for large buffers (meshes, trees, images), in whole 2 MiB huge pages.
+// On a virtual machine the first touch of a 4 KiB page costs some 10 us (here:
+// 4 MiB touched in 11 ms by 4 KiB pages, in 0.2-1 ms by huge pages), so a
+// mesh of millions of triangles, or one frame's image, would spend more time
+// faulting pages in than computing. Blocks of 1 MiB and more are therefore
+// 2 MiB-aligned, rounded up to whole huge pages and advised as such (Linux's
+// transparent huge pages in "madvise" mode); smaller ones, and other systems,
+// get plain operator new. Throws std::bad_alloc.
+void* allocateLarge(std::size_t bytes);
+void freeLarge(void* block, std::size_t bytes) noexcept;
 
-// Reserves room for `count` elements, advised as above.
-template <typename T, typename Allocator>
-void reserveLarge(std::vector<T, Allocator>& v, std::size_t count) {
-    v.reserve(count);
-    adviseHugePages(v.data(), v.capacity() * sizeof(T));
-}
+template <typename T>
+struct LargeAllocator {
+    using value_type = T;
+    LargeAllocator() = default;
+    template <typename U>
+    LargeAllocator(const LargeAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) {
+        if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
+        return static_cast<T*>(allocateLarge(n * sizeof(T)));
+    }
+    void deallocate(T* block, std::size_t n) noexcept { freeLarge(block, n * sizeof(T)); }
+    template <typename U>
+    bool operator==(const LargeAllocator<U>&) const noexcept {
+        return true;
+    }
+};
+
+template <typename T>
+using LargeVector = std::vector<T, LargeAllocator<T>>;
+using LargeString = std::basic_string<char, std::char_traits<char>, LargeAllocator<char>>;
 
 }  // namespace raycast

@@ -2,14 +2,15 @@
 #include <array>
 #include <vector>
 
+#include "raycast/memory.h"
 #include "raycast/object3d.h"
 
 namespace raycast {
 
 // The triangles of one OBJ file (the course's TriangleMesh), one material.
 struct MeshData {
-    std::vector<Vec3> vertices;
-    std::vector<std::array<int, 3>> faces;  // indices into vertices, counter-clockwise
+    LargeVector<Vec3> vertices;
+    LargeVector<std::array<int, 3>> faces;  // indices into vertices, counter-clockwise
 };
 
 class Mesh final : public Object3D {

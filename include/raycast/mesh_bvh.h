@@ -40,10 +40,10 @@ private:
                    Nearest& nearest) const;
     Hit hitOf(const Nearest& nearest) const;
 
-    const std::vector<Vec3>& vertices_;
+    const LargeVector<Vec3>& vertices_;
     int material_;
     Bvh bvh_;
-    std::vector<SlotTriangle> triangles_;
+    LargeVector<SlotTriangle> triangles_;
 };
 
 }  // namespace raycast

@@ -21,6 +21,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName);
 ObjResult loadObj(const std::string& path);
 
 // The whole content of a file; IoError naming `path` when it cannot be read.
-std::string readFile(const std::string& path);
+// (Text: std::string, or LargeString for meshes and images.)
+template <typename Text = std::string>
+Text readFile(const std::string& path);
 
 }  // namespace raycast

@@ -533,7 +533,7 @@ TEST(checkers_detect_faults) {
     Image tiny(2, 1);
     tiny.at(0, 0) = Vec3(Real(0.5), 2, 0);
     tiny.at(1, 0) = Vec3(0, 0, 1);
-    const std::string good = encodeBmp(quantize(tiny));
+    const std::string good(std::string_view(encodeBmp(quantize(tiny))));
     CHECK_EQ(bmpMismatches(good, tiny, "good bmp"), 0LL);
     std::string bad = good;
     bad[54 + 2] = char(128);  // red of pixel 0: 127 expected

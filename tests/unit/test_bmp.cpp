@@ -13,14 +13,14 @@ using namespace raycast;
 
 namespace {
 
-std::uint32_t le32(const std::string& b, std::size_t at) {
+std::uint32_t le32(std::string_view b, std::size_t at) {
     return std::uint32_t(std::uint8_t(b[at])) | std::uint32_t(std::uint8_t(b[at + 1])) << 8 |
            std::uint32_t(std::uint8_t(b[at + 2])) << 16 | std::uint32_t(std::uint8_t(b[at + 3])) << 24;
 }
-std::uint32_t le16(const std::string& b, std::size_t at) {
+std::uint32_t le16(std::string_view b, std::size_t at) {
     return std::uint32_t(std::uint8_t(b[at])) | std::uint32_t(std::uint8_t(b[at + 1])) << 8;
 }
-std::uint8_t byteAt(const std::string& b, std::size_t at) { return std::uint8_t(b[at]); }
+std::uint8_t byteAt(std::string_view b, std::size_t at) { return std::uint8_t(b[at]); }
 
 // A w x h image whose every channel value is distinct from its neighbours'.
 RgbImage pattern(int w, int h) {
@@ -50,7 +50,7 @@ TEST(bmp_file_size_is_header_plus_padded_rows) {
     const std::size_t rowBytes[] = {4, 8, 12, 12, 16};
     for (int k = 0; k < 5; ++k) {
         const int h = 3;
-        const std::string bytes = encodeBmp(pattern(widths[k], h));
+        const LargeString bytes = encodeBmp(pattern(widths[k], h));
         CHECK_EQ(bytes.size(), 54 + rowBytes[k] * h);
         CHECK_EQ(le32(bytes, 2), std::uint32_t(54 + rowBytes[k] * h));  // file size field
         CHECK_EQ(le32(bytes, 34), std::uint32_t(rowBytes[k] * h));      // image size field
@@ -58,7 +58,7 @@ TEST(bmp_file_size_is_header_plus_padded_rows) {
 }
 
 TEST(bmp_header_fields) {
-    const std::string b = encodeBmp(pattern(5, 2));
+    const LargeString b = encodeBmp(pattern(5, 2));
     CHECK(b.size() >= 54);
     if (b.size() < 54) return;
     CHECK_EQ(b[0], 'B');
@@ -78,7 +78,7 @@ TEST(bmp_header_fields) {
 TEST(bmp_pixel_layout_bgr_bottom_up_padded) {
     // 2x2: (x,y) = (0,0) red-ish, (1,0), (0,1), (1,1); rows of 6 bytes padded to 8.
     RgbImage img{2, 2, {10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120}};
-    const std::string b = encodeBmp(img);
+    const LargeString b = encodeBmp(img);
     CHECK_EQ(b.size(), std::size_t(54 + 8 * 2));
     if (b.size() != 54 + 16) return;
     // First row in the file is y = 0, blue first.
@@ -148,7 +148,7 @@ TEST(bmp_decodes_a_hand_built_top_down_file) {
 
 TEST(bmp_rejects_garbage_and_truncation) {
     CHECK_THROWS(decodeBmp("not a bmp at all", "x.bmp"), IoError, "x.bmp");
-    std::string b = encodeBmp(pattern(3, 3));
+    LargeString b = encodeBmp(pattern(3, 3));
     b.resize(b.size() - 1);
     CHECK_THROWS(decodeBmp(b, "cut.bmp"), IoError, "truncated");
 }
@@ -184,7 +184,7 @@ TEST(quantize_image_keeps_layout) {
     const RgbImage q = quantize(img);
     CHECK_EQ(q.width, 2);
     CHECK_EQ(q.height, 1);
-    const std::vector<std::uint8_t> expected{127, 255, 0, 191, 0, 0};
+    const LargeVector<std::uint8_t> expected{127, 255, 0, 191, 0, 0};
     CHECK(q.rgb == expected);
 }
 

@@ -570,7 +570,7 @@ TEST(bvh_duplicate_faces_in_one_mesh_lowest_face_wins) {
     // random order: among equal t the lowest face index wins.
     Rng rng(0x5eed0005);
     MeshData m = soup(rng, scaled(1000), 1, 0);
-    std::vector<std::array<int, 3>> faces;
+    LargeVector<std::array<int, 3>> faces;
     for (const auto& f : m.faces) {
         const std::array<int, 3> reversed{f[0], f[2], f[1]};
         if (pick(rng, 2) == 0) {
