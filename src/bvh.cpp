@@ -159,13 +159,30 @@ private:
             const int b = static_cast<int>((centroid[axis] - origin) * scale);
             return std::clamp(b, 0, kBins - 1);
         };
-        std::array<Box, kBins> binBounds;
-        std::array<std::uint32_t, kBins> binCounts{};
-        for (std::uint32_t i = range.begin; i < range.end; ++i) {
+        // Two sets of bins, for even and odd PrimRefs, merged after: neighbours
+        // in a mesh mostly fall into the same bin, and one set would make each
+        // box update wait for the previous one's store (as Embree's binner does).
+        std::array<Box, kBins> binBounds, oddBounds;
+        std::array<std::uint32_t, kBins> binCounts{}, oddCounts{};
+        std::uint32_t i = range.begin;
+        for (; i + 1 < range.end; i += 2) {
+            const PrimRef& p = prims_[i];
+            const PrimRef& q = prims_[i + 1];
+            const int b = binOf(p.centroid()), c = binOf(q.centroid());
+            binBounds[b].extend(p.lo, p.hi);
+            ++binCounts[b];
+            oddBounds[c].extend(q.lo, q.hi);
+            ++oddCounts[c];
+        }
+        if (i < range.end) {
             const PrimRef& p = prims_[i];
             const int b = binOf(p.centroid());
             binBounds[b].extend(p.lo, p.hi);
             ++binCounts[b];
+        }
+        for (int b = 0; b < kBins; ++b) {
+            binBounds[b].extend(oddBounds[b]);
+            binCounts[b] += oddCounts[b];
         }
         // Sweep: cost of splitting before bin k = A(left) N(left) + A(right) N(right).
         std::array<Box, kBins - 1> leftBoxes;
@@ -202,7 +219,8 @@ private:
         // way; the bins are computed again rather than stored (a write to every
         // PrimRef would cost more than the arithmetic).
         Box leftCentroids, rightCentroids;
-        std::uint32_t i = range.begin, j = range.end;
+        i = range.begin;
+        std::uint32_t j = range.end;
         while (true) {
             for (; i < j; ++i) {
                 const Float4 c = prims_[i].centroid();
