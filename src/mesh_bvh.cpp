@@ -88,7 +88,7 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
             testSlots(packet.rays[k], shears[k], first, count, nearest[k]);
             tMax[k] = nearest[k].t;
         }
-    });
+    }, [&](std::uint32_t first, std::uint32_t) { __builtin_prefetch(&triangles_[first]); });
     LaneMask found = 0;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);

@@ -134,7 +134,7 @@ LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit*
             for (std::uint32_t slot = first; slot < first + count; ++slot)
                 testPacket(instances_[slot], packet, active, hits, bestOrder);
             copyBounds(active);
-        });
+        }, [](std::uint32_t, std::uint32_t) {});
     }
     LaneMask found = 0;
     for (int k = 0; k < kPacketSize; ++k)

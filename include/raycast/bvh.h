@@ -211,8 +211,11 @@ public:
     // The same for the rays of a packet, defined in bvh_packet.h: visits each
     // leaf once, with the lanes whose rays meet its box at t <= tMax[k];
     // `leaf(firstSlot, count, lanes)` may lower tMax[k] of those lanes.
-    template <typename Leaf>
-    void traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const;
+    // `prefetchLeaf(firstSlot, count)` hears of a leaf as soon as some lane
+    // meets its box, so that its primitives can be on their way.
+    template <typename Leaf, typename Prefetch>
+    void traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
+                        Prefetch&& prefetchLeaf) const;
 
 private:
     // The ray's box test against this tree: out of range also where this

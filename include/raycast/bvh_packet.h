@@ -92,8 +92,9 @@ struct PacketBoxTest {
     }
 };
 
-template <typename Leaf>
-void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf) const {
+template <typename Leaf, typename Prefetch>
+void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
+                         Prefetch&& prefetchLeaf) const {
     if (nodes_.empty() || lanes == 0) return;
     const PacketBoxTest test(packet, lanes, [this](double largestOrigin, double largestInverse) {
         return beyondReach(largestOrigin, largestInverse);
@@ -142,10 +143,13 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
                 if (lanesIn == 0) continue;
                 // Siblings are ordered by one ray's distance, the first lane's in.
                 met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
-                // Large trees are walked at memory speed: ask for the node early.
+                // Large trees are walked at memory speed: ask for the node, or
+                // the leaf's primitives, early.
                 if (node.count[c] == 0) {
                     __builtin_prefetch(&nodes_[node.child[c]]);
                     __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
+                } else {
+                    prefetchLeaf(node.child[c], node.count[c]);
                 }
             }
             if (metCount == 1) {
