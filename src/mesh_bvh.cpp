@@ -73,22 +73,110 @@ bool MeshBvh::intersect(const Ray& ray, Hit& hit) const {
     return true;
 }
 
+MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const WatertightRay* shears) {
+    for (int k = 0; k < kPacketSize; ++k) {
+        const int from = (lanes >> k) & 1u ? k : std::countr_zero(lanes);
+        const int g = k / kRealLanes, l = k % kRealLanes;
+        for (int a = 0; a < 3; ++a) origin[g][a][l] = packet.rays[from].origin[a];
+        sx[g][l] = shears[from].sx;
+        sy[g][l] = shears[from].sy;
+        sz[g][l] = shears[from].sz;
+    }
+}
+
+namespace {
+// Below this many rays of a group in a leaf, its triangles are tested ray by ray.
+constexpr int kLanesWorthIt = kRealLanes < 3 ? kRealLanes : 3;
+}  // namespace
+
+MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
+    for (int l = 0; l < kRealLanes; ++l) t[l] = bound[l] = tMax[l];
+}
+
+// testSlots for the lanes `inGroup` of a group at once: the same per-ray
+// arithmetic and the same tie-break, lane by lane.
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, std::uint32_t first,
+                             std::uint32_t count, LaneNearest& nearest, Real* tMax) const {
+    MaskLanes active;
+    for (int l = 0; l < kRealLanes; ++l) active[l] = (inGroup >> l) & 1u ? -1 : 0;
+    for (std::uint32_t slot = first; slot < first + count; ++slot) {
+        const SlotTriangle& tri = triangles_[slot];
+        RealLanes t = nearest.t;
+        const MaskLanes hit = active & intersectTriangleSheared<Kx, Ky, Kz>(
+                                           shear.origin[g], shear.sx[g], shear.sy[g], shear.sz[g], vertices_[tri.v0],
+                                           vertices_[tri.v1], vertices_[tri.v2], nearest.bound, t);
+        if (noLane(hit)) continue;
+        for (int l = 0; l < kRealLanes; ++l) {
+            if (!hit[l] || (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l]))) continue;
+            nearest.t[l] = tMax[g * kRealLanes + l] = t[l];
+            // Once a face is found, an equal t may still win with a lower face index.
+            nearest.bound[l] = nextUp(t[l]);
+            nearest.face[l] = tri.face;
+            nearest.slot[l] = slot;
+            nearest.found[l] = -1;
+        }
+    }
+}
+
 LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
     Nearest nearest[kPacketSize];
     Real tMax[kPacketSize] = {};
     WatertightRay shears[kPacketSize];
+    bool onePermutation = true;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
         nearest[k].t = tMax[k] = hits[k].t;
         shears[k] = WatertightRay(packet.rays[k].direction);
+        onePermutation = onePermutation && shears[k].permutation() == shears[std::countr_zero(lanes)].permutation();
     }
-    bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+    const auto perLane = [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
         for (; active != 0; active &= active - 1) {
             const int k = std::countr_zero(active);
             testSlots(packet.rays[k], shears[k], first, count, nearest[k]);
             tMax[k] = nearest[k].t;
         }
-    }, [&](std::uint32_t first, std::uint32_t) { __builtin_prefetch(&triangles_[first]); });
+    };
+    const auto prefetch = [&](std::uint32_t first, std::uint32_t) { __builtin_prefetch(&triangles_[first]); };
+    if (!onePermutation) {
+        bvh_.traversePacket(packet, lanes, tMax, perLane, prefetch);
+    } else {
+        // All rays share one axis permutation (the usual case for neighbouring
+        // pixels): leaves test a triangle against kRealLanes rays at once.
+        const PacketShear shear(packet, lanes, shears);
+        LaneNearest groups[PacketShear::kGroups] = {};
+        for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
+        withPermutation(shears[std::countr_zero(lanes)], [&]<int Kx, int Ky, int Kz>() {
+            bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+                for (int g = 0; g < PacketShear::kGroups; ++g) {
+                    const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
+                    if (std::popcount(inGroup) >= kLanesWorthIt) {
+                        testSlotsLanes<Kx, Ky, Kz>(shear, g, inGroup, first, count, groups[g], tMax);
+                        continue;
+                    }
+                    // A lane or two (small triangles, rays parting): one ray at a time is cheaper.
+                    for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
+                        const int l = std::countr_zero(rest), k = g * kRealLanes + l;
+                        LaneNearest& group = groups[g];
+                        Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
+                        const SlotTriangle* const before = one.triangle;
+                        testSlots(packet.rays[k], shears[k], first, count, one);
+                        if (one.triangle == before) continue;
+                        group.t[l] = tMax[k] = one.t;
+                        group.bound[l] = nextUp(one.t);
+                        group.face[l] = one.triangle->face;
+                        group.slot[l] = static_cast<std::uint32_t>(one.triangle - triangles_.data());
+                        group.found[l] = -1;
+                    }
+                }
+            }, prefetch);
+        });
+        for (int k = 0; k < kPacketSize; ++k) {
+            const LaneNearest& group = groups[k / kRealLanes];
+            const int l = k % kRealLanes;
+            if (group.found[l]) nearest[k] = {group.t[l], &triangles_[group.slot[l]]};
+        }
+    }
     LaneMask found = 0;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "raycast/bounds.h"
+#include "raycast/lanes.h"
 #include "raycast/memory.h"
 #include "raycast/ray.h"
 #include "raycast/ray_packet.h"
@@ -43,18 +44,6 @@ struct alignas(16) BvhNode {
 // same operations lane by lane, so the same bits): the float inverse of the
 // direction component (0 where it is zero, "flat") and two floats bracketing
 // the Real origin. `Flag` is bool for one ray, a mask vector for lanes.
-// RealLanes is one native register (as FloatP is): wider vectors would be
-// split by the compiler into scalar code.
-constexpr int kRealLanes = 4 * kPacketSize / sizeof(Real);
-using RealLanes = Real __attribute__((vector_size(sizeof(Real) * kRealLanes)));
-using FloatLanes = float __attribute__((vector_size(4 * kRealLanes)));
-inline float toFloat(Real x) { return static_cast<float>(x); }
-inline FloatLanes toFloat(RealLanes x) { return __builtin_convertvector(x, FloatLanes); }
-inline Real toReal(float x) { return x; }
-inline RealLanes toReal(FloatLanes x) { return __builtin_convertvector(x, RealLanes); }
-inline Real magnitudeOf(Real x) { return std::abs(x); }
-inline RealLanes magnitudeOf(RealLanes x) { return x < 0 ? -x : x; }  // (-0 stays -0: equal to +0 in all use)
-
 template <typename R>
 struct SlabAxis {
     using F = decltype(toFloat(R{}));

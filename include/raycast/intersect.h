@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "raycast/lanes.h"
 #include "raycast/ray.h"
 #include "raycast/robust.h"
 
@@ -65,25 +66,32 @@ struct WatertightRay {
     int permutation() const { return 2 * kz + (kx != (kz == 2 ? 0 : kz + 1)); }
 };
 
-template <int Kx, int Ky, int Kz>
-inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const Vec3& v0, const Vec3& v1,
-                              const Vec3& v2, Real tMax, Real& t) {
-    const Vec3 a = v0 - ray.origin, b = v1 - ray.origin, c = v2 - ray.origin;
-    const Real sx = shear.sx, sy = shear.sy;
-    const Real axs = a[Kx] - sx * a[Kz], ays = a[Ky] - sy * a[Kz];
-    const Real bxs = b[Kx] - sx * b[Kz], bys = b[Ky] - sy * b[Kz];
-    const Real cxs = c[Kx] - sx * c[Kz], cys = c[Ky] - sy * c[Kz];
+// The test itself, for one ray (R = Real, a bool result) or for the rays of
+// a packet that share one permutation (R = RealLanes, a lane mask): the same
+// expressions, so every lane gets the bits the ray would get alone. `origin`
+// and the shear (sx, sy, sz) are the rays'; `t` is set where the result is.
+template <int Kx, int Ky, int Kz, typename R>
+inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, const Vec3& v0, const Vec3& v1,
+                                     const Vec3& v2, R tMax, R& t) {
+    const R az = v0[Kz] - origin[Kz], bz = v1[Kz] - origin[Kz], cz = v2[Kz] - origin[Kz];
+    const R axs = (v0[Kx] - origin[Kx]) - sx * az, ays = (v0[Ky] - origin[Ky]) - sy * az;
+    const R bxs = (v1[Kx] - origin[Kx]) - sx * bz, bys = (v1[Ky] - origin[Ky]) - sy * bz;
+    const R cxs = (v2[Kx] - origin[Kx]) - sx * cz, cys = (v2[Ky] - origin[Ky]) - sy * cz;
 
-    const Real u = cxs * bys - cys * bxs;
-    const Real v = axs * cys - ays * cxs;
-    const Real w = bxs * ays - bys * axs;
-    if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
-    const Real det = u + v + w;
-    if (det == 0) return false;
+    const R u = cxs * bys - cys * bxs;
+    const R v = axs * cys - ays * cxs;
+    const R w = bxs * ays - bys * axs;
+    // (| and &: one mask per lane; a single ray returns as early as ever.)
+    auto hit = !(((u < 0) | (v < 0) | (w < 0)) & ((u > 0) | (v > 0) | (w > 0)));
+    if (noLane(hit)) return hit;
+    const R det = u + v + w;
+    hit = hit & (det != 0);
+    if (noLane(hit)) return hit;
 
-    const Real tScaled = (u * a[Kz] + v * b[Kz] + w * c[Kz]) * shear.sz;
-    const Real hitT = tScaled / det;
-    if (!(hitT > 0 && hitT < tMax)) return false;
+    const R tScaled = (u * az + v * bz + w * cz) * sz;
+    const R hitT = tScaled / det;
+    hit = hit & (hitT > 0) & (hitT < tMax);
+    if (noLane(hit)) return hit;
     // Only a t that is certainly positive counts: pbrt-v4's conservative bound
     // on the rounding error of t (Pharr, Jakob and Humphreys, "Physically Based
     // Rendering", 4th ed., section 6.8.7). It also rejects rays lying in the
@@ -92,18 +100,26 @@ inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const 
     // (pbrt bounds the error of the sheared x and y with the scaled z, which
     // is close to the vertex z only for unit directions; rays here keep their
     // length in object space, so the vertex z stands there, |sx|, |sy| <= 1.)
-    const Real maxVertexZ = std::max({std::abs(a[Kz]), std::abs(b[Kz]), std::abs(c[Kz])});
-    const Real maxZ = maxVertexZ * std::abs(shear.sz);
-    const Real maxX = std::max({std::abs(axs), std::abs(bxs), std::abs(cxs)});
-    const Real maxY = std::max({std::abs(ays), std::abs(bys), std::abs(cys)});
-    const Real deltaZ = gamma(3) * maxZ;
-    const Real deltaX = gamma(5) * (maxX + maxVertexZ), deltaY = gamma(5) * (maxY + maxVertexZ);
-    const Real deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
-    const Real maxE = std::max({std::abs(u), std::abs(v), std::abs(w)});
-    const Real deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / std::abs(det);
-    if (!(hitT > deltaT)) return false;
-    t = hitT;
-    return true;
+    const auto largest = [](R x, R y, R z) { return larger(larger(magnitudeOf(x), magnitudeOf(y)), magnitudeOf(z)); };
+    const R maxVertexZ = largest(az, bz, cz);
+    const R maxZ = maxVertexZ * magnitudeOf(sz);
+    const R maxX = largest(axs, bxs, cxs);
+    const R maxY = largest(ays, bys, cys);
+    const R deltaZ = gamma(3) * maxZ;
+    const R deltaX = gamma(5) * (maxX + maxVertexZ), deltaY = gamma(5) * (maxY + maxVertexZ);
+    const R deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
+    const R maxE = largest(u, v, w);
+    const R deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / magnitudeOf(det);
+    hit = hit & (hitT > deltaT);
+    t = select(hit, hitT, t);
+    return hit;
+}
+
+template <int Kx, int Ky, int Kz>
+inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const Vec3& v0, const Vec3& v1,
+                              const Vec3& v2, Real tMax, Real& t) {
+    const Real origin[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
+    return intersectTriangleSheared<Kx, Ky, Kz>(origin, shear.sx, shear.sy, shear.sz, v0, v1, v2, tMax, t);
 }
 
 // Calls body.template operator()<Kx, Ky, Kz>() for the ray's permutation: one

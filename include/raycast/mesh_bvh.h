@@ -40,6 +40,25 @@ private:
                    Nearest& nearest) const;
     Hit hitOf(const Nearest& nearest) const;
 
+    // The origins and shears of a packet's rays, kRealLanes to a group.
+    struct PacketShear {
+        static constexpr int kGroups = kPacketSize / kRealLanes;
+        RealLanes origin[kGroups][3];
+        RealLanes sx[kGroups], sy[kGroups], sz[kGroups];
+        PacketShear(const RayPacket& packet, LaneMask lanes, const WatertightRay* shears);
+    };
+    // The nearest hits so far of a group of rays.
+    struct LaneNearest {
+        RealLanes t{}, bound{};  // bound: t, or just above it once a face is found (for the tie-break)
+        MaskLanes found{};
+        std::uint32_t face[kRealLanes] = {}, slot[kRealLanes] = {};
+        LaneNearest() = default;
+        explicit LaneNearest(const Real* tMax);
+    };
+    template <int Kx, int Ky, int Kz>
+    void testSlotsLanes(const PacketShear& shear, int group, LaneMask inGroup, std::uint32_t first,
+                        std::uint32_t count, LaneNearest& nearest, Real* tMax) const;
+
     const LargeVector<Vec3>& vertices_;
     int material_;
     Bvh bvh_;

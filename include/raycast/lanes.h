@@ -1,0 +1,43 @@
+#pragma once
+// Reals of a packet's rays side by side, a native vector register's worth
+// (GCC/Clang vector extension, no intrinsics): code written once for a Real
+// (one ray) and for a RealLanes (several) computes the very same bits lane by
+// lane. Wider vectors would be split by the compiler into scalar code.
+#include <cmath>
+#include <cstdint>
+
+#include "raycast/ray_packet.h"
+#include "raycast/real.h"
+
+namespace raycast {
+
+constexpr int kRealLanes = 4 * kPacketSize / sizeof(Real);
+using RealLanes = Real __attribute__((vector_size(sizeof(Real) * kRealLanes)));
+using FloatLanes = float __attribute__((vector_size(4 * kRealLanes)));
+// A comparison's result: all ones or zero per lane (bool for one Real).
+using MaskLanes = decltype(RealLanes{} < RealLanes{});
+
+inline float toFloat(Real x) { return static_cast<float>(x); }
+inline FloatLanes toFloat(RealLanes x) { return __builtin_convertvector(x, FloatLanes); }
+inline Real toReal(float x) { return x; }
+inline RealLanes toReal(FloatLanes x) { return __builtin_convertvector(x, RealLanes); }
+// |x|, by clearing the sign bit as std::abs does.
+inline Real magnitudeOf(Real x) { return std::abs(x); }
+inline RealLanes magnitudeOf(RealLanes x) {
+    constexpr auto kSign = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
+    return reinterpret_cast<RealLanes>(reinterpret_cast<MaskLanes>(x) & ~kSign);
+}
+// The larger, as std::max: `a` unless a < b.
+inline Real larger(Real a, Real b) { return a < b ? b : a; }
+inline RealLanes larger(RealLanes a, RealLanes b) { return a < b ? b : a; }
+// Lane selection: `yes` where the flag is set.
+inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
+inline RealLanes select(MaskLanes flag, RealLanes yes, RealLanes no) { return flag ? yes : no; }
+inline bool noLane(bool flag) { return !flag; }
+inline bool noLane(MaskLanes flag) {
+    for (int l = 0; l < kRealLanes; ++l)
+        if (flag[l]) return false;
+    return true;
+}
+
+}  // namespace raycast
