@@ -45,15 +45,32 @@ inline float nextFloatDown(float f) {
 
 // The largest float not above x, one ulp lower still: a box corner stored this
 // way lies strictly outside the exact one (and its rounding error in Real).
+// Computed without branches (whether rounding went up is a coin toss per
+// coordinate, and mispredicted branches were most of the BVH's set-up): the
+// float's bits mapped to an integer that counts floats in order (+0 and -0
+// both 0), stepped one or two floats, mapped back. The same floats, to the
+// sign of zero, as nextFloatDown/Up applied once or twice; infinities stay.
+inline std::int32_t floatOrder(float f) {
+    const auto bits = std::bit_cast<std::int32_t>(f);
+    return bits >= 0 ? bits : std::numeric_limits<std::int32_t>::min() - bits;
+}
+inline float floatAtOrder(std::int32_t order) {
+    return std::bit_cast<float>(order >= 0 ? order : std::numeric_limits<std::int32_t>::min() - order);
+}
 inline float floatBelow(Real x) {
-    float f = static_cast<float>(x);
-    if (f > x) f = nextFloatDown(f);
-    return nextFloatDown(f);
+    const auto f = static_cast<float>(x);
+    const std::int32_t steps = 1 + (f > x);
+    const std::int32_t lowest = floatOrder(-std::numeric_limits<float>::infinity());
+    const std::int32_t order = floatOrder(f);
+    return floatAtOrder(order - steps < lowest ? lowest : order - steps);
 }
 inline float floatAbove(Real x) {
-    float f = static_cast<float>(x);
-    if (f < x) f = nextFloatUp(f);
-    return nextFloatUp(f);
+    const auto f = static_cast<float>(x);
+    const std::int32_t steps = 1 + (f < x);
+    const std::int32_t highest = floatOrder(std::numeric_limits<float>::infinity());
+    const std::int32_t order = floatOrder(f) + steps;
+    // Zero reached from below is -0, as nextFloatUp(-denorm_min) gives.
+    return order == 0 ? -0.0f : floatAtOrder(order > highest ? highest : order);
 }
 
 // The next Real above t: bounds an inclusive search (t' <= t) with the

@@ -1,7 +1,11 @@
 // Vec3 and Mat4: every expected value below is worked out by hand.
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "raycast/mat4.h"
+#include "raycast/robust.h"
 #include "raycast/vec3.h"
 #include "unit_helpers.h"
 
@@ -194,6 +198,40 @@ TEST(mat4_singular_matrix_has_no_inverse) {
     CHECK(!Mat4{}.inverse().has_value());
     // Two equal rows.
     CHECK(!mat({{{1, 2, 3, 0}, {1, 2, 3, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}).inverse().has_value());
+}
+
+// floatBelow/floatAbove (branch-free) against the definition by std::nextafter:
+// the float nearest x, stepped past x if rounding went the wrong way, then one
+// float further out.
+TEST(float_below_and_above_match_their_definition) {
+    const auto below = [](Real x) {
+        float f = static_cast<float>(x);
+        if (f > x) f = std::nextafter(f, -INFINITY);
+        return std::nextafter(f, -INFINITY);
+    };
+    const auto above = [](Real x) {
+        float f = static_cast<float>(x);
+        if (f < x) f = std::nextafter(f, INFINITY);
+        return std::nextafter(f, INFINITY);
+    };
+    std::vector<Real> values = {0, -Real(0), 1, -1, Real(0.1), -Real(0.1), Real(1e-45), -Real(1e-45), Real(1e-39),
+                                Real(3.4028234e38), -Real(3.4028234e38), Real(1e30), -Real(1e30)};
+#ifndef RAYCAST_REAL_FLOAT
+    for (const double x : {1e39, -1e39, 1e300, -1e300, 1e-300, -1e-300, 3.4028235677973366e38, 0.1 + 1e-17})
+        values.push_back(x);
+#endif
+    std::uint64_t state = 0x9e3779b97f4a7c15ull;
+    for (int i = 0; i < 20000; ++i) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        const double mantissa = double(state >> 11) / double(1ull << 53);
+        const int exponent = int((state >> 3) % 90) - 45;
+        values.push_back(Real(((state & 1) ? -1 : 1) * mantissa * std::pow(10.0, exponent)));
+    }
+    for (const Real x : values) {
+        CHECK_EQ(std::bit_cast<std::uint32_t>(floatBelow(x)), std::bit_cast<std::uint32_t>(below(x)));
+        CHECK_EQ(std::bit_cast<std::uint32_t>(floatAbove(x)), std::bit_cast<std::uint32_t>(above(x)));
+        CHECK(floatBelow(x) < x && floatAbove(x) > x);
+    }
 }
 
 CHECK_MAIN()
