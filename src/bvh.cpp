@@ -215,26 +215,33 @@ private:
         if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return false;
         if (bestBin < 0) return medianSplit(range, axis, first, second);
 
-        // Partition in place (Hoare), gathering each side's centroid box on the
-        // way; the bins are computed again rather than stored (a write to every
-        // PrimRef would cost more than the arithmetic).
-        Box leftCentroids, rightCentroids;
+        // Partition in place, gathering each side's centroid box on the way;
+        // the bins are computed again rather than stored (a write to every
+        // PrimRef would cost more than the arithmetic). Without branches
+        // (Lomuto's scheme, every PrimRef swapped, the boundary advanced by
+        // the side): which side a PrimRef goes to is a coin toss near the
+        // root, and mispredicted branches cost more than the extra stores.
+        // The two sides hold the same PrimRefs as any partition would, so
+        // the tree does not depend on the scheme.
+        const Float4 none = Float4{} + INFINITY;
+        Float4 leftLo = none, leftHi = -none, rightLo = none, rightHi = -none;
         i = range.begin;
-        std::uint32_t j = range.end;
-        while (true) {
-            for (; i < j; ++i) {
-                const Float4 c = prims_[i].centroid();
-                if (binOf(c) >= bestBin) break;
-                leftCentroids.extend(c);
-            }
-            for (; i < j; --j) {
-                const Float4 c = prims_[j - 1].centroid();
-                if (binOf(c) < bestBin) break;
-                rightCentroids.extend(c);
-            }
-            if (i >= j) break;
-            std::swap(prims_[i], prims_[j - 1]);
+        for (std::uint32_t k = range.begin; k < range.end; ++k) {
+            const PrimRef p = prims_[k];
+            const Float4 c = p.centroid();
+            const bool left = binOf(c) < bestBin;
+            prims_[k] = prims_[i];
+            prims_[i] = p;
+            i += left;
+            const Mask4 toLeft = Mask4{} - static_cast<std::int32_t>(left);
+            leftLo = min4(leftLo, toLeft ? c : none);
+            leftHi = max4(leftHi, toLeft ? c : -none);
+            rightLo = min4(rightLo, toLeft ? none : c);
+            rightHi = max4(rightHi, toLeft ? -none : c);
         }
+        Box leftCentroids, rightCentroids;
+        leftCentroids.extend(leftLo, leftHi);
+        rightCentroids.extend(rightLo, rightHi);
         first = {range.begin, i, leftBoxes[bestBin - 1], leftCentroids};
         second = {i, range.end, bestRight, rightCentroids};
         return true;
