@@ -230,7 +230,7 @@ TEST(float_below_and_above_match_their_definition) {
     for (const Real x : values) {
         CHECK_EQ(std::bit_cast<std::uint32_t>(floatBelow(x)), std::bit_cast<std::uint32_t>(below(x)));
         CHECK_EQ(std::bit_cast<std::uint32_t>(floatAbove(x)), std::bit_cast<std::uint32_t>(above(x)));
-        CHECK(floatBelow(x) < x && floatAbove(x) > x);
+        if (std::isfinite(x)) CHECK(floatBelow(x) < x && floatAbove(x) > x);  // (infinities stay)
     }
 }
 
