@@ -109,79 +109,59 @@ void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, 
         if (noLane(hit)) continue;
         for (int l = 0; l < kRealLanes; ++l) {
             if (!hit[l] || (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l]))) continue;
-            nearest.t[l] = tMax[g * kRealLanes + l] = t[l];
-            // Once a face is found, an equal t may still win with a lower face index.
-            nearest.bound[l] = nextUp(t[l]);
-            nearest.face[l] = tri.face;
-            nearest.slot[l] = slot;
-            nearest.found[l] = -1;
+            nearest.take(l, t[l], slot, tri.face);
+            tMax[g * kRealLanes + l] = t[l];
         }
     }
 }
 
 LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
-    Nearest nearest[kPacketSize];
     Real tMax[kPacketSize] = {};
     WatertightRay shears[kPacketSize];
+    const int firstLane = std::countr_zero(lanes);
     bool onePermutation = true;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
-        nearest[k].t = tMax[k] = hits[k].t;
+        tMax[k] = hits[k].t;
         shears[k] = WatertightRay(packet.rays[k].direction);
-        onePermutation = onePermutation && shears[k].permutation() == shears[std::countr_zero(lanes)].permutation();
+        onePermutation = onePermutation && shears[k].permutation() == shears[firstLane].permutation();
     }
-    const auto perLane = [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-        for (; active != 0; active &= active - 1) {
-            const int k = std::countr_zero(active);
-            testSlots(packet.rays[k], shears[k], first, count, nearest[k]);
-            tMax[k] = nearest[k].t;
-        }
-    };
+    const PacketShear shear(packet, lanes, shears);
+    LaneNearest groups[PacketShear::kGroups] = {};
+    for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
     const auto prefetch = [&](std::uint32_t first, std::uint32_t) { __builtin_prefetch(&triangles_[first]); };
-    if (!onePermutation) {
-        bvh_.traversePacket(packet, lanes, tMax, perLane, prefetch);
-    } else {
-        // All rays share one axis permutation (the usual case for neighbouring
-        // pixels): leaves test a triangle against kRealLanes rays at once.
-        const PacketShear shear(packet, lanes, shears);
-        LaneNearest groups[PacketShear::kGroups] = {};
-        for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
-        withPermutation(shears[std::countr_zero(lanes)], [&]<int Kx, int Ky, int Kz>() {
-            bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-                for (int g = 0; g < PacketShear::kGroups; ++g) {
-                    const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
-                    if (std::popcount(inGroup) >= kLanesWorthIt) {
-                        testSlotsLanes<Kx, Ky, Kz>(shear, g, inGroup, first, count, groups[g], tMax);
-                        continue;
-                    }
-                    // A lane or two (small triangles, rays parting): one ray at a time is cheaper.
-                    for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
-                        const int l = std::countr_zero(rest), k = g * kRealLanes + l;
-                        LaneNearest& group = groups[g];
-                        Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
-                        const SlotTriangle* const before = one.triangle;
-                        testSlots(packet.rays[k], shears[k], first, count, one);
-                        if (one.triangle == before) continue;
-                        group.t[l] = tMax[k] = one.t;
-                        group.bound[l] = nextUp(one.t);
-                        group.face[l] = one.triangle->face;
-                        group.slot[l] = static_cast<std::uint32_t>(one.triangle - triangles_.data());
-                        group.found[l] = -1;
-                    }
+    withPermutation(shears[firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+            for (int g = 0; g < PacketShear::kGroups; ++g) {
+                LaneNearest& group = groups[g];
+                const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
+                // Rays sharing one axis permutation (the usual case for
+                // neighbouring pixels) test a triangle together; a lane or two
+                // (small triangles, rays parting) are cheaper one at a time.
+                if (onePermutation && std::popcount(inGroup) >= kLanesWorthIt) {
+                    testSlotsLanes<Kx, Ky, Kz>(shear, g, inGroup, first, count, group, tMax);
+                    continue;
                 }
-            }, prefetch);
-        });
-        for (int k = 0; k < kPacketSize; ++k) {
-            const LaneNearest& group = groups[k / kRealLanes];
-            const int l = k % kRealLanes;
-            if (group.found[l]) nearest[k] = {group.t[l], &triangles_[group.slot[l]]};
-        }
-    }
+                for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
+                    const int l = std::countr_zero(rest), k = g * kRealLanes + l;
+                    Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
+                    const SlotTriangle* const before = one.triangle;
+                    testSlots(packet.rays[k], shears[k], first, count, one);
+                    if (one.triangle == before) continue;
+                    group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()),
+                               one.triangle->face);
+                    tMax[k] = one.t;
+                }
+            }
+        }, prefetch);
+    });
     LaneMask found = 0;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
-        if (!nearest[k].triangle) continue;
-        hits[k] = hitOf(nearest[k]);
+        const LaneNearest& group = groups[k / kRealLanes];
+        const int l = k % kRealLanes;
+        if (!group.found[l]) continue;
+        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]});
         found |= 1u << k;
     }
     return found;

@@ -54,6 +54,14 @@ private:
         std::uint32_t face[kRealLanes] = {}, slot[kRealLanes] = {};
         LaneNearest() = default;
         explicit LaneNearest(const Real* tMax);
+        // Lane l's ray now hits the triangle of `slot` at t.
+        void take(int l, Real hitT, std::uint32_t hitSlot, std::uint32_t hitFace) {
+            t[l] = hitT;
+            bound[l] = nextUp(hitT);  // once a face is found, an equal t may still win with a lower face index
+            face[l] = hitFace;
+            slot[l] = hitSlot;
+            found[l] = -1;
+        }
     };
     template <int Kx, int Ky, int Kz>
     void testSlotsLanes(const PacketShear& shear, int group, LaneMask inGroup, std::uint32_t first,
