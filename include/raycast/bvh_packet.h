@@ -16,6 +16,11 @@ using MaskP = std::int32_t __attribute__((vector_size(4 * kPacketSize)));
 
 // Bit k set when lane k of `mask` is set.
 inline LaneMask lanesSet(const MaskP& mask) {
+#if defined(__AVX512DQ__)
+    // One instruction (vpmovd2m), which the compiler folds into the compare
+    // that made the mask.
+    if constexpr (kPacketSize == 16) return __builtin_ia32_cvtd2mask512(mask);
+#endif
     LaneMask bits = 0;
     for (int q = 0; q < kPacketSize / 4; ++q) {
         Mask4 part;
@@ -35,6 +40,12 @@ struct PacketBoxTest {
     FloatP inv[3];
     FloatP originAbove[3], originBelow[3];
     LaneMask usable = 0;
+    // All usable rays point the same way along each axis (neighbouring
+    // primary rays nearly always do): each box is then entered through the
+    // same face by all of them, as RayBoxTest's nearSide says for one ray.
+    bool sameSides = false;
+    int nearSide[3] = {};
+    FloatP nearOrigin[3], farOrigin[3];
 
     // `beyondReach(largestOrigin, largestInverse)`: Bvh::prepare's test of a
     // ray against the tree's reach. Lanes outside `lanes` copy the first lane.
@@ -72,13 +83,36 @@ struct PacketBoxTest {
                     usable |= 1u << k;
             }
         }
+        sameSides = usable != 0;
+        for (int a = 0; a < 3; ++a) {
+            const bool negative = (lanesSet(inv[a] < 0) & usable) == usable;
+            sameSides = sameSides && (negative || (lanesSet(inv[a] > 0) & usable) == usable);
+            nearSide[a] = negative ? 1 : 0;
+            nearOrigin[a] = negative ? originBelow[a] : originAbove[a];
+            farOrigin[a] = negative ? originAbove[a] : originBelow[a];
+        }
     }
 
     // Entry distances into child `c` of `node` per lane; +infinity for a miss.
     // (Results by reference: a 64-byte vector by value has no stable ABI.)
+    // With `SameSides`, the rays' shared near faces give the very distances
+    // the lane-wise choice below would (and empty children, lo = +inf and
+    // hi = -inf, come out as misses by themselves).
+    template <bool SameSides>
     void enter(const BvhNode& node, int c, const FloatP& bound, FloatP& entry) const {
         constexpr float grow = 1 + 2 * gammaFloat(3);
         FloatP nearT{}, farT = bound;
+        if constexpr (SameSides) {
+            for (int a = 0; a < 3; ++a) {
+                const FloatP nearA = (node.bounds[nearSide[a]][a][c] - nearOrigin[a]) * inv[a];
+                const FloatP farA = (node.bounds[1 - nearSide[a]][a][c] - farOrigin[a]) * inv[a];
+                nearT = nearA > nearT ? nearA : nearT;
+                farT = farA < farT ? farA : farT;
+            }
+            const FloatP infinity = FloatP{} + std::numeric_limits<float>::infinity();
+            entry = nearT <= farT * grow ? nearT : infinity;
+            return;
+        }
         for (int a = 0; a < 3; ++a) {
             const FloatP toLow = (node.bounds[0][a][c] - originAbove[a]) * inv[a];
             const FloatP toHigh = (node.bounds[1][a][c] - originBelow[a]) * inv[a];
@@ -105,74 +139,80 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
     }
     if (test.usable == 0) return;
 
-    // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
-    // distance) for lanes outside the walk.
-    FloatP bound = FloatP{} - 1;
-    const auto refresh = [&](LaneMask changed) {
-        for (; changed != 0; changed &= changed - 1) {
-            const int k = std::countr_zero(changed);
-            bound[k] = RayBoxTest::searchBound(tMax[k]);
-        }
-    };
-    refresh(test.usable);
+    const auto walk = [&]<bool SameSides>() {
+        // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
+        // distance) for lanes outside the walk.
+        FloatP bound = FloatP{} - 1;
+        const auto refresh = [&](LaneMask changed) {
+            for (; changed != 0; changed &= changed - 1) {
+                const int k = std::countr_zero(changed);
+                bound[k] = RayBoxTest::searchBound(tMax[k]);
+            }
+        };
+        refresh(test.usable);
 
-    struct Pending {
-        FloatP tNear;
-        std::uint32_t index, count;  // a node (count 0) or a leaf's slots
-        float key;                   // the distance that orders siblings
-    };
-    Pending stack[kStackSize];
-    int top = 0;
-    Pending current{FloatP{}, 0, 0, 0.0f};
-    for (;;) {
-        if (current.count > 0) {
-            const LaneMask active = lanesSet(current.tNear <= bound);
-            if (active != 0) {
-                leaf(current.index, current.count, active);
-                refresh(active);
-            }
-        } else {
-            const BvhNode& node = nodes_[current.index];
-            Pending met[BvhNode::kWidth];
-            int metCount = 0;
-            for (int c = 0; c < BvhNode::kWidth; ++c) {
-                if (!(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
-                FloatP tNear;
-                test.enter(node, c, bound, tNear);
-                const LaneMask lanesIn = lanesSet(tNear <= bound);
-                if (lanesIn == 0) continue;
-                // Siblings are ordered by one ray's distance, the first lane's in.
-                met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
-                // Large trees are walked at memory speed: ask for the node, or
-                // the leaf's primitives, early.
-                if (node.count[c] == 0) {
-                    __builtin_prefetch(&nodes_[node.child[c]]);
-                    __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
-                } else {
-                    prefetchLeaf(node.child[c], node.count[c]);
+        struct Pending {
+            FloatP tNear;
+            std::uint32_t index, count;  // a node (count 0) or a leaf's slots
+            float key;                   // the distance that orders siblings
+        };
+        Pending stack[kStackSize];
+        int top = 0;
+        Pending current{FloatP{}, 0, 0, 0.0f};
+        for (;;) {
+            if (current.count > 0) {
+                const LaneMask active = lanesSet(current.tNear <= bound);
+                if (active != 0) {
+                    leaf(current.index, current.count, active);
+                    refresh(active);
+                }
+            } else {
+                const BvhNode& node = nodes_[current.index];
+                Pending met[BvhNode::kWidth];
+                int metCount = 0;
+                for (int c = 0; c < BvhNode::kWidth; ++c) {
+                    if (!SameSides && !(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
+                    FloatP tNear;
+                    test.template enter<SameSides>(node, c, bound, tNear);
+                    const LaneMask lanesIn = lanesSet(tNear <= bound);
+                    if (lanesIn == 0) continue;
+                    // Siblings are ordered by one ray's distance, the first lane's in.
+                    met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
+                    // Large trees are walked at memory speed: ask for the node, or
+                    // the leaf's primitives, early.
+                    if (node.count[c] == 0) {
+                        __builtin_prefetch(&nodes_[node.child[c]]);
+                        __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
+                    } else {
+                        prefetchLeaf(node.child[c], node.count[c]);
+                    }
+                }
+                if (metCount == 1) {
+                    current = met[0];
+                    continue;
+                }
+                // Push farthest first, so that the nearest pops next.
+                const int base = top;
+                for (int m = 0; m < metCount; ++m) {
+                    int at = top++;
+                    while (at > base && stack[at - 1].key < met[m].key) {
+                        stack[at] = stack[at - 1];
+                        --at;
+                    }
+                    stack[at] = met[m];
                 }
             }
-            if (metCount == 1) {
-                current = met[0];
-                continue;
-            }
-            // Push farthest first, so that the nearest pops next.
-            const int base = top;
-            for (int m = 0; m < metCount; ++m) {
-                int at = top++;
-                while (at > base && stack[at - 1].key < met[m].key) {
-                    stack[at] = stack[at - 1];
-                    --at;
-                }
-                stack[at] = met[m];
-            }
+            // Pop, skipping what hits found since the push have put out of reach.
+            do {
+                if (top == 0) return;
+                current = stack[--top];
+            } while (lanesSet(current.tNear <= bound) == 0);
         }
-        // Pop, skipping what hits found since the push have put out of reach.
-        do {
-            if (top == 0) return;
-            current = stack[--top];
-        } while (lanesSet(current.tNear <= bound) == 0);
-    }
+    };
+    if (test.sameSides)
+        walk.template operator()<true>();
+    else
+        walk.template operator()<false>();
 }
 
 }  // namespace raycast
