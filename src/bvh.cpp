@@ -16,9 +16,16 @@ namespace {
 
 constexpr int kBins = 16;
 constexpr std::uint32_t kMaxLeaf = 8;
-// Ranges this small become leaves without an SAH evaluation: four triangles
-// are tested about as fast as a wide node, and the build is spared the sweep.
-constexpr std::uint32_t kSmallLeaf = 2;
+// What a split costs, in triangle tests: packets test each child box for all
+// their rays, while a leaf's triangles are tested only for the ray or two that
+// reach it. Measured (2 threads, 1920x1080): against a cost of 1, 4 renders
+// synth4m 8-9% faster (bunny to synth1m unchanged), builds 25-45% faster and
+// leaves 3.3 times fewer nodes (peak RSS at 4M triangles 502 -> 318 MiB).
+constexpr float kTraversalCost = 4;
+// Ranges this small become leaves without an SAH evaluation: as a leaf they
+// cost at most kTraversalCost, less than any split, so the SAH would make them
+// leaves anyway, and the build is spared the sweep.
+constexpr auto kSmallLeaf = static_cast<std::uint32_t>(kTraversalCost);
 // Below this depth the SAH decides; deeper ranges are halved at the median,
 // which bounds the depth by kMedianDepth + log2(count) < Bvh::kMaxDepth.
 constexpr int kMedianDepth = 48;
@@ -209,9 +216,9 @@ private:
                 bestRight = right;
             }
         }
-        // SAH with intersection cost 1 and traversal cost 1 per box pair.
+        // SAH with intersection cost 1 per triangle and kTraversalCost per box pair.
         const float leafCost = static_cast<float>(count);
-        const float splitCost = 1 + bestCost / range.bounds.area();
+        const float splitCost = kTraversalCost + bestCost / range.bounds.area();
         if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return false;
         if (bestBin < 0) return medianSplit(range, axis, first, second);
 
