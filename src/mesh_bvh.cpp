@@ -86,7 +86,7 @@ MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const
 
 namespace {
 // Below this many rays of a group in a leaf, its triangles are tested ray by ray.
-constexpr int kLanesWorthIt = kRealLanes < 3 ? kRealLanes : 3;
+constexpr int kLanesWorthIt = kRealLanes < 2 ? kRealLanes : 2;
 }  // namespace
 
 MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
@@ -106,9 +106,9 @@ void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, 
         const MaskLanes hit = active & intersectTriangleSheared<Kx, Ky, Kz>(
                                            shear.origin[g], shear.sx[g], shear.sy[g], shear.sz[g], vertices_[tri.v0],
                                            vertices_[tri.v1], vertices_[tri.v2], nearest.bound, t);
-        if (noLane(hit)) continue;
-        for (int l = 0; l < kRealLanes; ++l) {
-            if (!hit[l] || (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l]))) continue;
+        for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
+            const int l = std::countr_zero(lanes);
+            if (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l])) continue;
             nearest.take(l, t[l], slot, tri.face);
             tMax[g * kRealLanes + l] = t[l];
         }

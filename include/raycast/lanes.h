@@ -33,11 +33,26 @@ inline RealLanes larger(RealLanes a, RealLanes b) { return a < b ? b : a; }
 // Lane selection: `yes` where the flag is set.
 inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
 inline RealLanes select(MaskLanes flag, RealLanes yes, RealLanes no) { return flag ? yes : no; }
-inline bool noLane(bool flag) { return !flag; }
-inline bool noLane(MaskLanes flag) {
-    for (int l = 0; l < kRealLanes; ++l)
-        if (flag[l]) return false;
-    return true;
+// Bit l set when lane l of `flag` is set: one instruction where the target
+// has it (vpmovq2m / vpmovd2m, folded into the compare that made the flag;
+// movmskpd / movmskps), else lane by lane.
+inline unsigned laneBitsOf(MaskLanes flag) {
+#if defined(__AVX512DQ__) && !defined(RAYCAST_REAL_FLOAT)
+    using Int64s = long long __attribute__((vector_size(64)));
+    return __builtin_ia32_cvtq2mask512(reinterpret_cast<Int64s>(flag));
+#elif defined(__AVX512DQ__)
+    using Int32s = int __attribute__((vector_size(64)));
+    return __builtin_ia32_cvtd2mask512(reinterpret_cast<Int32s>(flag));
+#elif defined(__AVX2__) && !defined(RAYCAST_REAL_FLOAT)
+    using Doubles = double __attribute__((vector_size(32)));
+    return __builtin_ia32_movmskpd256(reinterpret_cast<Doubles>(flag));
+#else
+    unsigned bits = 0;
+    for (int l = 0; l < kRealLanes; ++l) bits |= (flag[l] ? 1u : 0u) << l;
+    return bits;
+#endif
 }
+inline bool noLane(bool flag) { return !flag; }
+inline bool noLane(MaskLanes flag) { return laneBitsOf(flag) == 0; }
 
 }  // namespace raycast
