@@ -129,7 +129,11 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
     const PacketShear shear(packet, lanes, shears);
     LaneNearest groups[PacketShear::kGroups] = {};
     for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
-    const auto prefetch = [&](std::uint32_t first, std::uint32_t) { __builtin_prefetch(&triangles_[first]); };
+    // A leaf's triangles span up to three cache lines.
+    const auto prefetch = [&](std::uint32_t first, std::uint32_t count) {
+        __builtin_prefetch(&triangles_[first]);
+        __builtin_prefetch(&triangles_[first + count - 1]);
+    };
     withPermutation(shears[firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
             for (int g = 0; g < PacketShear::kGroups; ++g) {
