@@ -191,16 +191,18 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
                     current = met[0];
                     continue;
                 }
-                // Push farthest first, so that the nearest pops next.
-                const int base = top;
+                // Push farthest first, so that the nearest pops next (sorted
+                // by index: an entry is a cache line or two, copied once).
+                int order[BvhNode::kWidth];
                 for (int m = 0; m < metCount; ++m) {
-                    int at = top++;
-                    while (at > base && stack[at - 1].key < met[m].key) {
-                        stack[at] = stack[at - 1];
+                    int at = m;
+                    while (at > 0 && met[order[at - 1]].key < met[m].key) {
+                        order[at] = order[at - 1];
                         --at;
                     }
-                    stack[at] = met[m];
+                    order[at] = m;
                 }
+                for (int m = 0; m < metCount; ++m) stack[top++] = met[order[m]];
             }
             // Pop, skipping what hits found since the push have put out of reach.
             do {
