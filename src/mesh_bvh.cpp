@@ -1,6 +1,7 @@
 #include "raycast/mesh_bvh.h"
 
 #include <bit>
+#include <optional>
 
 #include "raycast/bvh_packet.h"
 #include "raycast/intersect.h"
@@ -117,16 +118,10 @@ void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, 
 
 LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
     Real tMax[kPacketSize] = {};
-    WatertightRay shears[kPacketSize];
-    const int firstLane = std::countr_zero(lanes);
-    bool onePermutation = true;
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
         tMax[k] = hits[k].t;
-        shears[k] = WatertightRay(packet.rays[k].direction);
-        onePermutation = onePermutation && shears[k].permutation() == shears[firstLane].permutation();
     }
-    const PacketShear shear(packet, lanes, shears);
     LaneNearest groups[PacketShear::kGroups] = {};
     for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
     // A leaf's triangles span up to three cache lines.
@@ -134,8 +129,24 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
         __builtin_prefetch(&triangles_[first]);
         __builtin_prefetch(&triangles_[first + count - 1]);
     };
+    // The rays' shears are set up at the first leaf: packets that miss the
+    // mesh (most of a frame, on a small one) never need them.
+    const int firstLane = std::countr_zero(lanes);
+    WatertightRay shears[kPacketSize];
+    shears[firstLane] = WatertightRay(packet.rays[firstLane].direction);
+    std::optional<PacketShear> shear;
+    bool onePermutation = true;
+    const auto setUp = [&] {
+        for (LaneMask rest = lanes & (lanes - 1); rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            shears[k] = WatertightRay(packet.rays[k].direction);
+            onePermutation = onePermutation && shears[k].permutation() == shears[firstLane].permutation();
+        }
+        shear.emplace(packet, lanes, shears);
+    };
     withPermutation(shears[firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+            if (!shear) setUp();
             for (int g = 0; g < PacketShear::kGroups; ++g) {
                 LaneNearest& group = groups[g];
                 const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
@@ -143,7 +154,7 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
                 // neighbouring pixels) test a triangle together; a lane or two
                 // (small triangles, rays parting) are cheaper one at a time.
                 if (onePermutation && std::popcount(inGroup) >= kLanesWorthIt) {
-                    testSlotsLanes<Kx, Ky, Kz>(shear, g, inGroup, first, count, group, tMax);
+                    testSlotsLanes<Kx, Ky, Kz>(*shear, g, inGroup, first, count, group, tMax);
                     continue;
                 }
                 for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {

@@ -36,8 +36,13 @@ struct RgbImage {
 };
 
 // The course's quantization: int(c * 255) truncated, clamped to 0..255.
-// NaN maps to 0 so that nothing undefined reaches a byte.
-std::uint8_t quantize(Real channel);
+// NaN maps to 0 so that nothing undefined reaches a byte. (Inline: three
+// calls per pixel.)
+inline std::uint8_t quantize(Real channel) {
+    if (!(channel > 0)) return 0;
+    if (channel >= 1) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(channel * 255));
+}
 RgbImage quantize(const Image& image);
 
 }  // namespace raycast
