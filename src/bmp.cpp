@@ -50,15 +50,17 @@ LargeString encodeBmp(const RgbImage& image) {
     put32(out, 2835);
     put32(out, 0);
     put32(out, 0);
+    // The rows in place (zeros for their padding), RGB turned into BGR.
+    const std::size_t headers = out.size();
+    out.resize(headers + dataSize, '\0');
     for (int y = 0; y < image.height; ++y) {
-        std::size_t written = 0;
-        for (int x = 0; x < image.width; ++x, written += 3) {
-            const std::uint8_t* p = image.at(x, y);
-            out.push_back(static_cast<char>(p[2]));
-            out.push_back(static_cast<char>(p[1]));
-            out.push_back(static_cast<char>(p[0]));
+        char* row = out.data() + headers + rowBytes * y;
+        const std::uint8_t* p = image.rgb.data() + 3 * static_cast<std::size_t>(image.width) * y;
+        for (int x = 0; x < image.width; ++x, p += 3, row += 3) {
+            row[0] = static_cast<char>(p[2]);
+            row[1] = static_cast<char>(p[1]);
+            row[2] = static_cast<char>(p[0]);
         }
-        out.append(rowBytes - written, '\0');
     }
     return out;
 }
