@@ -1,5 +1,6 @@
 #include "raycast/mesh_bvh.h"
 
+#include <algorithm>
 #include <bit>
 #include <optional>
 
@@ -86,8 +87,10 @@ MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const
 }
 
 namespace {
-// Below this many rays of a group in a leaf, its triangles are tested ray by ray.
+// Fewer rays of a group than this never test a triangle together.
 constexpr int kLanesWorthIt = kRealLanes < 2 ? kRealLanes : 2;
+// Below this many triangles in a leaf, they are tested ray by ray.
+constexpr std::uint32_t kTrianglesWorthIt = 2;
 }  // namespace
 
 MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
@@ -112,6 +115,49 @@ void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, 
             if (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l])) continue;
             nearest.take(l, t[l], slot, tri.face);
             tMax[g * kRealLanes + l] = t[l];
+        }
+    }
+}
+
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testTrianglesLanes(const RayPacket& packet, const WatertightRay* shears, LaneMask rays,
+                                 std::uint32_t first, std::uint32_t count, LaneNearest* groups, Real* tMax) const {
+    for (std::uint32_t chunk = first; chunk < first + count; chunk += kRealLanes) {
+        const int inChunk = static_cast<int>(std::min<std::uint32_t>(kRealLanes, first + count - chunk));
+        VertexLanes v0, v1, v2;
+        std::uint32_t face[kRealLanes];
+        MaskLanes valid;
+        for (int j = 0; j < kRealLanes; ++j) {
+            // Lanes past the leaf repeat its last triangle, masked off.
+            const SlotTriangle& tri = triangles_[chunk + std::min(j, inChunk - 1)];
+            for (int a = 0; a < 3; ++a) {
+                v0.axis[a][j] = vertices_[tri.v0][a];
+                v1.axis[a][j] = vertices_[tri.v1][a];
+                v2.axis[a][j] = vertices_[tri.v2][a];
+            }
+            face[j] = tri.face;
+            valid[j] = j < inChunk ? -1 : 0;
+        }
+        for (LaneMask rest = rays; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest), l = k % kRealLanes;
+            LaneNearest& nearest = groups[k / kRealLanes];
+            const Ray& ray = packet.rays[k];
+            const RealLanes origin[3] = {RealLanes{} + ray.origin.x, RealLanes{} + ray.origin.y,
+                                         RealLanes{} + ray.origin.z};
+            RealLanes t = RealLanes{} + nearest.t[l];
+            const MaskLanes hit =
+                valid & intersectTriangleSheared<Kx, Ky, Kz>(origin, RealLanes{} + shears[k].sx,
+                                                             RealLanes{} + shears[k].sy, RealLanes{} + shears[k].sz,
+                                                             v0, v1, v2, RealLanes{} + nearest.bound[l], t);
+            // The chunk shares one bound: the nearest of its hits wins, and
+            // among equal t the lowest face, as ray by ray.
+            for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
+                const int j = std::countr_zero(lanes);
+                if (nearest.found[l] && !(t[j] < nearest.t[l]) && !(t[j] == nearest.t[l] && face[j] < nearest.face[l]))
+                    continue;
+                nearest.take(l, t[j], chunk + j, face[j]);
+                tMax[k] = t[j];
+            }
         }
     }
 }
@@ -147,14 +193,22 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
     withPermutation(shears[firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
             if (!shear) setUp();
+            LaneMask fewInGroup = 0;
             for (int g = 0; g < PacketShear::kGroups; ++g) {
                 LaneNearest& group = groups[g];
                 const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
                 // Rays sharing one axis permutation (the usual case for
-                // neighbouring pixels) test a triangle together; a lane or two
-                // (small triangles, rays parting) are cheaper one at a time.
-                if (onePermutation && std::popcount(inGroup) >= kLanesWorthIt) {
+                // neighbouring pixels) test a triangle together when they are
+                // at least as many as the leaf's triangles, else each tests
+                // the triangles side by side: whichever takes fewer vector
+                // tests. (The leaf's triangles are gathered once for all.)
+                const int raysInGroup = std::popcount(inGroup);
+                if (onePermutation && raysInGroup >= kLanesWorthIt && std::uint32_t(raysInGroup) >= count) {
                     testSlotsLanes<Kx, Ky, Kz>(*shear, g, inGroup, first, count, group, tMax);
+                    continue;
+                }
+                if (onePermutation && count >= kTrianglesWorthIt) {
+                    fewInGroup |= inGroup << (g * kRealLanes);
                     continue;
                 }
                 for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
@@ -168,6 +222,7 @@ LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* 
                     tMax[k] = one.t;
                 }
             }
+            if (fewInGroup != 0) testTrianglesLanes<Kx, Ky, Kz>(packet, shears, fewInGroup, first, count, groups, tMax);
         }, prefetch);
     });
     LaneMask found = 0;

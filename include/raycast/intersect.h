@@ -66,13 +66,22 @@ struct WatertightRay {
     int permutation() const { return 2 * kz + (kx != (kz == 2 ? 0 : kz + 1)); }
 };
 
-// The test itself, for one ray (R = Real, a bool result) or for the rays of
-// a packet that share one permutation (R = RealLanes, a lane mask): the same
-// expressions, so every lane gets the bits the ray would get alone. `origin`
-// and the shear (sx, sy, sz) are the rays'; `t` is set where the result is.
-template <int Kx, int Ky, int Kz, typename R>
-inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, const Vec3& v0, const Vec3& v1,
-                                     const Vec3& v2, R tMax, R& t) {
+// Triangles side by side, a register's worth: lane j holds triangle j's vertex.
+struct VertexLanes {
+    RealLanes axis[3];
+    const RealLanes& operator[](int a) const { return axis[a]; }
+};
+
+// The test itself, for one ray and one triangle (R = Real, a bool result), for
+// the rays of a packet that share one permutation against one triangle (R =
+// RealLanes, V = Vec3, a lane mask), or for one ray against triangles side by
+// side (R = RealLanes holding the ray's values in every lane, V =
+// VertexLanes): the same expressions, so every lane gets the bits the ray and
+// the triangle would get alone. `origin` and the shear (sx, sy, sz) are the
+// rays'; `t` is set where the result is.
+template <int Kx, int Ky, int Kz, typename R, typename V>
+inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, const V& v0, const V& v1, const V& v2,
+                                     R tMax, R& t) {
     const R az = v0[Kz] - origin[Kz], bz = v1[Kz] - origin[Kz], cz = v2[Kz] - origin[Kz];
     const R axs = (v0[Kx] - origin[Kx]) - sx * az, ays = (v0[Ky] - origin[Ky]) - sy * az;
     const R bxs = (v1[Kx] - origin[Kx]) - sx * bz, bys = (v1[Ky] - origin[Ky]) - sy * bz;

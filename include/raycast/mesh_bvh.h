@@ -63,6 +63,11 @@ private:
             found[l] = -1;
         }
     };
+    // Tests slots [first, first + count) against each ray of `rays` (lanes of
+    // the packet), a register of triangles at a time.
+    template <int Kx, int Ky, int Kz>
+    void testTrianglesLanes(const RayPacket& packet, const WatertightRay* shears, LaneMask rays, std::uint32_t first,
+                            std::uint32_t count, LaneNearest* groups, Real* tMax) const;
     template <int Kx, int Ky, int Kz>
     void testSlotsLanes(const PacketShear& shear, int group, LaneMask inGroup, std::uint32_t first,
                         std::uint32_t count, LaneNearest& nearest, Real* tMax) const;
