@@ -88,7 +88,7 @@ MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const
 
 namespace {
 // Fewer rays of a group than this never test a triangle together.
-constexpr int kLanesWorthIt = kRealLanes < 2 ? kRealLanes : 2;
+constexpr int kLanesWorthIt = 2;
 // Below this many triangles in a leaf, they are tested ray by ray.
 constexpr std::uint32_t kTrianglesWorthIt = 2;
 }  // namespace
@@ -112,7 +112,7 @@ void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, 
                                            vertices_[tri.v1], vertices_[tri.v2], nearest.bound, t);
         for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
             const int l = std::countr_zero(lanes);
-            if (nearest.found[l] && !(t[l] < nearest.t[l]) && !(tri.face < nearest.face[l])) continue;
+            if (!nearest.beatenBy(l, t[l], tri.face)) continue;
             nearest.take(l, t[l], slot, tri.face);
             tMax[g * kRealLanes + l] = t[l];
         }
@@ -153,8 +153,7 @@ void MeshBvh::testTrianglesLanes(const RayPacket& packet, const WatertightRay* s
             // among equal t the lowest face, as ray by ray.
             for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
                 const int j = std::countr_zero(lanes);
-                if (nearest.found[l] && !(t[j] < nearest.t[l]) && !(t[j] == nearest.t[l] && face[j] < nearest.face[l]))
-                    continue;
+                if (!nearest.beatenBy(l, t[j], face[j])) continue;
                 nearest.take(l, t[j], chunk + j, face[j]);
                 tMax[k] = t[j];
             }

@@ -18,15 +18,6 @@ namespace raycast {
 using Float4 = float __attribute__((vector_size(16)));
 using Mask4 = std::int32_t __attribute__((vector_size(16)));
 
-// Bit k set when lane k of `mask` is (all ones): one instruction on SSE.
-inline unsigned laneBits(Mask4 mask) {
-#if defined(__SSE__)
-    return static_cast<unsigned>(__builtin_ia32_movmskps(reinterpret_cast<Float4>(mask)));
-#else
-    return (mask[0] & 1u) | (mask[1] & 2u) | (mask[2] & 4u) | (mask[3] & 8u);
-#endif
-}
-
 // A four-wide node: the children's boxes in float, rounded outward from the
 // Real boxes (conservative for Real rays), laid out axis by axis so that one
 // ray meets all four boxes at once. A child is an inner node (count 0) or a
@@ -239,7 +230,7 @@ private:
                 const BvhNode& node = nodes_[current.index];
                 const Float4 tNear = test.template enter<General>(node, bound);
                 const Mask4 met = tNear <= (Float4{} + bound);
-                const unsigned bits = laneBits(met);
+                const unsigned bits = laneBitsOf(met);
                 if (bits != 0 && (bits & (bits - 1)) == 0) {
                     // One child met, the usual case deep in the tree: go straight on.
                     const int k = std::countr_zero(bits);

@@ -14,22 +14,6 @@ namespace raycast {
 using FloatP = float __attribute__((vector_size(4 * kPacketSize)));
 using MaskP = std::int32_t __attribute__((vector_size(4 * kPacketSize)));
 
-// Bit k set when lane k of `mask` is set.
-inline LaneMask lanesSet(const MaskP& mask) {
-#if defined(__AVX512DQ__)
-    // One instruction (vpmovd2m), which the compiler folds into the compare
-    // that made the mask.
-    if constexpr (kPacketSize == 16) return __builtin_ia32_cvtd2mask512(mask);
-#endif
-    LaneMask bits = 0;
-    for (int q = 0; q < kPacketSize / 4; ++q) {
-        Mask4 part;
-        std::memcpy(&part, reinterpret_cast<const char*>(&mask) + sizeof(Mask4) * q, sizeof part);
-        bits |= laneBits(part) << (4 * q);
-    }
-    return bits;
-}
-
 // RayBoxTest, a ray per lane. A box's low face is always met with the origin
 // bracketed from above and its high face from below, whichever of the two is
 // the near one, so the lanes need no per-ray choice and compute RayBoxTest's
@@ -85,8 +69,8 @@ struct PacketBoxTest {
         }
         sameSides = usable != 0;
         for (int a = 0; a < 3; ++a) {
-            const bool negative = (lanesSet(inv[a] < 0) & usable) == usable;
-            sameSides = sameSides && (negative || (lanesSet(inv[a] > 0) & usable) == usable);
+            const bool negative = (laneBitsOf(inv[a] < 0) & usable) == usable;
+            sameSides = sameSides && (negative || (laneBitsOf(inv[a] > 0) & usable) == usable);
             nearSide[a] = negative ? 1 : 0;
             nearOrigin[a] = negative ? originBelow[a] : originAbove[a];
             farOrigin[a] = negative ? originAbove[a] : originBelow[a];
@@ -161,7 +145,7 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
         Pending current{FloatP{}, 0, 0, 0.0f};
         for (;;) {
             if (current.count > 0) {
-                const LaneMask active = lanesSet(current.tNear <= bound);
+                const LaneMask active = laneBitsOf(current.tNear <= bound);
                 if (active != 0) {
                     leaf(current.index, current.count, active);
                     refresh(active);
@@ -174,7 +158,7 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
                     if (!SameSides && !(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
                     FloatP tNear;
                     test.template enter<SameSides>(node, c, bound, tNear);
-                    const LaneMask lanesIn = lanesSet(tNear <= bound);
+                    const LaneMask lanesIn = laneBitsOf(tNear <= bound);
                     if (lanesIn == 0) continue;
                     // Siblings are ordered by one ray's distance, the first lane's in.
                     met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
@@ -208,7 +192,7 @@ void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tM
             do {
                 if (top == 0) return;
                 current = stack[--top];
-            } while (lanesSet(current.tNear <= bound) == 0);
+            } while (laneBitsOf(current.tNear <= bound) == 0);
         }
     };
     if (test.sameSides)

@@ -54,6 +54,11 @@ private:
         std::uint32_t face[kRealLanes] = {}, slot[kRealLanes] = {};
         LaneNearest() = default;
         explicit LaneNearest(const Real* tMax);
+        // A hit at t on `face` is nearer than lane l's so far, or as near on a
+        // lower face (the brute-force loop's order).
+        bool beatenBy(int l, Real hitT, std::uint32_t hitFace) const {
+            return !found[l] || hitT < t[l] || (hitT == t[l] && hitFace < face[l]);
+        }
         // Lane l's ray now hits the triangle of `slot` at t.
         void take(int l, Real hitT, std::uint32_t hitSlot, std::uint32_t hitFace) {
             t[l] = hitT;
