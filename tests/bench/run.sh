@@ -286,6 +286,8 @@ def fmt(x, kind):
         return '%.2f' % x if x < 100 else '%.0f' % x
     if kind == 'mib':
         return '%.0f' % x
+    if kind == 'share':
+        return '%.1f%%' % (100 * x)
     return str(x)
 
 
@@ -372,9 +374,10 @@ def report(raw_path, md_path):
                      '`/usr/bin/time -f %%M` of the whole process.' % (nruns(meta.get('runs')),
                                                                        meta.get('raycast_cmd', '?')))
         L.append('')
-        L.append('| scene | triangles | parse s | OBJ MB/s | build s | render s | wall s | Mrays/s | peak RSS MiB '
-                 '| build / Embree MEDIUM | Mrays/s / Embree 1-ray | Mrays/s / Embree 16-ray |')
-        L.append('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|')
+        L.append('| scene | triangles | hit pixels | parse s | OBJ MB/s | build s | render s | wall s | Mrays/s '
+                 '| peak RSS MiB | build / Embree MEDIUM | Mrays/s / Embree 1-ray | Mrays/s / Embree 16-ray |')
+        L.append('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|')
+        share = {r['scene']: num(r.get('hit_share')) for r in runs if r.get('kind') == 'coverage'}
         E = []
         for s in bench:
             rc = sel('bench', s, 'raycast', threads)
@@ -385,9 +388,10 @@ def report(raw_path, md_path):
             if not rc:
                 allr = sel('bench', s, 'raycast', threads, ok=False)
                 what = ', '.join(sorted(set(r['status'] for r in allr.values()))) or 'not run'
-                cells = [fmt(tri, 'int'), what] + ['n/a'] * 9
+                cells = [fmt(tri, 'int'), what] + ['n/a'] * 10
             else:
-                cells = [fmt(tri, 'int'), fmt(med(col(rc, 'parse_s')), 's'), fmt(mbps, 'mib'),
+                cells = [fmt(tri, 'int'), fmt(share.get(s), 'share'), fmt(med(col(rc, 'parse_s')), 's'),
+                         fmt(mbps, 'mib'),
                          fmt(med(col(rc, 'build_s')), 's'), fmt(med(col(rc, 'render_s')), 's'),
                          fmt(med(col(rc, 'wall_s')), 's'),
                          fmt(med(col(rc, 'mrays')), 'rate'), fmt(med(col(rc, 'rss_mib')), 'mib'),
@@ -432,6 +436,17 @@ def report(raw_path, md_path):
                      'for x%s triangles (ratio of medians).' % (
                          fmt(ta, 'int'), fmt(tb, 'int'), fmt(ra, 's'), fmt(rb, 's'), fmt(rb / ra, 'ratio'),
                          fmt(tb / ta, 'ratio') if ta and tb else 'n/a'))
+            ea, eb = sel('bench', 'bunny', 'embree'), sel('bench', 'synth4m', 'embree')
+            for mode, key in (('1-ray', 'single_mrays'), ('16-ray', 'p16_mrays')):
+                fa, fb = med(col(ea, key)), med(col(eb, key))
+                if fa and fb:
+                    L.append('Embree %s in the same runs: x%s frame time (%s to %s Mrays/s).' % (
+                        mode, fmt(fa / fb, 'ratio'), fmt(fa, 'rate'), fmt(fb, 'rate')))
+            ha, hb = share.get('bunny'), share.get('synth4m')
+            if ha and hb:
+                L.append('The synth4m frame hits on %s of its pixels, the bunny frame on %s (x%s); per hit pixel, '
+                         'render time grows x%s.' % (fmt(hb, 'share'), fmt(ha, 'share'), fmt(hb / ha, 'ratio'),
+                                                     fmt(rb / hb / (ra / ha), 'ratio')))
     tcs = [s for k, s in order if k == 'testcase']
     if tcs:
         L.append('')
@@ -515,6 +530,23 @@ def compiler(cache):
     return '%s, CMake %s build (%s)' % (ver, btype or '?', flags.strip() or 'no extra flags')
 
 
+def hit_share(bmp):
+    """The share of pixels of a --normals image that are not black: the pixels
+    whose ray hit something (a unit normal has a component of at least 0.577)."""
+    data = open(bmp, 'rb').read()
+    if data[:2] != b'BM' or int.from_bytes(data[28:30], 'little') != 24:
+        die('%s: not a 24-bit BMP' % bmp)
+    offset = int.from_bytes(data[10:14], 'little')
+    width = int.from_bytes(data[18:22], 'little', signed=True)
+    height = abs(int.from_bytes(data[22:26], 'little', signed=True))
+    stride = (3 * width + 3) // 4 * 4
+    hits = 0
+    for y in range(height):
+        row = data[offset + y * stride:offset + y * stride + 3 * width]
+        hits += sum(1 for b, g, r in zip(row[0::3], row[1::3], row[2::3]) if b or g or r)
+    return hits / (width * height)
+
+
 def main():
     cmd, args = sys.argv[1], sys.argv[2:]
     if cmd == 'prepare-scene':
@@ -527,6 +559,8 @@ def main():
         print(machine())
     elif cmd == 'compiler':
         print(compiler(args[0]))
+    elif cmd == 'hit-share':
+        print('%.4f' % hit_share(args[0]))
     elif cmd == 'elapsed-ms':   # T0 T1 ... pairs -> median ms
         xs = [(float(args[i + 1]) - float(args[i])) * 1000 for i in range(0, len(args), 2)]
         print('%.1f' % statistics.median(xs))
@@ -759,6 +793,17 @@ for s in "${bench_scenes[@]}"; do
             ((RC == 0)) || dead_t1=1
         fi
     done
+    # Which share of the frame hits the mesh (one more run, not timed): the
+    # frames differ, and a hit costs more than a miss wherever the tree is.
+    if has --normals && ((!dead_rc)); then
+        LOG=$OUT/logs/$s.normals
+        measure "$LOG" "$OUT/scenes" "$RAYCAST" "${rc_opts[@]}" --normals "$OUT/out/$s.normals.bmp" "$sf" "$OUT/out/$s.bmp"
+        if ((RC == 0)); then
+            echo "kind=coverage scene=$s status=ok hit_share=$(py hit-share "$OUT/out/$s.normals.bmp")" >>"$RAW"
+        else
+            warn "$s: the --normals run failed (log $LOG.err): no hit share"
+        fi
+    fi
 done
 
 if ((${#testcases[@]})); then
