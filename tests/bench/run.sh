@@ -24,7 +24,9 @@ Builds raycast (Release) and the Embree anchor, then measures:
       raycast --threads 2 --stats --quiet SCENE OUT.bmp
     alternating with RUNS runs of
       embree_bench SCENE --quality medium --modes single,p16 --threads 2
-    (plus RUNS runs of raycast --threads 1 on bunny and synth4m, for thread scaling);
+    (plus RUNS runs of raycast --threads 1 and of the anchor with --threads 1 on
+    bunny and synth4m, for thread scaling; and one untimed --normals run per
+    scene, for the share of pixels that hit);
   * the 7 course testcases (testcases/scene0[1-7]*.txt): whole-process wall time.
 Prints a Markdown table, also written to build/bench/results.md; the per-run
 figures go to build/bench/raw.txt, every program's output to build/bench/logs/.
@@ -381,7 +383,7 @@ def report(raw_path, md_path):
         E = []
         for s in bench:
             rc = sel('bench', s, 'raycast', threads)
-            em = sel('bench', s, 'embree')
+            em = sel('bench', s, 'embree', threads)
             tri = med(col(rc, 'triangles')) or med(col(em, 'triangles'))
             mbps = med([num(r.get('mesh_bytes')) / 1e6 / num(r.get('parse_s'))
                         for r in rc.values() if num(r.get('mesh_bytes')) and num(r.get('parse_s'))])
@@ -417,15 +419,19 @@ def report(raw_path, md_path):
             if not t1:
                 continue
             tn = sel('bench', s, 'raycast', threads)
-            S.append('| %s | %s | %s | %s |' % (s, fmt(med(col(t1, 'render_s')), 's'), fmt(med(col(tn, 'render_s')), 's'),
-                                                 fmt(paired(t1, tn, g('render_s'), g('render_s')), 'ratio')))
+            e1, en = sel('bench', s, 'embree', '1'), sel('bench', s, 'embree', threads)
+            S.append('| %s | %s | %s | %s | %s | %s |' % (
+                s, fmt(med(col(t1, 'render_s')), 's'), fmt(med(col(tn, 'render_s')), 's'),
+                fmt(paired(t1, tn, g('render_s'), g('render_s')), 'ratio'),
+                fmt(paired(e1, en, g('single_ms'), g('single_ms')), 'ratio'),
+                fmt(paired(e1, en, g('p16_ms'), g('p16_ms')), 'ratio')))
         if S:
             L.append('')
             L.append('Thread scaling: render s with `--threads 1` and `--threads %s` (run k of each alternating); '
-                     'speedup = median of per-run ratios.' % threads)
+                     'speedup = median of per-run ratios; the Embree anchor\'s frame times likewise.' % threads)
             L.append('')
-            L.append('| scene | 1 thread | %s threads | speedup |' % threads)
-            L.append('|---|---:|---:|---:|')
+            L.append('| scene | 1 thread | %s threads | speedup | Embree 1-ray speedup | Embree 16-ray speedup |' % threads)
+            L.append('|---|---:|---:|---:|---:|---:|')
             L += S
         a, b = sel('bench', 'bunny', 'raycast', threads), sel('bench', 'synth4m', 'raycast', threads)
         ra, rb = med(col(a, 'render_s')), med(col(b, 'render_s'))
@@ -436,7 +442,7 @@ def report(raw_path, md_path):
                      'for x%s triangles (ratio of medians).' % (
                          fmt(ta, 'int'), fmt(tb, 'int'), fmt(ra, 's'), fmt(rb, 's'), fmt(rb / ra, 'ratio'),
                          fmt(tb / ta, 'ratio') if ta and tb else 'n/a'))
-            ea, eb = sel('bench', 'bunny', 'embree'), sel('bench', 'synth4m', 'embree')
+            ea, eb = sel('bench', 'bunny', 'embree', threads), sel('bench', 'synth4m', 'embree', threads)
             for mode, key in (('1-ray', 'single_mrays'), ('16-ray', 'p16_mrays')):
                 fa, fb = med(col(ea, key)), med(col(eb, key))
                 if fa and fb:
@@ -767,7 +773,7 @@ is_scaling() { [[ " $SCALING_SCENES " == *" $1 "* ]] && has --threads; }
 for s in "${bench_scenes[@]}"; do
     sf=${scene_file[$s]}
     note "bench scene $s ($RUNS run$( ((RUNS > 1)) && echo s); $sf)"
-    dead_rc=0 dead_em=0 dead_t1=0
+    dead_rc=0 dead_em=0 dead_t1=0 dead_em1=0
     for ((k = 1; k <= RUNS; k++)); do
         if ((!dead_rc)); then
             LOG=$OUT/logs/$s.raycast-t$THREADS.$k
@@ -791,6 +797,16 @@ for s in "${bench_scenes[@]}"; do
             measure "$LOG" "$OUT/scenes" "$RAYCAST" "${t1_opts[@]}" "$sf" "$OUT/out/$s.t1.bmp"
             record "$sf" kind=bench scene="$s" prog=raycast threads=1 k="$k" >&2
             ((RC == 0)) || dead_t1=1
+        fi
+        if is_scaling "$s" && ((use_embree && !dead_em && !dead_em1)); then
+            # the anchor's own scaling on this machine, for comparison (its build keeps $THREADS threads)
+            LOG=$OUT/logs/$s.embree-t1.$k
+            em1_opts=("${em_opts[@]}")
+            for i in "${!em1_opts[@]}"; do [[ ${em1_opts[$i]} == --threads ]] && em1_opts[i+1]=1; done
+            printf '  %-12s run %d/%d  embree -t1   ' "$s" "$k" "$RUNS" >&2
+            measure "$LOG" "$OUT/scenes" "$EMBREE" "$sf" "${em1_opts[@]}"
+            record "$sf" kind=bench scene="$s" prog=embree threads=1 k="$k" >&2
+            ((RC == 0)) || dead_em1=1
         fi
     done
     # Which share of the frame hits the mesh (one more run, not timed): the
