@@ -25,8 +25,9 @@ Builds raycast (Release) and the Embree anchor, then measures:
     alternating with RUNS runs of
       embree_bench SCENE --quality medium --modes single,p16 --threads 2
     (plus RUNS runs of raycast --threads 1 and of the anchor with --threads 1 on
-    bunny and synth4m, for thread scaling; and one untimed --normals run per
-    scene, for the share of pixels that hit);
+    bunny and synth4m, for thread scaling; one untimed --normals run per
+    scene, for the share of pixels that hit; and RUNS back-to-back pairs of
+    bunny and synth4m, for the growth of render time);
   * the 7 course testcases (testcases/scene0[1-7]*.txt): whole-process wall time.
 Prints a Markdown table, also written to build/bench/results.md; the per-run
 figures go to build/bench/raw.txt, every program's output to build/bench/logs/.
@@ -439,9 +440,15 @@ def report(raw_path, md_path):
         if ra and rb:
             L.append('')
             L.append('Render time growth, bunny (%s triangles) to synth4m (%s): %s s to %s s, x%s render time '
-                     'for x%s triangles (ratio of medians).' % (
+                     'for x%s triangles (ratio of the medians above).' % (
                          fmt(ta, 'int'), fmt(tb, 'int'), fmt(ra, 's'), fmt(rb, 's'), fmt(rb / ra, 'ratio'),
                          fmt(tb / ta, 'ratio') if ta and tb else 'n/a'))
+            pa, pb = sel('growth', 'bunny', 'raycast', threads), sel('growth', 'synth4m', 'raycast', threads)
+            if pa and pb:
+                L.append('The same from %s back-to-back pairs (bunny run k, then synth4m run k, nothing in between): '
+                         '%s s to %s s (medians), x%s (median of the per-pair ratios).' % (
+                             len(set(pa) & set(pb)), fmt(med(col(pa, 'render_s')), 's'),
+                             fmt(med(col(pb, 'render_s')), 's'), fmt(paired(pb, pa, g('render_s'), g('render_s')), 'ratio')))
             ea, eb = sel('bench', 'bunny', 'embree', threads), sel('bench', 'synth4m', 'embree', threads)
             for mode, key in (('1-ray', 'single_mrays'), ('16-ray', 'p16_mrays')):
                 fa, fb = med(col(ea, key)), med(col(eb, key))
@@ -821,6 +828,21 @@ for s in "${bench_scenes[@]}"; do
         fi
     fi
 done
+
+# The growth target compares two raycast scenes: measured on its own as well,
+# the two run back to back (bunny k, synth4m k), no other program in between,
+# so that the pair sees the same state of the machine.
+if [[ -n ${scene_file[bunny]:-} && -n ${scene_file[synth4m]:-} ]]; then
+    note "growth pairs: bunny and synth4m back to back ($RUNS pair$( ((RUNS > 1)) && echo s))"
+    for ((k = 1; k <= RUNS; k++)); do
+        for s in bunny synth4m; do
+            LOG=$OUT/logs/$s.growth.$k
+            printf '  %-12s pair %d/%d  raycast -t%s  ' "$s" "$k" "$RUNS" "$THREADS" >&2
+            measure "$LOG" "$OUT/scenes" "$RAYCAST" "${rc_opts[@]}" "${scene_file[$s]}" "$OUT/out/$s.bmp"
+            record "${scene_file[$s]}" kind=growth scene="$s" prog=raycast threads="$THREADS" k="$k" >&2
+        done
+    done
+fi
 
 if ((${#testcases[@]})); then
     # what starting any process costs here, measured the way the testcases are
