@@ -28,3 +28,8 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
     COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/oom
             -P ${CMAKE_CURRENT_SOURCE_DIR}/oom/out_of_memory.cmake)
 endif()
+
+# The progress bar: on a terminal for long renders only (tests/progress).
+add_test(NAME progress.terminal_only
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress/progress.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/progress)
+set_tests_properties(progress.terminal_only PROPERTIES SKIP_RETURN_CODE 77)
