@@ -33,3 +33,7 @@ endif()
 add_test(NAME progress.terminal_only
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress/progress.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/progress)
 set_tests_properties(progress.terminal_only PROPERTIES SKIP_RETURN_CODE 77)
+
+# --stats: every key, consistent figures, nothing else changed (tests/stats).
+add_test(NAME stats.keys
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stats/stats.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/stats)
