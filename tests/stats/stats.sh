@@ -54,4 +54,6 @@ read -r w h < <(awk '/width/ { for (i = 1; i < NF; ++i) if ($i == "width") w = $
 check bunny_bvh "$bunny_faces" $((w * h)) 2 yes --threads 2 scene06_bunny_1k.txt
 check bunny_none_spp4 "$bunny_faces" $((w * h * 4)) 1 no --threads 1 --accel none --spp 4 scene06_bunny_1k.txt
 check bunny_quiet "$bunny_faces" $((w * h)) 3 yes --threads 3 --quiet scene06_bunny_1k.txt
+# Without --threads, every online processor (what std::thread::hardware_concurrency counts).
+check bunny_default_threads "$bunny_faces" $((w * h)) "$(getconf _NPROCESSORS_ONLN)" yes scene06_bunny_1k.txt
 exit $status
