@@ -776,6 +776,16 @@ record() {
     ((RC == 0)) || failures=$((failures + 1))
 }
 is_scaling() { [[ " $SCALING_SCENES " == *" $1 "* ]] && has --threads; }
+# one_thread FROM TO: the options array FROM with its --threads value set to 1, into TO
+one_thread() {
+    local -n from=$1 to=$2
+    to=("${from[@]}")
+    local i
+    for i in "${!to[@]}"; do [[ ${to[$i]} == --threads ]] && to[i+1]=1; done
+    return 0
+}
+one_thread rc_opts t1_opts
+one_thread em_opts em1_opts
 
 for s in "${bench_scenes[@]}"; do
     sf=${scene_file[$s]}
@@ -798,8 +808,6 @@ for s in "${bench_scenes[@]}"; do
         fi
         if is_scaling "$s" && ((!dead_t1 && !dead_rc)); then
             LOG=$OUT/logs/$s.raycast-t1.$k
-            t1_opts=("${rc_opts[@]}")
-            for i in "${!t1_opts[@]}"; do [[ ${t1_opts[$i]} == --threads ]] && t1_opts[i+1]=1; done
             printf '  %-12s run %d/%d  raycast -t1  ' "$s" "$k" "$RUNS" >&2
             measure "$LOG" "$OUT/scenes" "$RAYCAST" "${t1_opts[@]}" "$sf" "$OUT/out/$s.t1.bmp"
             record "$sf" kind=bench scene="$s" prog=raycast threads=1 k="$k" >&2
@@ -808,8 +816,6 @@ for s in "${bench_scenes[@]}"; do
         if is_scaling "$s" && ((use_embree && !dead_em && !dead_em1)); then
             # the anchor's own scaling on this machine, for comparison (its build keeps $THREADS threads)
             LOG=$OUT/logs/$s.embree-t1.$k
-            em1_opts=("${em_opts[@]}")
-            for i in "${!em1_opts[@]}"; do [[ ${em1_opts[$i]} == --threads ]] && em1_opts[i+1]=1; done
             printf '  %-12s run %d/%d  embree -t1   ' "$s" "$k" "$RUNS" >&2
             measure "$LOG" "$OUT/scenes" "$EMBREE" "$sf" "${em1_opts[@]}"
             record "$sf" kind=bench scene="$s" prog=embree threads=1 k="$k" >&2

@@ -48,8 +48,7 @@ check() {
 
 # The expected counts come from the files themselves, not from raycast.
 bunny_faces=$(grep -c '^f ' "$testcases/mesh/bunny_1k.obj")
-read -r w h < <(awk '/width/ { for (i = 1; i < NF; ++i) if ($i == "width") w = $(i + 1); if ($1 == "width") w = $2 }
-                     /height/ { for (i = 1; i < NF; ++i) if ($i == "height") h = $(i + 1); if ($1 == "height") h = $2 }
+read -r w h < <(awk '{ for (i = 1; i < NF; ++i) { if ($i == "width") w = $(i + 1); if ($i == "height") h = $(i + 1) } }
                      END { print w, h }' "$testcases/scene06_bunny_1k.txt")
 check bunny_bvh "$bunny_faces" $((w * h)) 2 yes --threads 2 scene06_bunny_1k.txt
 check bunny_none_spp4 "$bunny_faces" $((w * h * 4)) 1 no --threads 1 --accel none --spp 4 scene06_bunny_1k.txt
