@@ -57,71 +57,80 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 // pixel traced alone would average them.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
-    const PerspectiveCamera& camera = scene.camera;
     const RowRange rows = renderedRows(scene, options);
-    const int width = camera.width(), height = rows.size();
+    const int width = scene.camera.width(), height = rows.size();
     const int blocksX = (width + kBlockSize - 1) / kBlockSize;
     const int blocksY = (height + kBlockSize - 1) / kBlockSize;
     const int blocks = blocksX * blocksY;
-    std::atomic<int> nextBlock{0};
-    std::atomic<int> doneBlocks{0};
+    // Every thread writes these, once a block: each on a cache line of its own.
+    struct alignas(64) BlockCount {
+        std::atomic<int> value{0};
+    };
+    BlockCount nextBlock, doneBlocks;
     const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
-    // The pixels of the packet at (x0, y0): lane k is (x0 + k % width, y0 + k / width).
-    auto packetAt = [&](int x0, int y0, int x1, int y1) {
-        LaneMask lanes = 0;
-        for (int k = 0; k < kPacketSize; ++k)
-            if (x0 + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1) lanes |= 1u << k;
-        RayPacket packet;
-        Hit first[kPacketSize];
-        Vec3 mean[kPacketSize];
-        for (int s = 0; s < sampler.count(); ++s) {
-            Real x[kPacketSize], y[kPacketSize];
-            for (int k = 0; k < kPacketSize; ++k) {
-                const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
-                // One sample is the course's ray through (i, j): offsets 0, exactly.
-                Real dx = 0, dy = 0;
-                if (sampler.count() > 1 && ((lanes >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
-                x[k] = i + dx;
-                y[k] = j + dy;
+    // A thread's share of the render. The calling thread renders too, so the
+    // helpers read nothing of this frame while they work (only a copy of this
+    // closure, in their own std::thread state): the calling thread's busiest
+    // stack slots lie just below it, and a line it keeps writing, read by the
+    // other core for every packet, cost a paired-packet renderer +20% on two
+    // threads here.
+    const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rows, width, height, blocksX, blocks,
+                       sampler](auto&& afterBlock) {
+        const PerspectiveCamera& camera = scene.camera;
+        // The pixels of the packet at (x0, y0): lane k is (x0 + k % width, y0 + k / width).
+        const auto packetAt = [&](int x0, int y0, int x1, int y1) {
+            LaneMask lanes = 0;
+            for (int k = 0; k < kPacketSize; ++k)
+                if (x0 + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1) lanes |= 1u << k;
+            RayPacket packet;
+            Hit first[kPacketSize];
+            Vec3 mean[kPacketSize];
+            for (int s = 0; s < sampler.count(); ++s) {
+                Real x[kPacketSize], y[kPacketSize];
+                for (int k = 0; k < kPacketSize; ++k) {
+                    const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
+                    // One sample is the course's ray through (i, j): offsets 0, exactly.
+                    Real dx = 0, dy = 0;
+                    if (sampler.count() > 1 && ((lanes >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
+                    x[k] = i + dx;
+                    y[k] = j + dy;
+                }
+                camera.generatePacket(x, y, packet);
+                Hit hits[kPacketSize];
+                const LaneMask found = objects.intersectPacket(packet, lanes, hits);
+                for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+                    const int k = std::countr_zero(rest);
+                    const Vec3 sample = (found >> k) & 1u ? shade(scene, packet.rays[k], hits[k]) : scene.background;
+                    // A running mean, m += (x - m) / k: equal samples give exactly
+                    // that sample (a sum then a division drifts by an ulp, which
+                    // truncating quantization can turn into a level).
+                    mean[k] = s == 0 ? sample : mean[k] + (sample - mean[k]) / Real(s + 1);
+                    if (s == 0) first[k] = hits[k];
+                }
             }
-            camera.generatePacket(x, y, packet);
-            Hit hits[kPacketSize];
-            const LaneMask found = objects.intersectPacket(packet, lanes, hits);
             for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
                 const int k = std::countr_zero(rest);
-                const Vec3 sample = (found >> k) & 1u ? shade(scene, packet.rays[k], hits[k]) : scene.background;
-                // A running mean, m += (x - m) / k: equal samples give exactly
-                // that sample (a sum then a division drifts by an ulp, which
-                // truncating quantization can turn into a level).
-                mean[k] = s == 0 ? sample : mean[k] + (sample - mean[k]) / Real(s + 1);
-                if (s == 0) first[k] = hits[k];
+                store(x0 + k % kPacketWidth, y0 + k / kPacketWidth, mean[k], first[k]);
             }
-        }
-        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-            const int k = std::countr_zero(rest);
-            store(x0 + k % kPacketWidth, y0 + k / kPacketWidth, mean[k], first[k]);
-        }
-    };
-    // `afterBlock` runs on the same thread after each of its blocks.
-    auto work = [&](auto&& afterBlock) {
-        for (int block = nextBlock++; block < blocks; block = nextBlock++) {
+        };
+        for (int block = nextBlock.value++; block < blocks; block = nextBlock.value++) {
             const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
             const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
             for (int y = y0; y < y1; y += kPacketHeight)
                 for (int x = x0; x < x1; x += kPacketWidth) packetAt(x, y, x1, y1);
-            ++doneBlocks;
+            ++doneBlocks.value;
             afterBlock();
         }
     };
-    // The calling thread renders too, reporting progress between its blocks:
-    // a thread fewer to start (each takes 0.1-0.5 ms here, more when the
-    // other core has to be woken), and none of the cores waits idle.
+    // The calling thread reports progress between its blocks: a thread fewer
+    // to start (each takes 0.1-0.5 ms here, more when the other core has to
+    // be woken), and none of the cores waits idle.
     using Clock = std::chrono::steady_clock;
     constexpr auto kReportEvery = std::chrono::milliseconds(100);
     auto nextReport = Clock::now();
     const auto report = [&] {
         if (!options.progress || Clock::now() < nextReport) return;
-        options.progress(double(doneBlocks) / blocks);
+        options.progress(double(doneBlocks.value) / blocks);
         nextReport = Clock::now() + kReportEvery;
     };
     const int threads = std::clamp(options.threads, 1, blocks);
@@ -147,13 +156,16 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
         hits->distance.assign(pixels, std::numeric_limits<Real>::infinity());
         hits->normal.assign(pixels, Vec3{});
     }
-    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit& hit) {
-        const std::size_t index = static_cast<std::size_t>(j) * image.width + i;
+    // By value, like renderPixels' own state: the helper threads read it for every pixel.
+    std::uint8_t* const rgb = image.rgb.data();
+    const std::size_t rowLength = image.width;
+    renderPixels(scene, objects, options, [rgb, rowLength, hits](int i, int j, const Vec3& c, const Hit& hit) {
+        const std::size_t index = static_cast<std::size_t>(j) * rowLength + i;
         if (hits && hit.found()) {
             hits->distance[index] = hit.t;
             hits->normal[index] = hit.normal;
         }
-        std::uint8_t* p = &image.rgb[3 * index];
+        std::uint8_t* p = &rgb[3 * index];
         p[0] = quantize(c.x);
         p[1] = quantize(c.y);
         p[2] = quantize(c.z);
