@@ -161,79 +161,124 @@ void MeshBvh::testTrianglesLanes(const RayPacket& packet, const WatertightRay* s
     }
 }
 
-LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+// What a packet's walk through the mesh keeps: its rays' bounds, nearest
+// hits and shears.
+struct MeshBvh::PacketQuery {
+    const RayPacket& packet;
+    LaneMask lanes;
     Real tMax[kPacketSize] = {};
-    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-        const int k = std::countr_zero(rest);
-        tMax[k] = hits[k].t;
-    }
-    LaneNearest groups[PacketShear::kGroups] = {};
-    for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
-    // A leaf's triangles span up to three cache lines.
-    const auto prefetch = [&](std::uint32_t first, std::uint32_t count) {
-        __builtin_prefetch(&triangles_[first]);
-        __builtin_prefetch(&triangles_[first + count - 1]);
-    };
-    // The rays' shears are set up at the first leaf: packets that miss the
+    LaneNearest groups[PacketShear::kGroups];
+    int firstLane;
+    // The shears are set up at the first leaf (setUp): packets that miss the
     // mesh (most of a frame, on a small one) never need them.
-    const int firstLane = std::countr_zero(lanes);
     WatertightRay shears[kPacketSize];
-    shears[firstLane] = WatertightRay(packet.rays[firstLane].direction);
     std::optional<PacketShear> shear;
     bool onePermutation = true;
-    const auto setUp = [&] {
+
+    PacketQuery(const RayPacket& rays, LaneMask inPacket, const Hit* hits)
+        : packet(rays), lanes(inPacket), firstLane(std::countr_zero(inPacket)) {
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            tMax[k] = hits[k].t;
+        }
+        for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
+        shears[firstLane] = WatertightRay(packet.rays[firstLane].direction);
+    }
+    int permutation() const { return shears[firstLane].permutation(); }
+    void setUp() {
         for (LaneMask rest = lanes & (lanes - 1); rest != 0; rest &= rest - 1) {
             const int k = std::countr_zero(rest);
             shears[k] = WatertightRay(packet.rays[k].direction);
-            onePermutation = onePermutation && shears[k].permutation() == shears[firstLane].permutation();
+            onePermutation = onePermutation && shears[k].permutation() == permutation();
         }
         shear.emplace(packet, lanes, shears);
-    };
-    withPermutation(shears[firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-            if (!shear) setUp();
-            LaneMask fewInGroup = 0;
-            for (int g = 0; g < PacketShear::kGroups; ++g) {
-                LaneNearest& group = groups[g];
-                const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
-                // Rays sharing one axis permutation (the usual case for
-                // neighbouring pixels) test a triangle together when they are
-                // at least as many as the leaf's triangles, else each tests
-                // the triangles side by side: whichever takes fewer vector
-                // tests. (The leaf's triangles are gathered once for all.)
-                const int raysInGroup = std::popcount(inGroup);
-                if (onePermutation && raysInGroup >= kLanesWorthIt && std::uint32_t(raysInGroup) >= count) {
-                    testSlotsLanes<Kx, Ky, Kz>(*shear, g, inGroup, first, count, group, tMax);
-                    continue;
-                }
-                if (onePermutation && count >= kTrianglesWorthIt) {
-                    fewInGroup |= inGroup << (g * kRealLanes);
-                    continue;
-                }
-                for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
-                    const int l = std::countr_zero(rest), k = g * kRealLanes + l;
-                    Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
-                    const SlotTriangle* const before = one.triangle;
-                    testSlots(packet.rays[k], shears[k], first, count, one);
-                    if (one.triangle == before) continue;
-                    group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()),
-                               one.triangle->face);
-                    tMax[k] = one.t;
-                }
-            }
-            if (fewInGroup != 0) testTrianglesLanes<Kx, Ky, Kz>(packet, shears, fewInGroup, first, count, groups, tMax);
-        }, prefetch);
-    });
+    }
+};
+
+// Kx, Ky, Kz: the permutation of the query's first lane.
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const {
+    if (!query.shear) query.setUp();
+    LaneMask fewInGroup = 0;
+    for (int g = 0; g < PacketShear::kGroups; ++g) {
+        LaneNearest& group = query.groups[g];
+        const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
+        // Rays sharing one axis permutation (the usual case for neighbouring
+        // pixels) test a triangle together when they are at least as many as
+        // the leaf's triangles, else each tests the triangles side by side:
+        // whichever takes fewer vector tests. (The leaf's triangles are
+        // gathered once for all.)
+        const int raysInGroup = std::popcount(inGroup);
+        if (query.onePermutation && raysInGroup >= kLanesWorthIt && std::uint32_t(raysInGroup) >= count) {
+            testSlotsLanes<Kx, Ky, Kz>(*query.shear, g, inGroup, first, count, group, query.tMax);
+            continue;
+        }
+        if (query.onePermutation && count >= kTrianglesWorthIt) {
+            fewInGroup |= inGroup << (g * kRealLanes);
+            continue;
+        }
+        for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
+            const int l = std::countr_zero(rest), k = g * kRealLanes + l;
+            Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
+            const SlotTriangle* const before = one.triangle;
+            testSlots(query.packet.rays[k], query.shears[k], first, count, one);
+            if (one.triangle == before) continue;
+            group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()), one.triangle->face);
+            query.tMax[k] = one.t;
+        }
+    }
+    if (fewInGroup != 0)
+        testTrianglesLanes<Kx, Ky, Kz>(query.packet, query.shears, fewInGroup, first, count, query.groups,
+                                       query.tMax);
+}
+
+LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits) const {
     LaneMask found = 0;
-    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+    for (LaneMask rest = query.lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
-        const LaneNearest& group = groups[k / kRealLanes];
+        const LaneNearest& group = query.groups[k / kRealLanes];
         const int l = k % kRealLanes;
         if (!group.found[l]) continue;
         hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]});
         found |= 1u << k;
     }
     return found;
+}
+
+void MeshBvh::prefetchSlots(std::uint32_t first, std::uint32_t count) const {
+    // A leaf's triangles span up to three cache lines.
+    __builtin_prefetch(&triangles_[first]);
+    __builtin_prefetch(&triangles_[first + count - 1]);
+}
+
+LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    if (lanes == 0) return 0;
+    PacketQuery query(packet, lanes, hits);
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacket(packet, lanes, query.tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+            testLeaf<Kx, Ky, Kz>(query, first, count, active);
+        }, prefetch);
+    });
+    return foundHits(query, hits);
+}
+
+PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
+    if (pair.lanes[0] == 0 || pair.lanes[1] == 0) return Object3D::intersectPacketPair(pair, hits);
+    PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
+    // The leaf tests are compiled per permutation: two packets whose first
+    // rays differ in it (rare for neighbours) go one after the other.
+    if (a.permutation() != b.permutation()) return Object3D::intersectPacketPair(pair, hits);
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacketPair(
+            a.packet, a.lanes, a.tMax,
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
+            b.packet, b.lanes, b.tMax,
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+            prefetch);
+    });
+    return {foundHits(a, hits[0]), foundHits(b, hits[1])};
 }
 
 }  // namespace raycast

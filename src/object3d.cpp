@@ -13,4 +13,8 @@ LaneMask Object3D::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit*
     return found;
 }
 
+PacketPairFound Object3D::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
+    return {intersectPacket(pair.packets[0], pair.lanes[0], hits[0]), intersectPacket(pair.packets[1], pair.lanes[1], hits[1])};
+}
+
 }  // namespace raycast

@@ -53,8 +53,9 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 // Calls store(i, j, colour, hit of the first sample) once for every pixel of
 // `options.rows`, from `options.threads` threads; j counts from the first row.
 // Within a block, rectangles of pixels are traced as packets (ray_packet.h),
-// sample by sample; each pixel's samples are averaged in sample order, as a
-// pixel traced alone would average them.
+// two side by side at a time (Object3D::intersectPacketPair), sample by
+// sample; each pixel's samples are averaged in sample order, as a pixel
+// traced alone would average them.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
     const RowRange rows = renderedRows(scene, options);
@@ -77,47 +78,67 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rows, width, height, blocksX, blocks,
                        sampler](auto&& afterBlock) {
         const PerspectiveCamera& camera = scene.camera;
-        // The pixels of the packet at (x0, y0): lane k is (x0 + k % width, y0 + k / width).
-        const auto packetAt = [&](int x0, int y0, int x1, int y1) {
-            LaneMask lanes = 0;
-            for (int k = 0; k < kPacketSize; ++k)
-                if (x0 + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1) lanes |= 1u << k;
-            RayPacket packet;
-            Hit first[kPacketSize];
-            Vec3 mean[kPacketSize];
-            for (int s = 0; s < sampler.count(); ++s) {
-                Real x[kPacketSize], y[kPacketSize];
-                for (int k = 0; k < kPacketSize; ++k) {
-                    const int i = x0 + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
-                    // One sample is the course's ray through (i, j): offsets 0, exactly.
-                    Real dx = 0, dy = 0;
-                    if (sampler.count() > 1 && ((lanes >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
-                    x[k] = i + dx;
-                    y[k] = j + dy;
+        // The pixels of N (1 or 2) packets side by side from (x0, y0): lane k
+        // of packet p is (x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth).
+        // Two go through the scene together (Object3D::intersectPacketPair).
+        const auto packetsAt = [&]<int N>(int x0, int y0, int x1, int y1) {
+            PacketPair pair{};
+            for (int p = 0; p < N; ++p)
+                for (int k = 0; k < kPacketSize; ++k)
+                    if (x0 + p * kPacketWidth + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1)
+                        pair.lanes[p] |= 1u << k;
+            // The first sample's hits stay for `store`; later samples' go to
+            // `later`, cleared for each (a hit only replaces a nearer one).
+            PacketPairHits first, later;
+            Vec3 mean[2][kPacketSize];
+            const int samples = sampler.count();
+            for (int s = 0; s < samples; ++s) {
+                for (int p = 0; p < N; ++p) {
+                    Real x[kPacketSize], y[kPacketSize];
+                    for (int k = 0; k < kPacketSize; ++k) {
+                        const int i = x0 + p * kPacketWidth + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
+                        // One sample is the course's ray through (i, j): offsets 0, exactly.
+                        Real dx = 0, dy = 0;
+                        if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
+                        x[k] = i + dx;
+                        y[k] = j + dy;
+                    }
+                    camera.generatePacket(x, y, pair.packets[p]);
                 }
-                camera.generatePacket(x, y, packet);
-                Hit hits[kPacketSize];
-                const LaneMask found = objects.intersectPacket(packet, lanes, hits);
-                for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-                    const int k = std::countr_zero(rest);
-                    const Vec3 sample = (found >> k) & 1u ? shade(scene, packet.rays[k], hits[k]) : scene.background;
-                    // A running mean, m += (x - m) / k: equal samples give exactly
-                    // that sample (a sum then a division drifts by an ulp, which
-                    // truncating quantization can turn into a level).
-                    mean[k] = s == 0 ? sample : mean[k] + (sample - mean[k]) / Real(s + 1);
-                    if (s == 0) first[k] = hits[k];
-                }
-            }
-            for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-                const int k = std::countr_zero(rest);
-                store(x0 + k % kPacketWidth, y0 + k / kPacketWidth, mean[k], first[k]);
+                if (s > 0)
+                    for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
+                PacketPairHits& hits = s == 0 ? first : later;
+                PacketPairFound found{};
+                if constexpr (N == 2)
+                    found = objects.intersectPacketPair(pair, hits);
+                else
+                    found[0] = objects.intersectPacket(pair.packets[0], pair.lanes[0], hits[0]);
+                for (int p = 0; p < N; ++p)
+                    for (LaneMask rest = pair.lanes[p]; rest != 0; rest &= rest - 1) {
+                        const int k = std::countr_zero(rest);
+                        const Vec3 sample = (found[p] >> k) & 1u ? shade(scene, pair.packets[p].rays[k], hits[p][k])
+                                                                 : scene.background;
+                        // A running mean, m += (x - m) / k: equal samples give exactly
+                        // that sample (a sum then a division drifts by an ulp, which
+                        // truncating quantization can turn into a level).
+                        const Vec3 sofar = s == 0 ? sample : mean[p][k] + (sample - mean[p][k]) / Real(s + 1);
+                        if (s + 1 < samples)
+                            mean[p][k] = sofar;
+                        else
+                            store(x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth, sofar, first[p][k]);
+                    }
             }
         };
         for (int block = nextBlock.value++; block < blocks; block = nextBlock.value++) {
             const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
             const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
             for (int y = y0; y < y1; y += kPacketHeight)
-                for (int x = x0; x < x1; x += kPacketWidth) packetAt(x, y, x1, y1);
+                for (int x = x0; x < x1; x += 2 * kPacketWidth) {
+                    if (x + kPacketWidth < x1)
+                        packetsAt.template operator()<2>(x, y, x1, y1);
+                    else
+                        packetsAt.template operator()<1>(x, y, x1, y1);
+                }
             ++doneBlocks.value;
             afterBlock();
         }

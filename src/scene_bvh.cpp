@@ -65,6 +65,14 @@ Real searchBound(const Hit& best, int bestOrder, int fileOrder) {
     return bestOrder >= 0 && fileOrder < bestOrder ? nextUp(best.t) : best.t;
 }
 
+// The lanes of `lanes` that some instance has hit.
+LaneMask lanesFound(const int* bestOrder, LaneMask lanes) {
+    LaneMask found = 0;
+    for (int k = 0; k < kPacketSize; ++k)
+        if (bestOrder[k] >= 0) found |= 1u << k;
+    return found & lanes;
+}
+
 }  // namespace
 
 void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const {
@@ -79,28 +87,47 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
     bestOrder = instance.fileOrder;
 }
 
-void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
-                          int* bestOrder) const {
-    // Rays go into the object's space only under a Transform; else as they are.
-    RayPacket local;
-    const bool transformed = !instance.chain.empty();
-    Hit candidates[kPacketSize];
+void SceneBvh::searchBounds(const Instance& instance, LaneMask lanes, const Hit* best, const int* bestOrder,
+                            Hit* candidates) const {
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
-        if (transformed) {
-            local.rays[k] = packet.rays[k];
-            for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
-        }
         candidates[k].t = searchBound(best[k], bestOrder[k], instance.fileOrder);
     }
-    const RayPacket& rays = transformed ? local : packet;
-    for (LaneMask found = instance.object->intersectPacket(rays, lanes, candidates); found != 0; found &= found - 1) {
+}
+
+void SceneBvh::toObjectSpace(const Instance& instance, const RayPacket& packet, LaneMask lanes,
+                             RayPacket& local) const {
+    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+        const int k = std::countr_zero(rest);
+        local.rays[k] = packet.rays[k];
+        for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+    }
+}
+
+void SceneBvh::takeFound(const Instance& instance, LaneMask found, Hit* candidates, Hit* best, int* bestOrder) const {
+    for (; found != 0; found &= found - 1) {
         const int k = std::countr_zero(found);
         for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
             candidates[k].normal = (*t)->normalToWorld(candidates[k].normal);
         best[k] = candidates[k];
         bestOrder[k] = instance.fileOrder;
     }
+}
+
+void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
+                          int* bestOrder) const {
+    Hit candidates[kPacketSize];
+    searchBounds(instance, lanes, best, bestOrder, candidates);
+    LaneMask found;
+    // Rays go into the object's space only under a Transform; else as they are.
+    if (instance.chain.empty()) {
+        found = instance.object->intersectPacket(packet, lanes, candidates);
+    } else {
+        RayPacket local;
+        toObjectSpace(instance, packet, lanes, local);
+        found = instance.object->intersectPacket(local, lanes, candidates);
+    }
+    takeFound(instance, found, candidates, best, bestOrder);
 }
 
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
@@ -115,6 +142,39 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
         for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
     });
     return bestOrder >= 0;
+}
+
+PacketPairFound SceneBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
+    // A lone instance walks its tree with both packets in turn; a top-level
+    // tree takes the packets one after the other.
+    if (instances_.size() != 1) return Object3D::intersectPacketPair(pair, hits);
+    const Instance& instance = instances_[0];
+    // Alone and untransformed, the instance's hits are the scene's.
+    if (planes_.empty() && instance.chain.empty()) return instance.object->intersectPacketPair(pair, hits);
+    int bestOrder[2][kPacketSize];
+    for (int p = 0; p < 2; ++p) {
+        std::fill(bestOrder[p], bestOrder[p] + kPacketSize, -1);
+        for (const Instance& plane : planes_) testPacket(plane, pair.packets[p], pair.lanes[p], hits[p], bestOrder[p]);
+    }
+    PacketPairHits candidates;
+    for (int p = 0; p < 2; ++p) searchBounds(instance, pair.lanes[p], hits[p], bestOrder[p], candidates[p]);
+    PacketPairFound found;
+    if (instance.chain.empty()) {
+        found = instance.object->intersectPacketPair(pair, candidates);
+    } else {
+        PacketPair local;
+        for (int p = 0; p < 2; ++p) {
+            local.lanes[p] = pair.lanes[p];
+            toObjectSpace(instance, pair.packets[p], pair.lanes[p], local.packets[p]);
+        }
+        found = instance.object->intersectPacketPair(local, candidates);
+    }
+    PacketPairFound result{};
+    for (int p = 0; p < 2; ++p) {
+        takeFound(instance, found[p], candidates[p], hits[p], bestOrder[p]);
+        result[p] = lanesFound(bestOrder[p], pair.lanes[p]);
+    }
+    return result;
 }
 
 LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
@@ -136,10 +196,7 @@ LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit*
             copyBounds(active);
         }, [](std::uint32_t, std::uint32_t) {});
     }
-    LaneMask found = 0;
-    for (int k = 0; k < kPacketSize; ++k)
-        if (bestOrder[k] >= 0) found |= 1u << k;
-    return found & lanes;
+    return lanesFound(bestOrder, lanes);
 }
 
 }  // namespace raycast

@@ -13,6 +13,8 @@
 
 namespace raycast {
 
+struct PacketBoxTest;
+
 // Four floats in one SIMD register, by the GCC/Clang vector extension (not an
 // intrinsics header): the compiler emits SSE, NEON or plain scalar code alike.
 using Float4 = float __attribute__((vector_size(16)));
@@ -196,6 +198,14 @@ public:
     template <typename Leaf, typename Prefetch>
     void traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
                         Prefetch&& prefetchLeaf) const;
+    // Two packets' walks at once, a step of one and then of the other: each
+    // packet's arithmetic fills the time the other waits for memory or for
+    // its own long chains of dependent operations. Each leaf call is that of
+    // traversePacket for its own packet.
+    template <typename LeafA, typename LeafB, typename Prefetch>
+    void traversePacketPair(const RayPacket& packetA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA,
+                            const RayPacket& packetB, LaneMask lanesB, const Real* tMaxB, LeafB&& leafB,
+                            Prefetch&& prefetchLeaf) const;
 
 private:
     // The ray's box test against this tree: out of range also where this
@@ -205,6 +215,15 @@ private:
         RayBoxTest test(ray);
         if (beyondReach(test.largestOrigin, test.largestInverse)) test.outOfRange = true;
         return test;
+    }
+    // Traces alone, here and now, the rays of `lanes` that the packet's box
+    // test cannot take.
+    template <typename Leaf>
+    void traceUnusable(const PacketBoxTest& test, const RayPacket& packet, LaneMask lanes, const Real* tMax,
+                       Leaf& leaf) const;
+    // PacketBoxTest's check of a ray against this tree's reach.
+    auto reachTest() const {
+        return [this](double largestOrigin, double largestInverse) { return beyondReach(largestOrigin, largestInverse); };
     }
     bool beyondReach(double largestOrigin, double largestInverse) const {
         constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;

@@ -6,6 +6,7 @@
 // order in which leaves come.
 #include <bit>
 #include <cstring>
+#include <type_traits>
 
 #include "raycast/bvh.h"
 
@@ -33,8 +34,9 @@ struct PacketBoxTest {
 
     // `beyondReach(largestOrigin, largestInverse)`: Bvh::prepare's test of a
     // ray against the tree's reach. Lanes outside `lanes` copy the first lane.
+    // (Inlined by force: with two walks calling it, GCC kept it out of line.)
     template <typename BeyondReach>
-    PacketBoxTest(const RayPacket& packet, LaneMask lanes, BeyondReach&& beyondReach) {
+    [[gnu::always_inline]] PacketBoxTest(const RayPacket& packet, LaneMask lanes, BeyondReach&& beyondReach) {
         // In groups of kRealLanes lanes, one register each.
         constexpr int kGroups = kPacketSize / kRealLanes;
         RealLanes origin[kGroups][3], direction[kGroups][3];
@@ -110,95 +112,170 @@ struct PacketBoxTest {
     }
 };
 
-template <typename Leaf, typename Prefetch>
-void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
-                         Prefetch&& prefetchLeaf) const {
-    if (nodes_.empty() || lanes == 0) return;
-    const PacketBoxTest test(packet, lanes, [this](double largestOrigin, double largestInverse) {
-        return beyondReach(largestOrigin, largestInverse);
-    });
+// One packet's walk of a tree, a node or a leaf per step, so that two walks
+// can take turns (Bvh::traversePacketPair). Nearest child first, by the
+// first lane's distance; a pending entry is skipped once hits have put it
+// out of every lane's reach.
+template <bool SameSides, typename Leaf, typename Prefetch>
+class PacketWalk {
+public:
+    PacketWalk(const LargeVector<BvhNode>& nodes, const PacketBoxTest& test, const Real* tMax, Leaf& leaf,
+               Prefetch& prefetchLeaf)
+        : nodes_(nodes), test_(test), tMax_(tMax), leaf_(leaf), prefetchLeaf_(prefetchLeaf) {
+        refresh(test.usable);
+    }
+
+    // Visits the current node or leaf and moves on; false when nothing is left.
+    // (Inlined by force, as is enterNode: as calls, they would keep the walk's
+    // state in memory between steps; one packet's walk took 10% longer.)
+    [[gnu::always_inline]] bool step() {
+        if (current_.count > 0) {
+            const LaneMask active = laneBitsOf(current_.tNear <= bound_);
+            if (active != 0) {
+                leaf_(current_.index, current_.count, active);
+                refresh(active);
+            }
+        } else if (enterNode()) {
+            return true;
+        }
+        // Pop, skipping what hits found since the push have put out of reach.
+        do {
+            if (top_ == 0) return false;
+            current_ = stack_[--top_];
+        } while (laneBitsOf(current_.tNear <= bound_) == 0);
+        return true;
+    }
+
+private:
+    struct Pending {
+        FloatP tNear;
+        std::uint32_t index, count;  // a node (count 0) or a leaf's slots
+        float key;                   // the distance that orders siblings
+    };
+
+    // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
+    // distance) for lanes outside the walk.
+    void refresh(LaneMask changed) {
+        for (; changed != 0; changed &= changed - 1) {
+            const int k = std::countr_zero(changed);
+            bound_[k] = RayBoxTest::searchBound(tMax_[k]);
+        }
+    }
+
+    // Tests the current node's children: true when exactly one is met (it
+    // becomes the current entry), else the met ones are pushed.
+    [[gnu::always_inline]] bool enterNode() {
+        const BvhNode& node = nodes_[current_.index];
+        Pending met[BvhNode::kWidth];
+        int metCount = 0;
+        for (int c = 0; c < BvhNode::kWidth; ++c) {
+            if (!SameSides && !(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
+            FloatP tNear;
+            test_.template enter<SameSides>(node, c, bound_, tNear);
+            const LaneMask lanesIn = laneBitsOf(tNear <= bound_);
+            if (lanesIn == 0) continue;
+            // Siblings are ordered by one ray's distance, the first lane's in.
+            met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
+            // Large trees are walked at memory speed: ask for the node, or
+            // the leaf's primitives, early.
+            if (node.count[c] == 0) {
+                __builtin_prefetch(&nodes_[node.child[c]]);
+                __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
+            } else {
+                prefetchLeaf_(node.child[c], node.count[c]);
+            }
+        }
+        if (metCount == 1) {
+            current_ = met[0];
+            return true;
+        }
+        // Push farthest first, so that the nearest pops next (sorted by
+        // index: an entry is a cache line or two, copied once).
+        int order[BvhNode::kWidth];
+        for (int m = 0; m < metCount; ++m) {
+            int at = m;
+            while (at > 0 && met[order[at - 1]].key < met[m].key) {
+                order[at] = order[at - 1];
+                --at;
+            }
+            order[at] = m;
+        }
+        for (int m = 0; m < metCount; ++m) stack_[top_++] = met[order[m]];
+        return false;
+    }
+
+    const LargeVector<BvhNode>& nodes_;
+    const PacketBoxTest& test_;
+    const Real* tMax_;
+    Leaf& leaf_;
+    Prefetch& prefetchLeaf_;
+    FloatP bound_ = FloatP{} - 1;
+    Pending stack_[Bvh::kStackSize];
+    int top_ = 0;
+    Pending current_{FloatP{}, 0, 0, 0.0f};
+};
+
+template <typename Leaf>
+void Bvh::traceUnusable(const PacketBoxTest& test, const RayPacket& packet, LaneMask lanes, const Real* tMax,
+                        Leaf& leaf) const {
     for (LaneMask alone = lanes & ~test.usable; alone != 0; alone &= alone - 1) {
         const int k = std::countr_zero(alone);
         traverse(packet.rays[k], tMax[k], [&](std::uint32_t first, std::uint32_t count) { leaf(first, count, 1u << k); });
     }
-    if (test.usable == 0) return;
+}
 
-    const auto walk = [&]<bool SameSides>() {
-        // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
-        // distance) for lanes outside the walk.
-        FloatP bound = FloatP{} - 1;
-        const auto refresh = [&](LaneMask changed) {
-            for (; changed != 0; changed &= changed - 1) {
-                const int k = std::countr_zero(changed);
-                bound[k] = RayBoxTest::searchBound(tMax[k]);
-            }
-        };
-        refresh(test.usable);
-
-        struct Pending {
-            FloatP tNear;
-            std::uint32_t index, count;  // a node (count 0) or a leaf's slots
-            float key;                   // the distance that orders siblings
-        };
-        Pending stack[kStackSize];
-        int top = 0;
-        Pending current{FloatP{}, 0, 0, 0.0f};
-        for (;;) {
-            if (current.count > 0) {
-                const LaneMask active = laneBitsOf(current.tNear <= bound);
-                if (active != 0) {
-                    leaf(current.index, current.count, active);
-                    refresh(active);
-                }
-            } else {
-                const BvhNode& node = nodes_[current.index];
-                Pending met[BvhNode::kWidth];
-                int metCount = 0;
-                for (int c = 0; c < BvhNode::kWidth; ++c) {
-                    if (!SameSides && !(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
-                    FloatP tNear;
-                    test.template enter<SameSides>(node, c, bound, tNear);
-                    const LaneMask lanesIn = laneBitsOf(tNear <= bound);
-                    if (lanesIn == 0) continue;
-                    // Siblings are ordered by one ray's distance, the first lane's in.
-                    met[metCount++] = {tNear, node.child[c], node.count[c], tNear[std::countr_zero(lanesIn)]};
-                    // Large trees are walked at memory speed: ask for the node, or
-                    // the leaf's primitives, early.
-                    if (node.count[c] == 0) {
-                        __builtin_prefetch(&nodes_[node.child[c]]);
-                        __builtin_prefetch(reinterpret_cast<const char*>(&nodes_[node.child[c]]) + 64);
-                    } else {
-                        prefetchLeaf(node.child[c], node.count[c]);
-                    }
-                }
-                if (metCount == 1) {
-                    current = met[0];
-                    continue;
-                }
-                // Push farthest first, so that the nearest pops next (sorted
-                // by index: an entry is a cache line or two, copied once).
-                int order[BvhNode::kWidth];
-                for (int m = 0; m < metCount; ++m) {
-                    int at = m;
-                    while (at > 0 && met[order[at - 1]].key < met[m].key) {
-                        order[at] = order[at - 1];
-                        --at;
-                    }
-                    order[at] = m;
-                }
-                for (int m = 0; m < metCount; ++m) stack[top++] = met[order[m]];
-            }
-            // Pop, skipping what hits found since the push have put out of reach.
-            do {
-                if (top == 0) return;
-                current = stack[--top];
-            } while (laneBitsOf(current.tNear <= bound) == 0);
-        }
-    };
+// Calls body.template operator()<SameSides>() for the packet's test.
+template <typename Body>
+inline void withSides(const PacketBoxTest& test, Body&& body) {
     if (test.sameSides)
-        walk.template operator()<true>();
+        body.template operator()<true>();
     else
-        walk.template operator()<false>();
+        body.template operator()<false>();
+}
+
+template <typename Leaf, typename Prefetch>
+void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
+                         Prefetch&& prefetchLeaf) const {
+    if (nodes_.empty() || lanes == 0) return;
+    const PacketBoxTest test(packet, lanes, reachTest());
+    traceUnusable(test, packet, lanes, tMax, leaf);
+    if (test.usable == 0) return;
+    withSides(test, [&]<bool SameSides>() {
+        PacketWalk<SameSides, std::remove_reference_t<Leaf>, std::remove_reference_t<Prefetch>> walk(
+            nodes_, test, tMax, leaf, prefetchLeaf);
+        while (walk.step()) {
+        }
+    });
+}
+
+template <typename LeafA, typename LeafB, typename Prefetch>
+void Bvh::traversePacketPair(const RayPacket& packetA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA,
+                             const RayPacket& packetB, LaneMask lanesB, const Real* tMaxB, LeafB&& leafB,
+                             Prefetch&& prefetchLeaf) const {
+    if (nodes_.empty()) return;
+    if (lanesA == 0 || lanesB == 0) {
+        traversePacket(packetA, lanesA, tMaxA, leafA, prefetchLeaf);
+        traversePacket(packetB, lanesB, tMaxB, leafB, prefetchLeaf);
+        return;
+    }
+    const PacketBoxTest testA(packetA, lanesA, reachTest()), testB(packetB, lanesB, reachTest());
+    traceUnusable(testA, packetA, lanesA, tMaxA, leafA);
+    traceUnusable(testB, packetB, lanesB, tMaxB, leafB);
+    using Fetch = std::remove_reference_t<Prefetch>;
+    withSides(testA, [&]<bool SidesA>() {
+        withSides(testB, [&]<bool SidesB>() {
+            PacketWalk<SidesA, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA, leafA, prefetchLeaf);
+            PacketWalk<SidesB, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB, leafB, prefetchLeaf);
+            // A packet without usable rays has nothing to walk.
+            bool aOn = testA.usable != 0, bOn = testB.usable != 0;
+            while (aOn && bOn) {
+                aOn = a.step();
+                bOn = b.step();
+            }
+            while (aOn) aOn = a.step();
+            while (bOn) bOn = b.step();
+        });
+    });
 }
 
 }  // namespace raycast

@@ -18,6 +18,7 @@ public:
     MeshBvh(const Mesh& mesh, int threads);
     bool intersect(const Ray& ray, Hit& hit) const override;
     LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
+    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
 
     Bounds3 bounds() const;
     std::size_t nodeCount() const { return bvh_.nodes().size(); }
@@ -76,6 +77,15 @@ private:
     template <int Kx, int Ky, int Kz>
     void testSlotsLanes(const PacketShear& shear, int group, LaneMask inGroup, std::uint32_t first,
                         std::uint32_t count, LaneNearest& nearest, Real* tMax) const;
+
+    struct PacketQuery;
+    // A leaf's slots against the query's rays `active`; Kx, Ky, Kz are the
+    // permutation of its first ray.
+    template <int Kx, int Ky, int Kz>
+    void testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const;
+    // Writes the query's hits into hits[k]; returns their lanes.
+    LaneMask foundHits(const PacketQuery& query, Hit* hits) const;
+    void prefetchSlots(std::uint32_t first, std::uint32_t count) const;
 
     const LargeVector<Vec3>& vertices_;
     int material_;

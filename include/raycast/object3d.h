@@ -1,9 +1,16 @@
 #pragma once
+#include <array>
+
 #include "raycast/hit.h"
 #include "raycast/ray.h"
 #include "raycast/ray_packet.h"
 
 namespace raycast {
+
+// For a PacketPair: hits[p][k] belongs to lane k of packet p; found[p] has
+// the lanes of packet p whose hit was replaced.
+using PacketPairHits = Hit[2][kPacketSize];
+using PacketPairFound = std::array<LaneMask, 2>;
 
 // Anything a ray can hit. Immutable after construction, so intersect() may be
 // called from any thread.
@@ -17,6 +24,9 @@ public:
     // whose hit was replaced. Exactly what intersect() gives each ray alone;
     // acceleration structures override it to walk their trees once per packet.
     virtual LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const;
+    // Two packets (neighbouring pixels) at once: what two intersectPacket
+    // calls give; trees override it to walk both in turn (bvh.h).
+    virtual PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const;
 };
 
 }  // namespace raycast

@@ -26,4 +26,10 @@ struct RayPacket {
     Ray rays[kPacketSize];
 };
 
+// Two packets traced together, each with its lanes.
+struct PacketPair {
+    RayPacket packets[2];
+    LaneMask lanes[2];
+};
+
 }  // namespace raycast

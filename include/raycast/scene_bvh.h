@@ -21,6 +21,7 @@ public:
     SceneBvh(const Group& root, int threads);
     bool intersect(const Ray& ray, Hit& hit) const override;
     LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
+    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
 
     std::size_t objectCount() const { return instances_.size() + planes_.size(); }
     std::size_t triangleCount() const { return triangles_; }
@@ -37,6 +38,13 @@ private:
     Bounds3 worldBounds(const Instance& instance) const;
     // Tries one instance against the best hit so far (with its file order).
     void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
+    // Each candidate's bound for the instance, from the best hit so far.
+    void searchBounds(const Instance& instance, LaneMask lanes, const Hit* best, const int* bestOrder,
+                      Hit* candidates) const;
+    // The rays of `lanes` in the instance's object space (under its Transforms).
+    void toObjectSpace(const Instance& instance, const RayPacket& packet, LaneMask lanes, RayPacket& local) const;
+    // Makes the candidates of `found` (back in world space) the best hits.
+    void takeFound(const Instance& instance, LaneMask found, Hit* candidates, Hit* best, int* bestOrder) const;
     // The same for the rays of `lanes`, through the object's packet test.
     void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
                     int* bestOrder) const;

@@ -83,6 +83,9 @@ struct PacketRing {
     RayPacket packet;
     LaneMask filled = 0;
     int next = 0;
+    // The packet cast before, for pairs (Object3D::intersectPacketPair).
+    RayPacket previous;
+    LaneMask previousLanes = 0;
 };
 
 // Tallies the rays one test casts; prints the first few mismatches in full.
@@ -117,9 +120,39 @@ void reportMismatch(Tally& tally, const std::string& message) {
         ++check::failures();
 }
 
+// Checks every lane of a packet's answer against the single-ray hit of the same object.
+void checkLanes(const Object3D& accelerated, const RayPacket& packet, LaneMask lanes, LaneMask found,
+                const Hit* hits, Tally& tally, const std::string& what) {
+    if (found & ~lanes) reportMismatch(tally, std::string(tally.name) + ": " + what + " reports a hit in an unused lane");
+    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+        const int k = std::countr_zero(rest);
+        ++tally.packetLanes;
+        Hit alone;
+        const bool expected = accelerated.intersect(packet.rays[k], alone);
+        const bool hit = (found >> k) & 1u;
+        if (hit == expected && (!hit || sameHit(alone, hits[k]))) continue;
+        reportMismatch(tally, std::string(tally.name) + ": lane " + std::to_string(k) + " of " + what +
+                                  " differs from its single ray, origin " + str(packet.rays[k].origin) +
+                                  " direction " + str(packet.rays[k].direction) + "\n    alone:  " +
+                                  (expected ? "hit " + str(alone) : std::string("miss")) +
+                                  "\n    packet: " + (hit ? "hit " + str(hits[k]) : std::string("miss")));
+    }
+}
+
+void checkPair(const Object3D& accelerated, const PacketPair& pair, Tally& tally, const std::string& what) {
+    PacketPairHits hits;
+    const PacketPairFound found = accelerated.intersectPacketPair(pair, hits);
+    for (int p = 0; p < 2; ++p)
+        checkLanes(accelerated, pair.packets[p], pair.lanes[p], found[p], hits[p], tally,
+                   what + " (packet " + std::to_string(p) + ")");
+}
+
 // Adds the ray to the tally's ring and, every fourth ray, casts the ring as a packet (now and
 // then without one lane, so that partial packets are tried too) and checks
-// every lane against the single-ray hit of the same object.
+// every lane against the single-ray hit of the same object. The packet also
+// goes in pairs: with the packet cast before it (unrelated rays), and with
+// itself less its last lane (the same first ray, so that a mesh walks the two
+// in turn rather than one after the other).
 void comparePacket(const Object3D& accelerated, const Ray& ray, Tally& tally) {
     PacketRing& ring = tally.ring;
     const int lane = ring.next;
@@ -131,20 +164,13 @@ void comparePacket(const Object3D& accelerated, const Ray& ray, Tally& tally) {
     if (tally.rays % 3 == 0) lanes &= ~(1u << ((lane + 1 + tally.rays / 3) % kPacketSize));
     Hit hits[kPacketSize];
     const LaneMask found = accelerated.intersectPacket(ring.packet, lanes, hits);
-    if (found & ~lanes) reportMismatch(tally, std::string(tally.name) + ": a packet reports a hit in an unused lane");
-    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-        const int k = std::countr_zero(rest);
-        ++tally.packetLanes;
-        Hit alone;
-        const bool expected = accelerated.intersect(ring.packet.rays[k], alone);
-        const bool hit = (found >> k) & 1u;
-        if (hit == expected && (!hit || sameHit(alone, hits[k]))) continue;
-        reportMismatch(tally, std::string(tally.name) + ": lane " + std::to_string(k) + " of a packet differs from " +
-                                  "its single ray, origin " + str(ring.packet.rays[k].origin) + " direction " +
-                                  str(ring.packet.rays[k].direction) + "\n    alone:  " +
-                                  (expected ? "hit " + str(alone) : std::string("miss")) +
-                                  "\n    packet: " + (hit ? "hit " + str(hits[k]) : std::string("miss")));
-    }
+    checkLanes(accelerated, ring.packet, lanes, found, hits, tally, "a packet");
+    if (ring.previousLanes != 0)
+        checkPair(accelerated, {{ring.previous, ring.packet}, {ring.previousLanes, lanes}}, tally, "a pair");
+    const LaneMask lessLast = lanes & ~(1u << (31 - std::countl_zero(lanes)));
+    if (lessLast != 0) checkPair(accelerated, {{ring.packet, ring.packet}, {lanes, lessLast}}, tally, "a pair with itself");
+    ring.previous = ring.packet;
+    ring.previousLanes = lanes;
 }
 
 // Casts `ray` through both paths from a default Hit and checks they agree
