@@ -130,6 +130,11 @@ void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, Lan
     takeFound(instance, found, candidates, best, bestOrder);
 }
 
+const Object3D* SceneBvh::loneObject() const {
+    const bool alone = planes_.empty() && instances_.size() == 1 && instances_[0].chain.empty();
+    return alone ? instances_[0].object : nullptr;
+}
+
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
     int bestOrder = -1;
     for (const Instance& plane : planes_) test(plane, ray, hit, bestOrder);
@@ -147,10 +152,9 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 PacketPairFound SceneBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
     // A lone instance walks its tree with both packets in turn; a top-level
     // tree takes the packets one after the other.
+    if (const Object3D* object = loneObject()) return object->intersectPacketPair(pair, hits);
     if (instances_.size() != 1) return Object3D::intersectPacketPair(pair, hits);
     const Instance& instance = instances_[0];
-    // Alone and untransformed, the instance's hits are the scene's.
-    if (planes_.empty() && instance.chain.empty()) return instance.object->intersectPacketPair(pair, hits);
     int bestOrder[2][kPacketSize];
     for (int p = 0; p < 2; ++p) {
         std::fill(bestOrder[p], bestOrder[p] + kPacketSize, -1);
@@ -178,6 +182,7 @@ PacketPairFound SceneBvh::intersectPacketPair(const PacketPair& pair, PacketPair
 }
 
 LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    if (const Object3D* object = loneObject()) return object->intersectPacket(packet, lanes, hits);
     int bestOrder[kPacketSize];
     std::fill(bestOrder, bestOrder + kPacketSize, -1);
     for (const Instance& plane : planes_) testPacket(plane, packet, lanes, hits, bestOrder);

@@ -3,7 +3,8 @@
 // SIMD lane of each box test. Every ray visits every leaf its own RayBoxTest
 // would accept (the lanes compute the very same distances), so each gets its
 // single-ray answer: nearest hit with a fixed tie-break does not depend on the
-// order in which leaves come.
+// order in which leaves come; so, too, when two packets' walks take turns
+// (Bvh::traversePacketPair).
 #include <bit>
 #include <cstring>
 #include <type_traits>

@@ -36,6 +36,9 @@ private:
 
     void flatten(const Object3D& object, std::vector<const Transform*>& chain, int threads);
     Bounds3 worldBounds(const Instance& instance) const;
+    // The scene's one object when it has no other and no Transform above it:
+    // its hits are then the scene's; else null.
+    const Object3D* loneObject() const;
     // Tries one instance against the best hit so far (with its file order).
     void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
     // Each candidate's bound for the instance, from the best hit so far.
