@@ -251,15 +251,21 @@ void MeshBvh::prefetchSlots(std::uint32_t first, std::uint32_t count) const {
     __builtin_prefetch(&triangles_[first + count - 1]);
 }
 
+void MeshBvh::walk(PacketQuery& query) const {
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacket(query.packet, query.lanes, query.tMax,
+                            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+                                testLeaf<Kx, Ky, Kz>(query, first, count, active);
+                            },
+                            prefetch);
+    });
+}
+
 LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
     if (lanes == 0) return 0;
     PacketQuery query(packet, lanes, hits);
-    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
-    withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacket(packet, lanes, query.tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-            testLeaf<Kx, Ky, Kz>(query, first, count, active);
-        }, prefetch);
-    });
+    walk(query);
     return foundHits(query, hits);
 }
 
@@ -268,7 +274,11 @@ PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairH
     PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
     // The leaf tests are compiled per permutation: two packets whose first
     // rays differ in it (rare for neighbours) go one after the other.
-    if (a.permutation() != b.permutation()) return Object3D::intersectPacketPair(pair, hits);
+    if (a.permutation() != b.permutation()) {
+        walk(a);
+        walk(b);
+        return {foundHits(a, hits[0]), foundHits(b, hits[1])};
+    }
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
     withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traversePacketPair(

@@ -82,10 +82,11 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         // of packet p is (x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth).
         // Two go through the scene together (Object3D::intersectPacketPair).
         const auto packetsAt = [&]<int N>(int x0, int y0, int x1, int y1) {
+            const auto column = [x0](int p, int k) { return x0 + p * kPacketWidth + k % kPacketWidth; };
             PacketPair pair{};
             for (int p = 0; p < N; ++p)
                 for (int k = 0; k < kPacketSize; ++k)
-                    if (x0 + p * kPacketWidth + k % kPacketWidth < x1 && y0 + k / kPacketWidth < y1)
+                    if (column(p, k) < x1 && y0 + k / kPacketWidth < y1)
                         pair.lanes[p] |= 1u << k;
             // The first sample's hits stay for `store`; later samples' go to
             // `later`, cleared for each (a hit only replaces a nearer one).
@@ -96,7 +97,7 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                 for (int p = 0; p < N; ++p) {
                     Real x[kPacketSize], y[kPacketSize];
                     for (int k = 0; k < kPacketSize; ++k) {
-                        const int i = x0 + p * kPacketWidth + k % kPacketWidth, j = rows.begin + y0 + k / kPacketWidth;
+                        const int i = column(p, k), j = rows.begin + y0 + k / kPacketWidth;
                         // One sample is the course's ray through (i, j): offsets 0, exactly.
                         Real dx = 0, dy = 0;
                         if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
@@ -125,7 +126,7 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                         if (s + 1 < samples)
                             mean[p][k] = sofar;
                         else
-                            store(x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth, sofar, first[p][k]);
+                            store(column(p, k), y0 + k / kPacketWidth, sofar, first[p][k]);
                     }
             }
         };

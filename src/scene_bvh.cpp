@@ -65,14 +65,6 @@ Real searchBound(const Hit& best, int bestOrder, int fileOrder) {
     return bestOrder >= 0 && fileOrder < bestOrder ? nextUp(best.t) : best.t;
 }
 
-// The lanes of `lanes` that some instance has hit.
-LaneMask lanesFound(const int* bestOrder, LaneMask lanes) {
-    LaneMask found = 0;
-    for (int k = 0; k < kPacketSize; ++k)
-        if (bestOrder[k] >= 0) found |= 1u << k;
-    return found & lanes;
-}
-
 }  // namespace
 
 void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const {
@@ -87,24 +79,26 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
     bestOrder = instance.fileOrder;
 }
 
-void SceneBvh::searchBounds(const Instance& instance, LaneMask lanes, const Hit* best, const int* bestOrder,
-                            Hit* candidates) const {
+void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
+                          int* bestOrder) const {
+    Hit candidates[kPacketSize];
     for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
         candidates[k].t = searchBound(best[k], bestOrder[k], instance.fileOrder);
     }
-}
-
-void SceneBvh::toObjectSpace(const Instance& instance, const RayPacket& packet, LaneMask lanes,
-                             RayPacket& local) const {
-    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-        const int k = std::countr_zero(rest);
-        local.rays[k] = packet.rays[k];
-        for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+    LaneMask found;
+    // Rays go into the object's space only under a Transform; else as they are.
+    if (instance.chain.empty()) {
+        found = instance.object->intersectPacket(packet, lanes, candidates);
+    } else {
+        RayPacket local;
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            local.rays[k] = packet.rays[k];
+            for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
+        }
+        found = instance.object->intersectPacket(local, lanes, candidates);
     }
-}
-
-void SceneBvh::takeFound(const Instance& instance, LaneMask found, Hit* candidates, Hit* best, int* bestOrder) const {
     for (; found != 0; found &= found - 1) {
         const int k = std::countr_zero(found);
         for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
@@ -112,22 +106,6 @@ void SceneBvh::takeFound(const Instance& instance, LaneMask found, Hit* candidat
         best[k] = candidates[k];
         bestOrder[k] = instance.fileOrder;
     }
-}
-
-void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
-                          int* bestOrder) const {
-    Hit candidates[kPacketSize];
-    searchBounds(instance, lanes, best, bestOrder, candidates);
-    LaneMask found;
-    // Rays go into the object's space only under a Transform; else as they are.
-    if (instance.chain.empty()) {
-        found = instance.object->intersectPacket(packet, lanes, candidates);
-    } else {
-        RayPacket local;
-        toObjectSpace(instance, packet, lanes, local);
-        found = instance.object->intersectPacket(local, lanes, candidates);
-    }
-    takeFound(instance, found, candidates, best, bestOrder);
 }
 
 const Object3D* SceneBvh::loneObject() const {
@@ -150,35 +128,10 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 }
 
 PacketPairFound SceneBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
-    // A lone instance walks its tree with both packets in turn; a top-level
-    // tree takes the packets one after the other.
+    // A lone object walks its tree with both packets in turn; anything else
+    // takes the packets one after the other.
     if (const Object3D* object = loneObject()) return object->intersectPacketPair(pair, hits);
-    if (instances_.size() != 1) return Object3D::intersectPacketPair(pair, hits);
-    const Instance& instance = instances_[0];
-    int bestOrder[2][kPacketSize];
-    for (int p = 0; p < 2; ++p) {
-        std::fill(bestOrder[p], bestOrder[p] + kPacketSize, -1);
-        for (const Instance& plane : planes_) testPacket(plane, pair.packets[p], pair.lanes[p], hits[p], bestOrder[p]);
-    }
-    PacketPairHits candidates;
-    for (int p = 0; p < 2; ++p) searchBounds(instance, pair.lanes[p], hits[p], bestOrder[p], candidates[p]);
-    PacketPairFound found;
-    if (instance.chain.empty()) {
-        found = instance.object->intersectPacketPair(pair, candidates);
-    } else {
-        PacketPair local;
-        for (int p = 0; p < 2; ++p) {
-            local.lanes[p] = pair.lanes[p];
-            toObjectSpace(instance, pair.packets[p], pair.lanes[p], local.packets[p]);
-        }
-        found = instance.object->intersectPacketPair(local, candidates);
-    }
-    PacketPairFound result{};
-    for (int p = 0; p < 2; ++p) {
-        takeFound(instance, found[p], candidates[p], hits[p], bestOrder[p]);
-        result[p] = lanesFound(bestOrder[p], pair.lanes[p]);
-    }
-    return result;
+    return Object3D::intersectPacketPair(pair, hits);
 }
 
 LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
@@ -201,7 +154,10 @@ LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit*
             copyBounds(active);
         }, [](std::uint32_t, std::uint32_t) {});
     }
-    return lanesFound(bestOrder, lanes);
+    LaneMask found = 0;
+    for (int k = 0; k < kPacketSize; ++k)
+        if (bestOrder[k] >= 0) found |= 1u << k;
+    return found & lanes;
 }
 
 }  // namespace raycast

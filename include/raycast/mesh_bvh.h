@@ -83,6 +83,8 @@ private:
     // permutation of its first ray.
     template <int Kx, int Ky, int Kz>
     void testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const;
+    // The query's packet alone through the tree.
+    void walk(PacketQuery& query) const;
     // Writes the query's hits into hits[k]; returns their lanes.
     LaneMask foundHits(const PacketQuery& query, Hit* hits) const;
     void prefetchSlots(std::uint32_t first, std::uint32_t count) const;

@@ -41,13 +41,6 @@ private:
     const Object3D* loneObject() const;
     // Tries one instance against the best hit so far (with its file order).
     void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
-    // Each candidate's bound for the instance, from the best hit so far.
-    void searchBounds(const Instance& instance, LaneMask lanes, const Hit* best, const int* bestOrder,
-                      Hit* candidates) const;
-    // The rays of `lanes` in the instance's object space (under its Transforms).
-    void toObjectSpace(const Instance& instance, const RayPacket& packet, LaneMask lanes, RayPacket& local) const;
-    // Makes the candidates of `found` (back in world space) the best hits.
-    void takeFound(const Instance& instance, LaneMask found, Hit* candidates, Hit* best, int* bestOrder) const;
     // The same for the rays of `lanes`, through the object's packet test.
     void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
                     int* bestOrder) const;
