@@ -26,7 +26,8 @@ add_library(raycast_lib STATIC
   src/mesh_bvh.cpp
   src/object3d.cpp
   src/obj_loader.cpp
-  src/output_file.cpp
+  src/output_set.cpp
+  src/signal_cleanup.cpp
   src/parse_number.cpp
   src/plane.cpp
   src/renderer.cpp

@@ -22,11 +22,12 @@
 #include "raycast/error.h"
 #include "raycast/image_diff.h"
 #include "raycast/obj_loader.h"
-#include "raycast/output_file.h"
+#include "raycast/output_set.h"
 #include "raycast/parse_number.h"
 #include "raycast/renderer.h"
 #include "raycast/scene_bvh.h"
 #include "raycast/scene_parser.h"
+#include "raycast/signal_cleanup.h"
 #include "raycast/tile.h"
 
 using namespace raycast;
@@ -76,6 +77,9 @@ constexpr std::string_view kHelp =
     "Exit codes: 0 success, 1 images differ (diff), 2 bad usage, 3 malformed scene or mesh,\n"
     "4 file cannot be read or written.\n";
 
+// What the run is doing, for the message when memory runs out.
+std::string_view stage = "starting";
+
 struct UsageFailure {
     std::string message;
 };
@@ -113,7 +117,13 @@ int runDiff(const std::vector<std::string_view>& args) {
         }
     }
     if (files.size() != 2) throw UsageFailure{"diff needs exactly two images"};
-    if (!out.empty()) checkOutputPath(out);
+    OutputSet outputs;
+    if (!out.empty()) {
+        outputs.add(out, "--out");
+        outputs.refuseInput(files[0], "image A");
+        outputs.refuseInput(files[1], "image B");
+    }
+    stage = "reading the images";
     RgbImage a, b;
     try {
         a = decodeBmp(readFile(files[0]), files[0]);
@@ -132,7 +142,11 @@ int runDiff(const std::vector<std::string_view>& args) {
               << "mean_difference: " << diff.meanDifference << '\n'
               << "pixels_over_tolerance: " << diff.pixelsOver << '\n'
               << "fraction_over_tolerance: " << diff.fractionOver << '\n';
-    if (!out.empty()) writeFileAtomically(out, encodeBmp(diff.picture));
+    if (!out.empty()) {
+        stage = "writing the difference picture";
+        outputs.stage(0, encodeBmp(diff.picture));
+        outputs.commit();
+    }
     return diff.fractionOver <= maxFraction ? 0 : 1;
 }
 
@@ -141,11 +155,15 @@ int runMerge(const std::vector<std::string_view>& args) {
     const std::string out(args[0]);
     for (const auto a : args)
         if (a.size() > 1 && a[0] == '-') throw UsageFailure{"unknown option '" + std::string(a) + "'"};
-    checkOutputPath(out);
+    OutputSet outputs;
+    outputs.add(out, "OUT");
     std::vector<std::string> names(args.begin() + 1, args.end());
+    for (const std::string& name : names) outputs.refuseInput(name, "the tile");
+    stage = "merging the tiles";
     std::vector<TileFile> tiles;
     for (const std::string& name : names) tiles.push_back(decodeTile(readFile(name), name));
-    writeFileAtomically(out, encodeBmp(mergeTiles(tiles, names)));
+    outputs.stage(0, encodeBmp(mergeTiles(tiles, names)));
+    outputs.commit();
     return 0;
 }
 
@@ -275,9 +293,12 @@ int runRender(const std::vector<std::string_view>& args) {
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
     const std::string& scenePath = files[0];
     const std::string& outPath = files[1];
-    checkOutputPath(outPath);
-    if (!depthPath.empty()) checkOutputPath(depthPath);
-    if (!normalsPath.empty()) checkOutputPath(normalsPath);
+    OutputSet outputs;
+    const std::size_t outIndex = outputs.add(outPath, "OUT");
+    const std::size_t depthIndex = depthPath.empty() ? 0 : outputs.add(depthPath, "--depth");
+    const std::size_t normalsIndex = normalsPath.empty() ? 0 : outputs.add(normalsPath, "--normals");
+    outputs.refuseInput(scenePath, "the scene file");
+    stage = "parsing the scene";
 
     // An unreadable scene is a misuse too: the usage follows the message.
     const auto readScene = [&] {
@@ -290,6 +311,8 @@ int runRender(const std::vector<std::string_view>& args) {
         }
     };
     Scene scene = readScene();
+    for (std::size_t k = 1; k < scene.sourceFiles.size(); ++k)
+        outputs.refuseInput(scene.sourceFiles[k], "a mesh of the scene");
     if (sizeWidth > 0) scene.camera = scene.camera.withResolution(sizeWidth, sizeHeight);
     if (tile && tile->count > scene.camera.height())
         throw UsageFailure{"--tile " + std::to_string(tile->index) + "/" + std::to_string(tile->count) +
@@ -304,12 +327,14 @@ int runRender(const std::vector<std::string_view>& args) {
     }
     const double parseSeconds = secondsSince(start);
 
+    stage = "building the BVH";
     const auto buildStart = Clock::now();
     std::unique_ptr<SceneBvh> bvh;
     if (accelerate) bvh = std::make_unique<SceneBvh>(*scene.group, threads);
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     const double buildSeconds = secondsSince(buildStart);
 
+    stage = "rendering";
     const auto renderStart = Clock::now();
     RenderOptions options;
     options.threads = threads;
@@ -323,13 +348,14 @@ int runRender(const std::vector<std::string_view>& args) {
     const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);
     const double renderSeconds = secondsSince(renderStart);
 
+    stage = "writing the images";
     const auto writeStart = Clock::now();
     if (tile) {
         const TileFile tileFile{sceneFingerprint, renderSettings(samplesPerPixel, seed),
                                 scene.camera.width(), scene.camera.height(), *tile, image};
-        writeFileAtomically(outPath, encodeTile(tileFile));
+        outputs.stage(outIndex, encodeTile(tileFile));
     } else {
-        writeFileAtomically(outPath, encodeBmp(image));
+        outputs.stage(outIndex, encodeBmp(image));
     }
     if (!depthPath.empty()) {
         if (!depthRangeGiven) {
@@ -341,9 +367,10 @@ int runRender(const std::vector<std::string_view>& args) {
                     depthFar = std::max(depthFar, t);
                 }
         }
-        writeFileAtomically(depthPath, encodeBmp(depthImage(hits, image.width, image.height, depthNear, depthFar)));
+        outputs.stage(depthIndex, encodeBmp(depthImage(hits, image.width, image.height, depthNear, depthFar)));
     }
-    if (!normalsPath.empty()) writeFileAtomically(normalsPath, encodeBmp(normalImage(hits, image.width, image.height)));
+    if (!normalsPath.empty()) outputs.stage(normalsIndex, encodeBmp(normalImage(hits, image.width, image.height)));
+    outputs.commit();
     const double writeSeconds = secondsSince(writeStart);
 
     if (stats) {
@@ -363,6 +390,7 @@ int runRender(const std::vector<std::string_view>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    installSignalCleanup();
     const std::vector<std::string_view> args(argv + 1, argv + argc);
     try {
         if (args.size() == 1 && args[0] == "--help") {
@@ -390,7 +418,7 @@ int main(int argc, char** argv) {
         if (e.code() == ExitCode::Usage) std::cerr << kUsage;
         return static_cast<int>(e.code());
     } catch (const std::bad_alloc&) {
-        std::cerr << "raycast: error: out of memory\n";
+        std::cerr << "raycast: error: out of memory while " << stage << '\n';
         return static_cast<int>(ExitCode::Io);
     }
 }
