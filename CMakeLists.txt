@@ -37,6 +37,8 @@ add_library(raycast_lib STATIC
   src/scene_parser.cpp
   src/sphere.cpp
   src/tile.cpp
+  src/tile_merge.cpp
+  src/input_file.cpp
   src/tokenizer.cpp
   src/transform.cpp
   src/triangle.cpp

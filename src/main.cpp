@@ -29,6 +29,7 @@
 #include "raycast/scene_parser.h"
 #include "raycast/signal_cleanup.h"
 #include "raycast/tile.h"
+#include "raycast/tile_merge.h"
 
 using namespace raycast;
 
@@ -37,13 +38,15 @@ namespace {
 constexpr std::string_view kUsage =
     "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
     "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--stats] [--quiet]\n"
-    "               SCENE.txt OUT.bmp\n"
+    "               SCENE.txt OUT.bmp|-\n"
     "       raycast merge OUT.bmp TILE...\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
     "       raycast --help | --version\n";
 
 constexpr std::string_view kHelp =
     "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to a 24-bit BMP.\n"
+    "OUT '-' is standard output. No output may be an input or another output; all are\n"
+    "written to temporary files and renamed into place together once complete.\n"
     "\n"
     "  --threads N          render on N threads (default: all hardware threads); the image\n"
     "                       is the same for every N\n"
@@ -160,9 +163,7 @@ int runMerge(const std::vector<std::string_view>& args) {
     std::vector<std::string> names(args.begin() + 1, args.end());
     for (const std::string& name : names) outputs.refuseInput(name, "the tile");
     stage = "merging the tiles";
-    std::vector<TileFile> tiles;
-    for (const std::string& name : names) tiles.push_back(decodeTile(readFile(name), name));
-    outputs.stage(0, encodeBmp(mergeTiles(tiles, names)));
+    outputs.stage(0, encodeBmp(mergeTileFiles(names)));
     outputs.commit();
     return 0;
 }
@@ -351,9 +352,9 @@ int runRender(const std::vector<std::string_view>& args) {
     stage = "writing the images";
     const auto writeStart = Clock::now();
     if (tile) {
-        const TileFile tileFile{sceneFingerprint, renderSettings(samplesPerPixel, seed),
-                                scene.camera.width(), scene.camera.height(), *tile, image};
-        outputs.stage(outIndex, encodeTile(tileFile));
+        const TileHeader header{sceneFingerprint, renderSettings(samplesPerPixel, seed), scene.camera.width(),
+                                scene.camera.height(), *tile};
+        outputs.stage(outIndex, encodeTile(header, image));
     } else {
         outputs.stage(outIndex, encodeBmp(image));
     }

@@ -85,7 +85,7 @@ RowRange tileRows(int height, TileSpec tile) {
     return {height - toTop, height - fromTop};
 }
 
-std::string encodeTile(const TileFile& tile) {
+std::string encodeTile(const TileHeader& tile, const RgbImage& band) {
     const RowRange rows = tileRows(tile.height, tile.tile);
     std::string out;
     out.append(kMagic).append("\n");
@@ -98,51 +98,61 @@ std::string encodeTile(const TileFile& tile) {
         .append(std::to_string(tile.tile.count))
         .append("\n");
     out.append("rows ").append(std::to_string(rows.begin)).append(" ").append(std::to_string(rows.end)).append("\n\n");
-    out.append(reinterpret_cast<const char*>(tile.band.rgb.data()), tile.band.rgb.size());
+    out.append(reinterpret_cast<const char*>(band.rgb.data()), band.rgb.size());
     return out;
 }
 
-TileFile decodeTile(std::string_view bytes, const std::string& fileName) {
+std::size_t TileHeader::pixelBytes() const {
+    return 3 * static_cast<std::size_t>(width) * static_cast<std::size_t>(tileRows(height, tile).size());
+}
+
+DecodedTileHeader decodeTileHeader(std::string_view bytes, const std::string& fileName) {
     if (bytes.substr(0, kMagic.size() + 1) != std::string(kMagic) + "\n")
         throw InputError(FileLoc{fileName, 1, 1},
                          "not a raycast tile file (it should begin with '" + std::string(kMagic) + "')");
-    HeaderReader header(bytes, fileName);
-    header.expect(kMagic, "not a raycast tile file");
-    TileFile tile;
-    tile.scene = std::string(header.field("scene"));
-    tile.settings = std::string(header.field("settings"));
+    HeaderReader reader(bytes, fileName);
+    reader.expect(kMagic, "not a raycast tile file");
+    TileHeader tile;
+    tile.scene = std::string(reader.field("scene"));
+    tile.settings = std::string(reader.field("settings"));
 
     std::string_view a, b;
-    const std::string_view size = header.field("size");
-    if (!splitAt(size, ' ', a, b)) header.fail(6, "expected 'size WIDTH HEIGHT'");
-    tile.width = header.integer(a, 6, 1, 1 << 28, "the width");
-    tile.height = header.integer(b, 7 + static_cast<int>(a.size()), 1, 1 << 28, "the height");
+    const std::string_view size = reader.field("size");
+    if (!splitAt(size, ' ', a, b)) reader.fail(6, "expected 'size WIDTH HEIGHT'");
+    tile.width = reader.integer(a, 6, 1, 1 << 28, "the width");
+    tile.height = reader.integer(b, 7 + static_cast<int>(a.size()), 1, 1 << 28, "the height");
     if (static_cast<long long>(tile.width) * tile.height > kMaxPixels)
-        header.fail(6, "the image is larger than 2^28 pixels");
+        reader.fail(6, "the image is larger than 2^28 pixels");
 
-    const std::string_view spec = header.field("tile");
-    if (!splitAt(spec, '/', a, b)) header.fail(6, "expected 'tile K/N'");
-    tile.tile.count = header.integer(b, 7 + static_cast<int>(a.size()), 1, tile.height, "N");
-    tile.tile.index = header.integer(a, 6, 0, tile.tile.count - 1, "K");
+    const std::string_view spec = reader.field("tile");
+    if (!splitAt(spec, '/', a, b)) reader.fail(6, "expected 'tile K/N'");
+    tile.tile.count = reader.integer(b, 7 + static_cast<int>(a.size()), 1, tile.height, "N");
+    tile.tile.index = reader.integer(a, 6, 0, tile.tile.count - 1, "K");
 
     const RowRange rows = tileRows(tile.height, tile.tile);
-    header.expect("rows " + std::to_string(rows.begin) + " " + std::to_string(rows.end),
+    reader.expect("rows " + std::to_string(rows.begin) + " " + std::to_string(rows.end),
                   "expected 'rows " + std::to_string(rows.begin) + " " + std::to_string(rows.end) + "', the rows of tile " +
                       std::string(spec) + " of a " + std::to_string(tile.height) + "-row image");
-    header.expect("", "expected the blank line that ends the header");
+    reader.expect("", "expected the blank line that ends the header");
+    return {std::move(tile), bytes.size() - reader.rest().size()};
+}
 
-    const std::string_view pixels = header.rest();
-    const std::size_t expected = 3 * static_cast<std::size_t>(tile.width) * rows.size();
+TileFile decodeTile(std::string_view bytes, const std::string& fileName) {
+    DecodedTileHeader decoded = decodeTileHeader(bytes, fileName);
+    const std::string_view pixels = bytes.substr(decoded.pixelOffset);
+    const std::size_t expected = decoded.header.pixelBytes();
     if (pixels.size() != expected)
         throw InputError(FileLoc{fileName, 1, 1}, "holds " + std::to_string(pixels.size()) + " bytes of pixels, not " +
                                                       std::to_string(expected) + " (truncated or damaged)");
-    tile.band = RgbImage{tile.width, rows.size(), LargeVector<std::uint8_t>(pixels.begin(), pixels.end())};
+    TileFile tile{std::move(decoded.header), {}};
+    tile.band = RgbImage{tile.width, tileRows(tile.height, tile.tile).size(),
+                         LargeVector<std::uint8_t>(pixels.begin(), pixels.end())};
     return tile;
 }
 
-RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::string>& fileNames) {
+void checkTileSet(const std::vector<TileHeader>& tiles, const std::vector<std::string>& fileNames) {
     if (tiles.empty()) throw UsageError("merge needs at least one tile");
-    const TileFile& first = tiles.front();
+    const TileHeader& first = tiles.front();
     // Line numbers of the header fields, for messages that point at them.
     constexpr int kSceneLine = 2, kSettingsLine = 3, kSizeLine = 4, kTileLine = 5;
     const auto differs = [&](std::size_t i, int line, const std::string& what, const std::string& mine,
@@ -150,9 +160,9 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
         throw InputError(FileLoc{fileNames[i], line, 1}, what + " '" + mine + "' does not match '" + theirs + "' in " +
                                                              fileNames[0] + ": the tiles are not from one render");
     };
-    const auto sizeOf = [](const TileFile& t) { return std::to_string(t.width) + " " + std::to_string(t.height); };
+    const auto sizeOf = [](const TileHeader& t) { return std::to_string(t.width) + " " + std::to_string(t.height); };
     for (std::size_t i = 0; i < tiles.size(); ++i) {
-        const TileFile& t = tiles[i];
+        const TileHeader& t = tiles[i];
         if (t.scene != first.scene) differs(i, kSceneLine, "the scene fingerprint", t.scene, first.scene);
         if (t.settings != first.settings) differs(i, kSettingsLine, "the settings line", t.settings, first.settings);
         if (t.width != first.width || t.height != first.height)
@@ -168,7 +178,7 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
                      [&](std::size_t a, std::size_t b) { return tiles[a].tile.index < tiles[b].tile.index; });
     for (std::size_t n = 1; n < byIndex.size(); ++n)
         if (tiles[byIndex[n]].tile.index == tiles[byIndex[n - 1]].tile.index) {
-            const TileFile& t = tiles[byIndex[n]];
+            const TileHeader& t = tiles[byIndex[n]];
             throw InputError(FileLoc{fileNames[byIndex[n]], kTileLine, 1},
                              "tile " + std::to_string(t.tile.index) + "/" + std::to_string(t.tile.count) +
                                  " overlaps: it is also in " + fileNames[byIndex[n - 1]]);
@@ -187,7 +197,11 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
                                          std::to_string(first.tile.count) + " tiles missing (" + missing +
                                          (missingCount > listed ? ", ..." : "") + ")");
     }
+}
 
+RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::string>& fileNames) {
+    checkTileSet(std::vector<TileHeader>(tiles.begin(), tiles.end()), fileNames);
+    const TileFile& first = tiles.front();
     RgbImage image{first.width, first.height, LargeVector<std::uint8_t>(3 * std::size_t(first.width) * first.height)};
     for (const TileFile& t : tiles) {
         const RowRange rows = tileRows(t.height, t.tile);
