@@ -10,18 +10,17 @@
 
 namespace raycast {
 
-MeshBvh::MeshBvh(const Mesh& mesh, int threads)
-    : vertices_(mesh.data().vertices),
-      material_(mesh.material()),
-      bvh_(mesh.data().faces.size(),
+MeshBvh::MeshBvh(const MeshData& data, int threads)
+    : vertices_(data.vertices),
+      bvh_(data.faces.size(),
            [&](std::size_t i) {
-               const auto& f = mesh.data().faces[i];
+               const auto& f = data.faces[i];
                Bounds3 b;
-               for (const int v : f) b.extend(mesh.data().vertices[v]);
+               for (const int v : f) b.extend(data.vertices[v]);
                return b;
            },
            threads) {
-    const auto& faces = mesh.data().faces;
+    const auto& faces = data.faces;
     triangles_.reserve(faces.size());
     for (const std::uint32_t face : bvh_.order()) {
         const auto& f = faces[face];
@@ -58,20 +57,20 @@ void MeshBvh::testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_
     });
 }
 
-Hit MeshBvh::hitOf(const Nearest& nearest) const {
+Hit MeshBvh::hitOf(const Nearest& nearest, int material) const {
     const SlotTriangle& tri = *nearest.triangle;
     const Vec3& v0 = vertices_[tri.v0];
-    return {nearest.t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material_};
+    return {nearest.t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
 }
 
-bool MeshBvh::intersect(const Ray& ray, Hit& hit) const {
+bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
     Nearest nearest{hit.t};
     const WatertightRay shear(ray.direction);
     bvh_.traverse(ray, nearest.t, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
         testSlots(ray, shear, first, count, nearest);
     });
     if (!nearest.triangle) return false;
-    hit = hitOf(nearest);
+    hit = hitOf(nearest, material);
     return true;
 }
 
@@ -232,14 +231,14 @@ void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t co
                                        query.tMax);
 }
 
-LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits) const {
+LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits, int material) const {
     LaneMask found = 0;
     for (LaneMask rest = query.lanes; rest != 0; rest &= rest - 1) {
         const int k = std::countr_zero(rest);
         const LaneNearest& group = query.groups[k / kRealLanes];
         const int l = k % kRealLanes;
         if (!group.found[l]) continue;
-        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]});
+        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]}, material);
         found |= 1u << k;
     }
     return found;
@@ -262,22 +261,24 @@ void MeshBvh::walk(PacketQuery& query) const {
     });
 }
 
-LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
     if (lanes == 0) return 0;
     PacketQuery query(packet, lanes, hits);
     walk(query);
-    return foundHits(query, hits);
+    return foundHits(query, hits, material);
 }
 
-PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
-    if (pair.lanes[0] == 0 || pair.lanes[1] == 0) return Object3D::intersectPacketPair(pair, hits);
+PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const {
+    if (pair.lanes[0] == 0 || pair.lanes[1] == 0)
+        return {intersectPacket(pair.packets[0], pair.lanes[0], hits[0], material),
+                intersectPacket(pair.packets[1], pair.lanes[1], hits[1], material)};
     PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
     // The leaf tests are compiled per permutation: two packets whose first
     // rays differ in it (rare for neighbours) go one after the other.
     if (a.permutation() != b.permutation()) {
         walk(a);
         walk(b);
-        return {foundHits(a, hits[0]), foundHits(b, hits[1])};
+        return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
     }
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
     withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
@@ -288,7 +289,17 @@ PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairH
             [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
             prefetch);
     });
-    return {foundHits(a, hits[0]), foundHits(b, hits[1])};
+    return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
+}
+
+bool MeshInstance::intersect(const Ray& ray, Hit& hit) const { return tree_.intersect(ray, hit, material_); }
+
+LaneMask MeshInstance::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    return tree_.intersectPacket(packet, lanes, hits, material_);
+}
+
+PacketPairFound MeshInstance::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
+    return tree_.intersectPacketPair(pair, hits, material_);
 }
 
 }  // namespace raycast

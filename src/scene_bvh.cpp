@@ -12,30 +12,42 @@ namespace raycast {
 
 SceneBvh::SceneBvh(const Group& root, int threads) {
     std::vector<const Transform*> chain;
-    flatten(root, chain, threads);
+    TreeIndex trees;
+    flatten(root, chain, trees, threads);
     std::vector<Instance> bounded = std::move(instances_);
     top_ = Bvh(bounded.size(), [&](std::size_t i) { return worldBounds(bounded[i]); }, threads);
     instances_.clear();
     for (const std::uint32_t i : top_.order()) instances_.push_back(std::move(bounded[i]));
 }
 
-void SceneBvh::flatten(const Object3D& object, std::vector<const Transform*>& chain, int threads) {
+void SceneBvh::flatten(const Object3D& object, std::vector<const Transform*>& chain, TreeIndex& trees,
+                       int threads) {
     if (const auto* group = dynamic_cast<const Group*>(&object)) {
-        for (const auto& child : group->objects()) flatten(*child, chain, threads);
+        for (const auto& child : group->objects()) flatten(*child, chain, trees, threads);
     } else if (const auto* transform = dynamic_cast<const Transform*>(&object)) {
         chain.push_back(transform);
-        flatten(transform->child(), chain, threads);
+        flatten(transform->child(), chain, trees, threads);
         chain.pop_back();
     } else if (const auto* mesh = dynamic_cast<const Mesh*>(&object)) {
-        meshes_.push_back(std::make_unique<MeshBvh>(*mesh, threads));
-        triangles_ += meshes_.back()->triangleCount();
-        instances_.push_back({meshes_.back().get(), chain, nextOrder_++});
+        const MeshBvh& tree = treeOf(*mesh, trees, threads);
+        meshInstances_.push_back(std::make_unique<MeshInstance>(tree, mesh->material()));
+        triangles_ += tree.triangleCount();
+        instances_.push_back({meshInstances_.back().get(), chain, nextOrder_++});
     } else if (dynamic_cast<const Plane*>(&object)) {
         planes_.push_back({&object, chain, nextOrder_++});
     } else {
         if (dynamic_cast<const Triangle*>(&object)) ++triangles_;
         instances_.push_back({&object, chain, nextOrder_++});
     }
+}
+
+const MeshBvh& SceneBvh::treeOf(const Mesh& mesh, TreeIndex& trees, int threads) {
+    const auto [it, added] = trees.try_emplace(&mesh.data(), nullptr);
+    if (added) {
+        meshes_.push_back(std::make_unique<MeshBvh>(mesh.data(), threads));
+        it->second = meshes_.back().get();
+    }
+    return *it->second;
 }
 
 Bounds3 SceneBvh::worldBounds(const Instance& instance) const {
@@ -45,7 +57,7 @@ Bounds3 SceneBvh::worldBounds(const Instance& instance) const {
     } else if (const auto* triangle = dynamic_cast<const Triangle*>(instance.object)) {
         b = triangle->bounds();
     } else {
-        b = static_cast<const MeshBvh*>(instance.object)->bounds();
+        b = static_cast<const MeshInstance*>(instance.object)->tree().bounds();
     }
     // Innermost Transform first, as the object reaches the world.
     for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t) b = b.transformed((*t)->objectToWorld());

@@ -1,5 +1,6 @@
 #pragma once
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "raycast/memory.h"
@@ -7,22 +8,29 @@
 
 namespace raycast {
 
-// The triangles of one OBJ file (the course's TriangleMesh), one material.
+// The triangles of one OBJ file (the course's TriangleMesh).
 struct MeshData {
     LargeVector<Vec3> vertices;
     LargeVector<std::array<int, 3>> faces;  // indices into vertices, counter-clockwise
 };
 
+// One TriangleMesh block: a file's triangles with the block's material.
+// Blocks that name the same file share one MeshData (SceneParser loads it
+// once). Shared ownership, because a Mesh is also built alone (tests, fuzz
+// targets) and must not depend on outliving some Scene member; the count is
+// touched only while parsing, never per ray.
 class Mesh final : public Object3D {
 public:
-    Mesh(MeshData data, int material) : data_(std::move(data)), material_(material) {}
+    Mesh(std::shared_ptr<const MeshData> data, int material) : data_(std::move(data)), material_(material) {}
+    Mesh(MeshData data, int material) : Mesh(std::make_shared<const MeshData>(std::move(data)), material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
 
-    const MeshData& data() const { return data_; }
+    const MeshData& data() const { return *data_; }
+    const std::shared_ptr<const MeshData>& sharedData() const { return data_; }
     int material() const { return material_; }
 
 private:
-    MeshData data_;
+    std::shared_ptr<const MeshData> data_;
     int material_;
 };
 

@@ -10,15 +10,19 @@ namespace raycast {
 
 struct WatertightRay;
 
-// A Mesh's triangles under a BVH. It reports exactly the hit Mesh::intersect
-// (brute force) reports: the same arithmetic per triangle, and among equal t
-// the lowest face index, as the brute-force loop's strict comparison gives.
-class MeshBvh final : public Object3D {
+// A MeshData's triangles under a BVH, built once per distinct geometry and
+// shared by every Mesh that uses it (each through a MeshInstance, with its
+// own material, which the caller passes in and the hit carries). It reports
+// exactly the hit Mesh::intersect (brute force) reports: the same arithmetic
+// per triangle, and among equal t the lowest face index, as the brute-force
+// loop's strict comparison gives.
+class MeshBvh {
 public:
-    MeshBvh(const Mesh& mesh, int threads);
-    bool intersect(const Ray& ray, Hit& hit) const override;
-    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
-    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
+    MeshBvh(const MeshData& data, int threads);
+    // Object3D's three queries (object3d.h), hits given `material`.
+    bool intersect(const Ray& ray, Hit& hit, int material) const;
+    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const;
+    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const;
 
     Bounds3 bounds() const;
     std::size_t nodeCount() const { return bvh_.nodes().size(); }
@@ -39,7 +43,7 @@ private:
     // Tests the triangles of slots [first, first + count) against the ray.
     void testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
                    Nearest& nearest) const;
-    Hit hitOf(const Nearest& nearest) const;
+    Hit hitOf(const Nearest& nearest, int material) const;
 
     // The origins and shears of a packet's rays, kRealLanes to a group.
     struct PacketShear {
@@ -86,13 +90,28 @@ private:
     // The query's packet alone through the tree.
     void walk(PacketQuery& query) const;
     // Writes the query's hits into hits[k]; returns their lanes.
-    LaneMask foundHits(const PacketQuery& query, Hit* hits) const;
+    LaneMask foundHits(const PacketQuery& query, Hit* hits, int material) const;
     void prefetchSlots(std::uint32_t first, std::uint32_t count) const;
 
     const LargeVector<Vec3>& vertices_;
-    int material_;
     Bvh bvh_;
     LargeVector<SlotTriangle> triangles_;
+};
+
+// One Mesh as SceneBvh sees it: the shared tree of its geometry, hit with the
+// Mesh's material.
+class MeshInstance final : public Object3D {
+public:
+    MeshInstance(const MeshBvh& tree, int material) : tree_(tree), material_(material) {}
+    bool intersect(const Ray& ray, Hit& hit) const override;
+    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
+    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
+
+    const MeshBvh& tree() const { return tree_; }
+
+private:
+    const MeshBvh& tree_;
+    int material_;
 };
 
 }  // namespace raycast

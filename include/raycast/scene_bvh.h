@@ -1,5 +1,6 @@
 #pragma once
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 #include "raycast/bvh.h"
@@ -11,7 +12,9 @@ namespace raycast {
 
 // The accelerated view of a scene's Group, two levels deep: nested Groups are
 // flattened into a list of instances (a primitive and the Transforms above
-// it), a top-level BVH over the instances' world boxes, and one BVH per mesh.
+// it), a top-level BVH over the instances' world boxes, and one BVH per
+// distinct mesh geometry, shared by the Meshes that use it (each instance
+// with its own Transforms and material).
 // Planes, being unbounded, are tested outside the tree. Hits equal those of
 // Group::intersect, the brute-force reference, byte for byte: the same
 // arithmetic per primitive and per Transform, and among equal t the instance
@@ -29,12 +32,15 @@ public:
 
 private:
     struct Instance {
-        const Object3D* object;                 // a Sphere, Triangle, MeshBvh or Plane
+        const Object3D* object;                 // a Sphere, Triangle, MeshInstance or Plane
         std::vector<const Transform*> chain;    // outermost first
         int fileOrder;                          // position in a depth-first walk of the Group
     };
 
-    void flatten(const Object3D& object, std::vector<const Transform*>& chain, int threads);
+    // Each distinct geometry's tree, by the geometry's address.
+    using TreeIndex = std::unordered_map<const MeshData*, const MeshBvh*>;
+    void flatten(const Object3D& object, std::vector<const Transform*>& chain, TreeIndex& trees, int threads);
+    const MeshBvh& treeOf(const Mesh& mesh, TreeIndex& trees, int threads);
     Bounds3 worldBounds(const Instance& instance) const;
     // The scene's one object when it has no other and no Transform above it:
     // its hits are then the scene's; else null.
@@ -45,7 +51,8 @@ private:
     void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
                     int* bestOrder) const;
 
-    std::vector<std::unique_ptr<MeshBvh>> meshes_;
+    std::vector<std::unique_ptr<MeshBvh>> meshes_;  // one per distinct geometry
+    std::vector<std::unique_ptr<MeshInstance>> meshInstances_;
     std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order
     std::vector<Instance> planes_;
     Bvh top_;

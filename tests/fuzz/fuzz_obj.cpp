@@ -107,7 +107,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                              centre - Vec3{0, reach, 0}, centre + Vec3{0, 0, reach}, centre - Vec3{0, 0, reach}};
 
     const raycast::Mesh mesh(std::move(result.mesh), 0);
-    const raycast::MeshBvh bvh(mesh, 1);
+    const raycast::MeshBvh tree(mesh.data(), 1);
+    const raycast::MeshInstance bvh(tree, mesh.material());
     const auto& v = mesh.data().vertices;
     const auto& fs = mesh.data().faces;
     const std::size_t samples = std::min<std::size_t>(fs.size(), 8);

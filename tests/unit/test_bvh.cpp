@@ -658,6 +658,51 @@ TEST(bvh_same_mesh_loaded_twice_first_wins) {
     }
 }
 
+TEST(bvh_shared_geometry_one_tree_each_instance_its_material) {
+    // One MeshData shared by four Meshes (as SceneParser makes of one file
+    // named four times): SceneBvh builds one tree for them, each instance
+    // keeps its own Transforms and material, ties go to the first in the file.
+    Rng rng(0x5eed000a);
+    const MeshData m = soup(rng, scaled(1500), 1, 0);
+    const auto shared = std::make_shared<const MeshData>(m);
+    const auto build = [&](bool share) {
+        const auto meshOf = [&](int material) {
+            return share ? std::make_unique<Mesh>(shared, material) : std::make_unique<Mesh>(m, material);
+        };
+        Objects objects;
+        objects.push_back(meshOf(1));
+        objects.push_back(placed(Mat4::identity(), meshOf(2)));
+        objects.push_back(placed(Mat4::translation({3, 0, 0}), meshOf(3)));
+        objects.push_back(placed(Mat4::translation({0, 3, 0}) * Mat4::rotationZ(1), meshOf(4)));
+        return Pair(std::move(objects));
+    };
+    const Pair sharing = build(true), separate = build(false);
+    const std::size_t treeNodes = MeshBvh(m, 1).nodeCount();
+    CHECK_EQ(separate.bvh->nodeCount() - sharing.bvh->nodeCount(), 3 * treeNodes);
+    CHECK_EQ(sharing.bvh->triangleCount(), 4 * m.faces.size());
+    Tally tally("one geometry, four instances");
+    std::vector<Ray> rays;
+    for (int i = 0; i < scaled(400); ++i) {
+        const auto& f = m.faces[pick(rng, static_cast<int>(m.faces.size()))];
+        const Vec3 at = m.vertices[f[pick(rng, 3)]];
+        aimedRays(rng, at, {0, 0, 0}, 1, rays);
+        aimedRays(rng, at + Vec3{3, 0, 0}, {3, 0, 0}, 1, rays);
+    }
+    int materials[5] = {};
+    for (const Ray& r : rays) {
+        const Hit h = compare(*sharing.group, *sharing.bvh, r, tally, "shared");
+        Hit copies;
+        separate.bvh->intersect(r, copies);
+        CHECK_EQ(h.found(), copies.found());
+        if (!h.found()) continue;
+        CHECK_EQ(h.material, copies.material);
+        CHECK(h.material != 2);  // a tie with the first instance, which wins
+        if (h.material >= 0 && h.material < 5) ++materials[h.material];
+    }
+    CHECK(materials[1] > 0);
+    CHECK(materials[3] > 0);
+}
+
 TEST(bvh_coplanar_overlapping_triangles) {
     // Overlapping triangles in one axis-aligned plane (ties in t) and in an
     // oblique plane (t equal up to rounding), each with its own material.
