@@ -1,5 +1,7 @@
 #include "raycast/scene_parser.h"
 
+#include <sys/stat.h>
+
 #include <array>
 #include <optional>
 #include <system_error>
@@ -44,6 +46,14 @@ void requireFields(const std::vector<std::string_view>& seen, std::initializer_l
         for (const auto s : seen) found |= s == name;
         if (!found) throw InputError(loc, std::string(block) + " lacks " + inQuotes(name));
     }
+}
+
+// The file's device and inode, the same however the path is spelt or linked;
+// none when it cannot be stat'ed (loadObj then says why).
+std::optional<std::pair<std::uint64_t, std::uint64_t>> fileIdentity(const std::filesystem::path& path) {
+    struct stat status {};
+    if (::stat(path.c_str(), &status) != 0) return std::nullopt;
+    return std::pair<std::uint64_t, std::uint64_t>{status.st_dev, status.st_ino};
 }
 
 }  // namespace
@@ -254,8 +264,7 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
     if (kind == "Transform") return parseTransform(keyword, depth + 1);
     if (kind == "TriangleMesh") {
         const int material = materialFor(keyword);
-        auto data = parseMesh(keyword);
-        return std::make_unique<Mesh>(std::move(data), material);
+        return std::make_unique<Mesh>(parseMesh(keyword), material);
     }
     if (kind == "Sphere") {
         const int material = materialFor(keyword);
@@ -367,7 +376,7 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
     }
 }
 
-MeshData SceneParser::parseMesh(const Token& keyword) {
+std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword) {
     std::filesystem::path file;
     FileLoc fileLoc;
     const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
@@ -391,6 +400,9 @@ MeshData SceneParser::parseMesh(const Token& keyword) {
                                       (file.is_relative() ? " beside the scene (" + inQuotes(resolved.string()) +
                                                                 ") or in the working directory"
                                                           : ""));
+    const auto identity = fileIdentity(resolved);
+    if (identity)
+        if (const auto cached = meshesByFile_.find(*identity); cached != meshesByFile_.end()) return cached->second;
     ObjResult obj;
     try {
         obj = loadObj(resolved.string());
@@ -401,7 +413,9 @@ MeshData SceneParser::parseMesh(const Token& keyword) {
     if (obj.degenerateFaces > 0)
         warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +
                           inQuotes(resolved.string()));
-    return std::move(obj.mesh);
+    auto data = std::make_shared<const MeshData>(std::move(obj.mesh));
+    if (identity) meshesByFile_.emplace(*identity, data);
+    return data;
 }
 
 Scene loadScene(const std::string& path, const WarningSink& warn) {

@@ -27,6 +27,9 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME oom.address_space_limit
     COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/oom
             -P ${CMAKE_CURRENT_SOURCE_DIR}/oom/out_of_memory.cmake)
+  # A mesh file named 10,000 times is loaded once: the scene fits in 200 MB (tests/mesh).
+  add_test(NAME mesh.shared_file
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mesh/shared_mesh.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/mesh)
 endif()
 
 # The progress bar: on a terminal for long renders only (tests/progress).

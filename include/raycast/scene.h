@@ -17,14 +17,15 @@ struct Scene {
     Vec3 background{0.5, 0.5, 0.5};
     std::vector<PhongMaterial> materials;
     std::unique_ptr<Group> group;
-    // The files it was read from, the scene file first, then each mesh as
-    // used: what a --tile fingerprint covers.
+    // The files it was read from, the scene file first, then each distinct
+    // mesh file once, in the order first named: what a --tile fingerprint covers.
     std::vector<std::string> sourceFiles;
 };
 
 // What --stats reports: primitives after flattening Groups (a mesh is one
 // object), and triangles in Triangle objects and meshes, a mesh counted once
-// per Transform that places it.
+// per Transform that places it (and per TriangleMesh block naming it, though
+// the blocks share one copy).
 struct PrimitiveCounts {
     std::size_t objects = 0;
     std::size_t triangles = 0;

@@ -1,6 +1,7 @@
 #pragma once
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -37,7 +38,7 @@ private:
     std::unique_ptr<Group> parseGroup(int depth);
     std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
     std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
-    MeshData parseMesh(const Token& keyword);
+    std::shared_ptr<const MeshData> parseMesh(const Token& keyword);
     int materialFor(const Token& object) const;
     void warn(const FileLoc& loc, const std::string& message);
 
@@ -50,7 +51,10 @@ private:
     // MaterialIndex values, checked once Materials is known (it may come last).
     std::vector<std::pair<int, FileLoc>> materialUses_;
     WarningSink warningSink_;
-    std::vector<std::string> meshFiles_;
+    std::vector<std::string> meshFiles_;  // each distinct mesh file once, as first named
+    // Each mesh file loaded, by (device, inode): the same file named twice (by
+    // any path, link or spelling) is read, checked and warned about once.
+    std::map<std::pair<std::uint64_t, std::uint64_t>, std::shared_ptr<const MeshData>> meshesByFile_;
 };
 
 // Reads and parses the scene file at `path` (IoError when it cannot be read).

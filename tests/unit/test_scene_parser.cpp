@@ -5,9 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "raycast/error.h"
+#include "raycast/renderer.h"
+#include "raycast/scene_bvh.h"
 #include "raycast/scene_parser.h"
 #include "unit_helpers.h"
 
@@ -251,6 +254,89 @@ TEST(parser_triangle_mesh_beside_the_scene) {
         check::fail(__FILE__, __LINE__, e.what());
     }
     CHECK(parsed);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+}
+
+namespace {
+
+// The geometries under the scene's Group (each Transform holds one object here).
+std::set<const MeshData*> meshGeometries(const Scene& scene) {
+    std::set<const MeshData*> found;
+    for (const auto& object : scene.group->objects()) {
+        const Object3D* leaf = object.get();
+        if (const auto* t = dynamic_cast<const Transform*>(leaf)) leaf = &t->child();
+        if (const auto* mesh = dynamic_cast<const Mesh*>(leaf)) found.insert(&mesh->data());
+    }
+    return found;
+}
+
+// Four TriangleMesh blocks naming `files`, each moved to its own corner and
+// given materials 0 1 0 1 (red, green).
+std::string fourMeshScene(const std::string (&files)[4]) {
+    std::string objects;
+    const char* corners[4] = {"-1.5 -1.5 0", "0.5 -1.5 0", "-1.5 0.5 0", "0.5 0.5 0"};
+    for (int i = 0; i < 4; ++i)
+        objects += "MaterialIndex " + std::to_string(i % 2) + " Transform { Translate " + corners[i] +
+                   " TriangleMesh { obj_file " + files[i] + " } }\n";
+    return "PerspectiveCamera { center 0 0 10 direction 0 0 -1 up 0 1 0 angle 30 width 32 height 32 }\n"
+           "Lights { numLights 1 DirectionalLight { direction 0.2 0.3 -1 color 1 1 1 } }\n"
+           "Materials { numMaterials 2 Material { diffuseColor 1 0 0 } Material { diffuseColor 0 1 0 } }\n"
+           "Group { numObjects 4\n" + objects + "}\n";
+}
+
+}  // namespace
+
+TEST(parser_mesh_named_four_ways_is_loaded_once) {
+    // One OBJ as m.obj, ./m.obj, a symlink and a hard link: one geometry, one
+    // warning, one source file; the image equals that of four separate copies,
+    // with the accelerated and the brute-force path.
+    namespace fs = std::filesystem;
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    const fs::path dir = fs::temp_directory_path() / ("raycast_unit_shared_" + std::to_string(stamp));
+    fs::create_directories(dir);
+    const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0.5\nf 1 2 3\nf 2 4 3\nf 1 1 2\n";
+    for (const char* name : {"m.obj", "copy1.obj", "copy2.obj", "copy3.obj"}) std::ofstream(dir / name) << obj;
+    fs::create_symlink("m.obj", dir / "link.obj");
+    fs::create_hard_link(dir / "m.obj", dir / "hard.obj");
+    const std::string sharedNames[4] = {"m.obj", "./m.obj", "link.obj", "hard.obj"};
+    const std::string copyNames[4] = {"m.obj", "copy1.obj", "copy2.obj", "copy3.obj"};
+    try {
+        int sharedWarnings = 0, copyWarnings = 0;
+        const Scene shared = SceneParser(fourMeshScene(sharedNames), "shared.txt", dir, [&](const std::string&) {
+                                 ++sharedWarnings;
+                             }).parse();
+        const Scene copies = SceneParser(fourMeshScene(copyNames), "copies.txt", dir, [&](const std::string&) {
+                                 ++copyWarnings;
+                             }).parse();
+        CHECK_EQ(meshGeometries(shared).size(), std::size_t(1));
+        CHECK_EQ(meshGeometries(copies).size(), std::size_t(4));
+        CHECK_EQ(sharedWarnings, 1);
+        CHECK_EQ(copyWarnings, 4);
+        CHECK_EQ(shared.sourceFiles.size(), std::size_t(2));
+        CHECK_EQ(copies.sourceFiles.size(), std::size_t(5));
+        CHECK_EQ(countPrimitives(*shared.group).triangles, std::size_t(8));
+
+        const SceneBvh sharedBvh(*shared.group, 2), copiesBvh(*copies.group, 2);
+        // Each instance its own material: red at the bottom left, green at the bottom right.
+        Hit left, right;
+        CHECK(sharedBvh.intersect({{-1.25, -1.25, 10}, kDownZ}, left));
+        CHECK(sharedBvh.intersect({{0.75, -1.25, 10}, kDownZ}, right));
+        CHECK_EQ(left.material, 0);
+        CHECK_EQ(right.material, 1);
+        RenderOptions options;
+        options.threads = 2;
+        const RgbImage expected = renderBytes(copies, *copies.group, options);
+        CHECK(renderBytes(copies, copiesBvh, options).rgb == expected.rgb);
+        CHECK(renderBytes(shared, *shared.group, options).rgb == expected.rgb);
+        CHECK(renderBytes(shared, sharedBvh, options).rgb == expected.rgb);
+        const std::uint8_t* red = expected.at(10, 10);  // row 0 at the bottom
+        const std::uint8_t* green = expected.at(21, 10);
+        CHECK(red[0] > 0 && red[1] == 0);
+        CHECK(green[1] > 0 && green[0] == 0);
+    } catch (const Error& e) {
+        check::fail(__FILE__, __LINE__, e.what());
+    }
     std::error_code ec;
     fs::remove_all(dir, ec);
 }
