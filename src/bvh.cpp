@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <future>
 #include <memory>
 #include <span>
-#include <thread>
 
 #include "raycast/memory.h"
+#include "raycast/threads.h"
 
 namespace raycast {
 
@@ -116,9 +115,13 @@ public:
             LargeVector<BinaryNode> secondNodes;
             secondNodes.reserve(2 * second.size());
             secondNodes.resize(1);
-            auto task = std::async(std::launch::async, [&] { build(secondNodes, 0, second, depth + 1); });
-            build(nodes, children, first, depth + 1);
-            task.get();
+            runOnThreads(2, [&](int half) {
+                if (half == 0) {
+                    build(nodes, children, first, depth + 1);
+                } else {
+                    build(secondNodes, 0, second, depth + 1);
+                }
+            });
             const auto base = static_cast<std::uint32_t>(nodes.size());
             for (BinaryNode& n : secondNodes)
                 if (n.count == 0) n.first = n.first - 1 + base;
@@ -371,12 +374,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
         for (int a = 0; a < 3; ++a)
             out.reach = std::max({out.reach, std::abs(double(out.bounds.lo[a])), std::abs(double(out.bounds.hi[a]))});
     };
-    {
-        std::vector<std::thread> helpers;
-        for (int c = 1; c < chunks; ++c) helpers.emplace_back(fill, c);
-        fill(0);
-        for (auto& t : helpers) t.join();
-    }
+    runOnThreads(chunks, fill);
     Range whole{0, static_cast<std::uint32_t>(count), {}, {}};
     for (const Chunk& c : results) {
         whole.bounds.extend(c.bounds);

@@ -2,6 +2,7 @@
 
 #include "raycast/memory.h"
 #include "raycast/sampler.h"
+#include "raycast/threads.h"
 
 #include <algorithm>
 #include <atomic>
@@ -9,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <thread>
 #include <vector>
 
 namespace raycast {
@@ -156,10 +156,14 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         nextReport = Clock::now() + kReportEvery;
     };
     const int threads = std::clamp(options.threads, 1, blocks);
-    std::vector<std::thread> helpers;
-    for (int t = 1; t < threads; ++t) helpers.emplace_back(work, [] {});
-    work(report);
-    for (auto& helper : helpers) helper.join();
+    // `work` by value: each helper reads its own copy (see above).
+    runOnThreads(threads, [work, &report](int t) {
+        if (t == 0) {
+            work(report);
+        } else {
+            work([] {});
+        }
+    });
     if (options.progress) options.progress(1.0);
 }
 

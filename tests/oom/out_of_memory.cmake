@@ -57,3 +57,19 @@ list(LENGTH left count)
 if(NOT count EQUAL 3)
   message(FATAL_ERROR "files left beside the outputs: ${left}")
 endif()
+
+# Too little address space for a second thread's stack: the render goes on
+# with fewer threads (the same image), instead of aborting on std::system_error.
+file(WRITE ${WORK}/threads.txt "${scene_head} width 64\n height 64\n${scene_tail} Sphere { center 0 0 0 radius 1 }\n}\n")
+execute_process(COMMAND ${RAYCAST} --threads 1 ${WORK}/threads.txt ${WORK}/out/threads_reference.bmp RESULT_VARIABLE status)
+execute_process(COMMAND bash -c "ulimit -v 10000 && exec \"$0\" --threads 4 \"$1\" \"$2\""
+                        ${RAYCAST} ${WORK}/threads.txt ${WORK}/out/threads.bmp
+                RESULT_VARIABLE status ERROR_VARIABLE errors)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "threads under a 10 MB address-space limit: exit ${status}: ${errors}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/out/threads.bmp ${WORK}/out/threads_reference.bmp
+                RESULT_VARIABLE differs)
+if(differs)
+  message(FATAL_ERROR "the image rendered with fewer threads differs")
+endif()
