@@ -36,6 +36,7 @@ add_library(raycast_lib STATIC
   src/scene_bvh.cpp
   src/scene_parser.cpp
   src/sphere.cpp
+  src/suggest.cpp
   src/tile.cpp
   src/tile_merge.cpp
   src/input_file.cpp
@@ -71,7 +72,15 @@ elseif(NOT RAYCAST_REAL STREQUAL "double")
   message(FATAL_ERROR "RAYCAST_REAL must be double or float, not '${RAYCAST_REAL}'")
 endif()
 
-add_executable(raycast src/main.cpp)
+# The command line (src/cli): only argument handling, messages and exit codes.
+add_executable(raycast
+  src/cli/diff_command.cpp
+  src/cli/legacy_flags.cpp
+  src/cli/main.cpp
+  src/cli/merge_command.cpp
+  src/cli/options.cpp
+  src/cli/render_command.cpp
+)
 target_link_libraries(raycast PRIVATE raycast_lib)
 target_compile_definitions(raycast PRIVATE RAYCAST_VERSION="${PROJECT_VERSION}")
 

@@ -54,3 +54,7 @@ foreach(case ${path_cases})
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paths/paths.sh $<TARGET_FILE:raycast> ${PROJECT_SOURCE_DIR}/testcases ${case})
   set_tests_properties(paths.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endforeach()
+
+# Command-line mistakes get a message that names the fix (tests/cli).
+add_test(NAME cli.messages
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/messages.sh $<TARGET_FILE:raycast> ${PROJECT_SOURCE_DIR}/testcases)

@@ -1,0 +1,39 @@
+#pragma once
+// The subcommands of the command line, each a function of its arguments
+// returning the exit code; errors are thrown for main to print.
+#include <string>
+#include <string_view>
+
+#include "options.h"
+
+namespace raycast::cli {
+
+// The scene file itself cannot be read: an I/O failure (exit 4) that main
+// reports with the usage, as it is most often a mistyped name.
+struct SceneUnreadable {
+    std::string message;
+};
+
+// A failure whose message is complete as it is (main prints it alone).
+struct CommandFailure {
+    std::string message;
+    int exitCode;
+};
+
+// What the run is doing, for the message when memory runs out.
+void setStage(std::string_view stage);
+std::string_view currentStage();
+
+// The command tables (their usage and help) and the runs.
+const Command& renderCommand();
+const Command& mergeCommand();
+const Command& diffCommand();
+int runRender(const Args& args);
+int runMerge(const Args& args);
+int runDiff(const Args& args);
+
+// When `args` are the MIT 6.837 ray caster's flags (-input, -output, -size,
+// -depth, -normals), the raycast command that does the same; else empty.
+std::string legacyEquivalent(const Args& args);
+
+}  // namespace raycast::cli

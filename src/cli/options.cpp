@@ -1,0 +1,125 @@
+#include "options.h"
+
+#include "raycast/parse_number.h"
+#include "raycast/suggest.h"
+
+namespace raycast::cli {
+
+namespace {
+
+std::string quoted(std::string_view word) { return "'" + std::string(word) + "'"; }
+
+const Option* find(const Command& command, std::string_view name) {
+    for (const Option& option : command.options)
+        if (option.name == name) return &option;
+    return nullptr;
+}
+
+bool isNumber(std::string_view word) {
+    Real ignored = 0;
+    return parseReal(word, ignored);
+}
+
+[[noreturn]] void unknownOption(const Command& command, std::string_view word) {
+    std::vector<std::string_view> names;
+    for (const Option& option : command.options) names.push_back(option.name);
+    names.push_back("--help");
+    std::string where = command.name.empty() ? "" : " for " + std::string(command.name);
+    throw UsageFailure{"unknown option " + quoted(word) + where + didYouMean(word, names)};
+}
+
+// The values of `option` at args[i + 1...]; advances i past them.
+Args takeValues(const Option& option, const Args& args, std::size_t& i) {
+    Args values;
+    for (int k = 0; k < option.arity; ++k) {
+        if (i + 1 >= args.size())
+            throw UsageFailure{"option " + std::string(option.name) + " needs " + std::string(option.values)};
+        values.push_back(args[++i]);
+    }
+    std::size_t numbers = 0;
+    while (numbers < option.trailingNumbers.size() && i + 1 + numbers < args.size() && isNumber(args[i + 1 + numbers]))
+        ++numbers;
+    if (numbers > 0 && numbers < option.trailingNumbers.size())
+        throw UsageFailure{std::string(option.name) + " " + std::string(option.values) + ": " +
+                           std::string(option.trailingNumbers[numbers]) + " is missing after " +
+                           quoted(args[i + numbers])};
+    for (std::size_t k = 0; k < numbers; ++k) values.push_back(args[++i]);
+    return values;
+}
+
+}  // namespace
+
+Args parseOptions(const Command& command, const Args& args) {
+    Args operands;
+    bool optionsEnded = false;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string_view word = args[i];
+        if (optionsEnded || word == "-" || word.size() < 2 || word[0] != '-') {
+            operands.push_back(word);
+        } else if (word == "--") {
+            optionsEnded = true;
+        } else if (const Option* option = find(command, word)) {
+            option->apply(takeValues(*option, args, i));
+        } else {
+            unknownOption(command, word);
+        }
+    }
+    return operands;
+}
+
+std::string usageLine(const Command& command) {
+    std::string head = "raycast";
+    if (!command.name.empty()) head.append(" ").append(command.name);
+    std::string out = head, line = "usage: " + head;
+    const std::string indent(line.size(), ' ');
+    const auto add = [&](const std::string& piece) {
+        if (line.size() + 1 + piece.size() > 80) {
+            out.append("\n").append(indent);
+            line = indent;
+        }
+        out.append(" ").append(piece);
+        line.append(" ").append(piece);
+    };
+    for (const Option& option : command.options) {
+        std::string piece = "[" + std::string(option.name);
+        if (!option.values.empty()) piece.append(" ").append(option.values);
+        add(piece + "]");
+    }
+    add(std::string(command.operands));
+    return out + "\n";
+}
+
+std::string helpText(const Command& command) {
+    constexpr std::size_t kColumn = 23;
+    std::string out = usageText(command) + "\n";
+    for (const Option& option : command.options) {
+        std::string left = "  " + std::string(option.name);
+        if (!option.values.empty()) left.append(" ").append(option.values);
+        left.resize(std::max(left.size() + 2, kColumn), ' ');
+        // Help lines after the first are indented to the same column.
+        std::string help(option.help);
+        for (std::size_t at = help.find('\n'); at != std::string::npos; at = help.find('\n', at + kColumn + 1))
+            help.insert(at + 1, std::string(kColumn, ' '));
+        out.append(left).append(help).append("\n");
+    }
+    out.append("  --help, -h").append(kColumn - 12, ' ').append("show this help\n");
+    if (command.name.empty()) out.append("  --version").append(kColumn - 11, ' ').append("show the version\n");
+    if (!command.about.empty()) out.append("\n").append(command.about);
+    return out;
+}
+
+int intValue(std::string_view option, std::string_view value, int low, int high, std::string_view what) {
+    int n = 0;
+    if (!parseInt(value, n) || n < low || n > high)
+        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoted(value)};
+    return n;
+}
+
+Real realValue(std::string_view option, std::string_view value, Real low, Real high, std::string_view what) {
+    Real x = 0;
+    if (!parseReal(value, x) || x < low || x > high)
+        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoted(value)};
+    return x;
+}
+
+}  // namespace raycast::cli

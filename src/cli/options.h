@@ -1,0 +1,58 @@
+#pragma once
+// The command line's options, one table row each: the parser, the usage
+// line and the help text all come from the same rows.
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "raycast/real.h"
+
+namespace raycast::cli {
+
+// A command-line mistake: main prints it with the command's usage, exit 2.
+struct UsageFailure {
+    std::string message;
+};
+
+using Args = std::vector<std::string_view>;
+
+struct Option {
+    std::string_view name;    // "--threads"
+    std::string_view values;  // "N", "W H", "" for a flag: as the usage shows them
+    int arity = 0;            // how many values always follow
+    // With `trailingNumbers` = K, K more numbers may follow, all or none
+    // (--depth FILE [NEAR FAR]); fewer is a usage error naming the missing one.
+    std::vector<std::string_view> trailingNumbers;
+    std::string_view help;
+    std::function<void(const Args& values)> apply;
+};
+
+// One command: its name ("" for the render), what goes after the options,
+// its rows and a paragraph after them.
+struct Command {
+    std::string_view name;
+    std::string_view operands;  // "SCENE.txt OUT.bmp|-"
+    std::vector<Option> options;
+    std::string_view about;
+};
+
+// Applies every option of `args` and returns the operands in order. Unknown
+// options are refused with the nearest known name; `--` ends the options.
+Args parseOptions(const Command& command, const Args& args);
+
+// "raycast [--threads N] ... SCENE.txt OUT.bmp", wrapped at 80 columns
+// after a leading "usage: ".
+std::string usageLine(const Command& command);
+// What follows an error: "usage: " and the command's usage line; for the
+// render, also the other commands' lines.
+std::string usageText(const Command& command);
+// The usage line, then a line per option, then `about`.
+std::string helpText(const Command& command);
+
+// The value of `option` as an integer in [low, high], or a usage error
+// "OPTION takes WHAT, not 'VALUE'".
+int intValue(std::string_view option, std::string_view value, int low, int high, std::string_view what);
+Real realValue(std::string_view option, std::string_view value, Real low, Real high, std::string_view what);
+
+}  // namespace raycast::cli

@@ -1,0 +1,281 @@
+// `raycast SCENE.txt OUT`: options -> load -> accelerate -> render -> write.
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "commands.h"
+#include "progress_bar.h"
+#include "raycast/bmp.h"
+#include "raycast/error.h"
+#include "raycast/obj_loader.h"
+#include "raycast/output_set.h"
+#include "raycast/parse_number.h"
+#include "raycast/renderer.h"
+#include "raycast/scene_bvh.h"
+#include "raycast/scene_parser.h"
+#include "raycast/tile.h"
+
+namespace raycast::cli {
+
+namespace {
+
+// Everything the command line asks of one render.
+struct RenderRequest {
+    std::string scenePath, outPath;
+    bool quiet = false, stats = false, accelerate = true;
+    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    int samplesPerPixel = 1;
+    std::uint64_t seed = 0;
+    int width = 0, height = 0;  // --size; 0: the camera's
+    std::string depthPath, normalsPath;
+    std::optional<std::pair<Real, Real>> depthRange;
+    std::optional<TileSpec> tile;
+};
+
+TileSpec parseTile(std::string_view v) {
+    const std::size_t slash = v.find('/');
+    TileSpec tile;
+    if (slash == std::string_view::npos || !parseInt(v.substr(0, slash), tile.index) ||
+        !parseInt(v.substr(slash + 1), tile.count) || tile.count < 1 || tile.index < 0 || tile.index >= tile.count)
+        throw UsageFailure{"--tile takes K/N with 0 <= K < N, not '" + std::string(v) + "'"};
+    return tile;
+}
+
+std::uint64_t parseSeed(std::string_view v) {
+    std::uint64_t seed = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
+    if (v.empty() || ec != std::errc() || end != v.data() + v.size())
+        throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
+    return seed;
+}
+
+void parseSize(RenderRequest& r, const Args& v) {
+    int w = 0, h = 0;
+    if (!parseInt(v[0], w) || !parseInt(v[1], h) || w < 1 || h < 1 ||
+        static_cast<long long>(w) * h > SceneParser::kMaxPixels)
+        throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
+                           std::string(v[0]) + " " + std::string(v[1]) + "'"};
+    r.width = w;
+    r.height = h;
+}
+
+Command makeRenderCommand(RenderRequest& r) {
+    return Command{
+        "",
+        "SCENE.txt OUT.bmp|-",
+        {
+            {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
+             [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
+            {"--accel", "bvh|none", 1, {}, "bvh (default): bounding volume hierarchies; none: test every\nprimitive (the reference path; the same image, slower)",
+             [&r](const Args& v) {
+                 if (v[0] != "bvh" && v[0] != "none")
+                     throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v[0]) + "'"};
+                 r.accelerate = v[0] == "bvh";
+             }},
+            {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
+             [&r](const Args& v) { r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536"); }},
+            {"--seed", "S", 1, {}, "the jitter's seed (default 0); the image depends on it only",
+             [&r](const Args& v) { r.seed = parseSeed(v[0]); }},
+            {"--size", "W H", 2, {}, "render at W x H pixels instead of the camera's size, keeping\nits vertical field of view",
+             [&r](const Args& v) { parseSize(r, v); }},
+            {"--depth", "FILE [NEAR FAR]", 1, {"NEAR", "FAR"}, "also write the hit distance as grey, white at NEAR, black\nat FAR and for misses (default: the range of the hits)",
+             [&r](const Args& v) {
+                 r.depthPath = std::string(v[0]);
+                 if (v.size() == 3)
+                     r.depthRange.emplace(realValue("--depth", v[1], -std::numeric_limits<Real>::max(),
+                                                    std::numeric_limits<Real>::max(), "finite numbers"),
+                                          realValue("--depth", v[2], -std::numeric_limits<Real>::max(),
+                                                    std::numeric_limits<Real>::max(), "finite numbers"));
+             }},
+            {"--normals", "FILE", 1, {}, "also write |normal| per channel, black for misses",
+             [&r](const Args& v) { r.normalsPath = std::string(v[0]); }},
+            {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of a BMP",
+             [&r](const Args& v) { r.tile = parseTile(v[0]); }},
+            {"--stats", "", 0, {}, "print timings and counts to stderr, one 'key: value' per line\n(also with --quiet)",
+             [&r](const Args&) { r.stats = true; }},
+            {"--quiet", "", 0, {}, "print no warnings and no progress bar (errors, and the figures\nof --stats, still)",
+             [&r](const Args&) { r.quiet = true; }},
+        },
+        "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to a 24-bit BMP.\n"
+        "OUT '-' is standard output. No output may be an input or another output; all are\n"
+        "written to temporary files and renamed into place together once complete.\n"
+        "\n"
+        "Exit codes: 0 success, 1 images differ (diff), 2 bad usage, 3 malformed scene or mesh,\n"
+        "4 file cannot be read or written, or memory ran out.\n"
+        "Other commands: raycast merge --help, raycast diff --help.\n"};
+}
+
+RenderRequest parseRequest(const Args& args) {
+    RenderRequest r;
+    const Args files = parseOptions(makeRenderCommand(r), args);
+    if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
+    if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
+        throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
+    r.scenePath = std::string(files[0]);
+    r.outPath = std::string(files[1]);
+    return r;
+}
+
+Scene loadRequestedScene(const RenderRequest& r, const OutputSet& outputs) {
+    Scene scene = [&] {
+        try {
+            return loadScene(r.scenePath, [&](const std::string& warning) {
+                if (!r.quiet) std::cerr << warning << '\n';
+            });
+        } catch (const IoError& e) {
+            throw SceneUnreadable{e.what()};
+        }
+    }();
+    for (std::size_t k = 1; k < scene.sourceFiles.size(); ++k)
+        outputs.refuseInput(scene.sourceFiles[k], "a mesh of the scene");
+    if (r.width > 0) scene.camera = scene.camera.withResolution(r.width, r.height);
+    if (r.tile && r.tile->count > scene.camera.height())
+        throw UsageFailure{"--tile " + std::to_string(r.tile->index) + "/" + std::to_string(r.tile->count) +
+                           ": the image has only " + std::to_string(scene.camera.height()) + " rows"};
+    return scene;
+}
+
+// What the pixel bytes depend on besides the scene and the size: a tile's
+// `settings`, so that only tiles of one render merge.
+std::string renderSettings(const RenderRequest& r) {
+    return std::string("raycast=") + RAYCAST_VERSION + " real=" + (sizeof(Real) == sizeof(float) ? "float" : "double") +
+           " spp=" + std::to_string(r.samplesPerPixel) + " seed=" + std::to_string(r.seed);
+}
+
+// The files are read a second time for this, and only for tiles: hashing
+// them during every parse would cost plain renders the time.
+std::string sceneFingerprint(const Scene& scene) {
+    Fingerprint fingerprint;
+    for (const std::string& file : scene.sourceFiles) fingerprint.add(readFile(file));
+    return fingerprint.hex();
+}
+
+// --depth's range when not given: the nearest and farthest hit.
+std::pair<Real, Real> depthRangeOf(const PixelHits& hits) {
+    Real nearest = std::numeric_limits<Real>::infinity(), farthest = -nearest;
+    for (const Real t : hits.distance)
+        if (std::isfinite(t)) {
+            nearest = std::min(nearest, t);
+            farthest = std::max(farthest, t);
+        }
+    return {nearest, farthest};
+}
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Peak resident memory in MiB (Linux's VmHWM); 0 where it is not available.
+double peakRssMb() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+    return 0;
+}
+
+struct Timings {
+    double parse = 0, build = 0, render = 0, write = 0, total = 0;
+};
+
+void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh, const RgbImage& image,
+                const Timings& t) {
+    const PrimitiveCounts counts = countPrimitives(*scene.group);
+    const double rays = double(image.width) * image.height * r.samplesPerPixel;
+    std::fprintf(stderr,
+                 "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
+                 "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
+                 "threads: %d\npeak_rss_mb: %.1f\n",
+                 counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
+                 t.total, rays, rays / t.render / 1e6, r.threads, peakRssMb());
+}
+
+// The outputs of the request, checked before any work (OutputSet).
+struct PlannedOutputs {
+    OutputSet set;
+    std::size_t out = 0, depth = 0, normals = 0;
+};
+
+void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
+    p.out = p.set.add(r.outPath, "OUT");
+    if (!r.depthPath.empty()) p.depth = p.set.add(r.depthPath, "--depth");
+    if (!r.normalsPath.empty()) p.normals = p.set.add(r.normalsPath, "--normals");
+    p.set.refuseInput(r.scenePath, "the scene file");
+}
+
+void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& image, const PixelHits& hits,
+                 PlannedOutputs& p) {
+    if (r.tile) {
+        const TileHeader header{sceneFingerprint(scene), renderSettings(r), scene.camera.width(),
+                                scene.camera.height(), *r.tile};
+        p.set.stage(p.out, encodeTile(header, image));
+    } else {
+        p.set.stage(p.out, encodeBmp(image));
+    }
+    if (!r.depthPath.empty()) {
+        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : depthRangeOf(hits);
+        p.set.stage(p.depth, encodeBmp(depthImage(hits, image.width, image.height, nearest, farthest)));
+    }
+    if (!r.normalsPath.empty()) p.set.stage(p.normals, encodeBmp(normalImage(hits, image.width, image.height)));
+    p.set.commit();
+}
+
+}  // namespace
+
+const Command& renderCommand() {
+    static RenderRequest unused;
+    static const Command command = makeRenderCommand(unused);
+    return command;
+}
+
+int runRender(const Args& args) {
+    const auto start = Clock::now();
+    const RenderRequest r = parseRequest(args);
+    PlannedOutputs outputs;
+    planOutputs(r, outputs);
+    Timings t;
+
+    setStage("parsing the scene");
+    const Scene scene = loadRequestedScene(r, outputs.set);
+    t.parse = secondsSince(start);
+
+    setStage("building the BVH");
+    const auto buildStart = Clock::now();
+    const std::unique_ptr<SceneBvh> bvh = r.accelerate ? std::make_unique<SceneBvh>(*scene.group, r.threads) : nullptr;
+    const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
+    t.build = secondsSince(buildStart);
+
+    setStage("rendering");
+    const auto renderStart = Clock::now();
+    RenderOptions options;
+    options.threads = r.threads;
+    options.samplesPerPixel = r.samplesPerPixel;
+    options.seed = r.seed;
+    if (r.tile) options.rows = tileRows(scene.camera.height(), *r.tile);
+    ProgressBar bar;
+    if (!r.quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
+    PixelHits hits;
+    const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
+    const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);
+    t.render = secondsSince(renderStart);
+
+    setStage("writing the images");
+    const auto writeStart = Clock::now();
+    writeImages(r, scene, image, hits, outputs);
+    t.write = secondsSince(writeStart);
+    t.total = secondsSince(start);
+    if (r.stats) printStats(r, scene, bvh.get(), image, t);
+    return 0;
+}
+
+}  // namespace raycast::cli
