@@ -16,6 +16,7 @@ add_library(raycast_lib STATIC
   src/bvh.cpp
   src/camera.cpp
   src/error.cpp
+  src/file_reader.cpp
   src/group.cpp
   src/image.cpp
   src/image_diff.cpp

@@ -1,10 +1,9 @@
 #include "raycast/obj_loader.h"
 
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <limits>
+#include <new>
 
 #include "raycast/error.h"
 #include "raycast/memory.h"
@@ -163,24 +162,127 @@ bool isIgnored(std::string_view keyword) {
            keyword == "usemtl" || keyword == "mtllib";
 }
 
-}  // namespace
+// Longer lines are refused unread: a text OBJ's lines are short (a polygon of
+// 10,000 corners fits many times), and so a file without line ends - a binary
+// file, a run of NUL bytes - costs no more than this much memory.
+constexpr std::size_t kMaxLineLength = std::size_t{1} << 20;
 
-ObjResult parseObj(std::string_view text, std::string_view fileName) {
-    ObjResult result;
-    auto& vertices = result.mesh.vertices;
-    auto& faces = result.mesh.faces;
+// The statements of one OBJ text, a line at a time, into an ObjResult.
+class ObjParser {
+public:
+    // `sizeHint`: the text's size, for reserving room once the first vertex
+    // and face come (not before: a file with none must not cost memory).
+    ObjParser(std::string_view fileName, std::uint64_t sizeHint) : fileName_(fileName), sizeHint_(sizeHint) {}
+
+    void parseLine(std::string_view line, int lineNumber);
+    ObjResult finish(int lineCount);
+
+private:
+    void parseGeneral(std::string_view line, int lineNumber);
+
+    std::string_view fileName_;
+    std::uint64_t sizeHint_;
+    ObjResult result_;
+    std::vector<int> corners_;
+};
+
+void ObjParser::parseLine(std::string_view line, int lineNumber) {
+    auto& vertices = result_.mesh.vertices;
+    auto& faces = result_.mesh.faces;
     // Room for the usual line lengths (a vertex line of 24 bytes or more, a
     // face of 12 or more) at once: reallocating and copying a large mesh costs
     // more than parsing it, and capacity never touched costs no memory.
-    vertices.reserve(text.size() / 24);
-    faces.reserve(text.size() / 12);
-    std::vector<int> corners;
-    int lineNumber = 0;
+    if (line.size() > 2 && isBlank(line[1])) {
+        const char* body = line.data() + 2;
+        const char* bodyEnd = line.data() + line.size();
+        if (line[0] == 'v') {
+            if (vertices.empty()) vertices.reserve(static_cast<std::size_t>(sizeHint_ / 24));
+            if (fastVertex(body, bodyEnd, vertices)) return;
+        } else if (line[0] == 'f') {
+            if (faces.empty()) faces.reserve(static_cast<std::size_t>(sizeHint_ / 12));
+            if (fastFace(body, bodyEnd, corners_, result_)) return;
+        }
+    }
+    parseGeneral(line, lineNumber);
+}
+
+void ObjParser::parseGeneral(std::string_view line, int lineNumber) {
+    auto& vertices = result_.mesh.vertices;
+    LineReader reader(line, fileName_, lineNumber);
+    const std::string_view keyword = reader.word();
+    const int keywordColumn = reader.column();
+    if (keyword.empty() || isIgnored(keyword)) return;
+    if (keyword == "v") {
+        Real xyz[3];
+        for (Real& c : xyz) {
+            const std::string_view word = reader.word();
+            if (word.empty()) reader.failAt(keywordColumn, "a vertex needs 3 coordinates");
+            if (!parseReal(word, c)) reader.fail("expected a finite vertex coordinate, found " + quoteForMessage(word));
+        }
+        // An optional w (or trailing vertex colour) does not move the point.
+        for (std::string_view extra = reader.word(); !extra.empty(); extra = reader.word()) {
+            Real ignored = 0;
+            if (!parseReal(extra, ignored)) reader.fail("unexpected " + quoteForMessage(extra) + " after vertex");
+        }
+        vertices.push_back({xyz[0], xyz[1], xyz[2]});
+    } else if (keyword == "f") {
+        corners_.clear();
+        for (std::string_view word = reader.word(); !word.empty(); word = reader.word())
+            corners_.push_back(parseCorner(word, static_cast<int>(vertices.size()), reader));
+        if (corners_.size() < 3) reader.failAt(keywordColumn, "a face needs at least 3 vertices");
+        addPolygon(corners_, result_);
+    } else {
+        reader.fail("unknown OBJ statement " + quoteForMessage(keyword));
+    }
+}
+
+ObjResult ObjParser::finish(int lineCount) {
+    if (result_.mesh.faces.empty())
+        throw InputError(FileLoc{fileName_, lineCount > 0 ? lineCount : 1, 1},
+                         result_.degenerateFaces > 0 ? "mesh has only degenerate (zero-area) faces"
+                                                     : "mesh has no faces");
+    return std::move(result_);
+}
+
+// Cuts a text that arrives in pieces into lines, each without its end: LF,
+// CR and CRLF each end one, also when a CRLF is split between two pieces. A
+// UTF-8 byte-order mark at the start is skipped (columns count from after it).
+class LineSplitter {
+public:
+    explicit LineSplitter(std::string_view fileName) : fileName_(fileName) {}
+
+    // Hands every whole line of `text` to parser.parseLine and returns how
+    // many bytes were used: the rest is an unfinished line, to be given again
+    // with more bytes after it. At the end of the input every line is whole.
+    std::size_t feed(std::string_view text, bool atEnd, ObjParser& parser);
+    int lineCount() const { return lineCount_; }
+
+private:
+    [[noreturn]] void failTooLong() const {
+        throw InputError(FileLoc{fileName_, lineCount_ + 1, 1},
+                         "line of more than " + std::to_string(kMaxLineLength) + " characters (not a text OBJ file?)");
+    }
+
+    std::string_view fileName_;
+    int lineCount_ = 0;
+    bool atStart_ = true;
+    bool afterCarriageReturn_ = false;  // a '\n' first in the next piece ends no line
+};
+
+std::size_t LineSplitter::feed(std::string_view text, bool atEnd, ObjParser& parser) {
     std::size_t lineStart = 0;
+    if (atStart_) {
+        if (text.size() < 3 && !atEnd) return 0;  // not yet enough to tell
+        atStart_ = false;
+        if (text.substr(0, 3) == "\xEF\xBB\xBF") lineStart = 3;
+    }
+    if (afterCarriageReturn_ && !text.empty()) {
+        afterCarriageReturn_ = false;
+        if (text[0] == '\n') lineStart = 1;
+    }
     // Without any '\r' a line ends at the next '\n', which memchr finds fast.
-    const bool hasCarriageReturns = text.find('\r') != std::string_view::npos;
+    const bool hasCarriageReturns = text.find('\r', lineStart) != std::string_view::npos;
     while (lineStart < text.size()) {
-        ++lineNumber;
         std::size_t lineEnd = lineStart;
         if (!hasCarriageReturns) {
             const void* newline = std::memchr(text.data() + lineStart, '\n', text.size() - lineStart);
@@ -188,70 +290,52 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
         } else {
             while (lineEnd < text.size() && text[lineEnd] != '\n' && text[lineEnd] != '\r') ++lineEnd;
         }
-        const std::string_view line = text.substr(lineStart, lineEnd - lineStart);
-        // "\r\n" is one line end, and so is a lone '\r' or '\n'.
+        if (lineEnd - lineStart > kMaxLineLength) failTooLong();
+        if (lineEnd == text.size() && !atEnd) break;  // unfinished
+        if (lineCount_ == std::numeric_limits<int>::max()) failTooLong();
+        parser.parseLine(text.substr(lineStart, lineEnd - lineStart), ++lineCount_);
+        if (lineEnd == text.size()) return lineEnd;
+        if (text[lineEnd] == '\r' && lineEnd + 1 == text.size()) afterCarriageReturn_ = true;
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);
-
-        if (line.size() > 2 && isBlank(line[1])) {
-            const char* body = line.data() + 2;
-            const char* bodyEnd = line.data() + line.size();
-            if (line[0] == 'v' && fastVertex(body, bodyEnd, vertices)) continue;
-            if (line[0] == 'f' && fastFace(body, bodyEnd, corners, result)) continue;
-        }
-        LineReader reader(line, fileName, lineNumber);
-
-        const std::string_view keyword = reader.word();
-        const int keywordColumn = reader.column();
-        if (keyword.empty() || isIgnored(keyword)) continue;
-        if (keyword == "v") {
-            Real xyz[3];
-            for (Real& c : xyz) {
-                const std::string_view word = reader.word();
-                if (word.empty()) reader.failAt(keywordColumn, "a vertex needs 3 coordinates");
-                if (!parseReal(word, c))
-                    reader.fail("expected a finite vertex coordinate, found '" + std::string(word) + "'");
-            }
-            // An optional w (or trailing vertex colour) does not move the point.
-            for (std::string_view extra = reader.word(); !extra.empty(); extra = reader.word()) {
-                Real ignored = 0;
-                if (!parseReal(extra, ignored)) reader.fail("unexpected '" + std::string(extra) + "' after vertex");
-            }
-            vertices.push_back({xyz[0], xyz[1], xyz[2]});
-        } else if (keyword == "f") {
-            corners.clear();
-            for (std::string_view word = reader.word(); !word.empty(); word = reader.word())
-                corners.push_back(parseCorner(word, static_cast<int>(vertices.size()), reader));
-            if (corners.size() < 3) reader.failAt(keywordColumn, "a face needs at least 3 vertices");
-            addPolygon(corners, result);
-        } else {
-            reader.fail("unknown OBJ statement '" + std::string(keyword) + "'");
-        }
     }
-    if (faces.empty())
-        throw InputError(FileLoc{fileName, lineNumber > 0 ? lineNumber : 1, 1},
-                         result.degenerateFaces > 0 ? "mesh has only degenerate (zero-area) faces"
-                                                    : "mesh has no faces");
-    return result;
+    return lineStart;
 }
 
-template <typename Text>
-Text readFile(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw IoError("cannot read '" + path + "': it is a folder");
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
-    const std::streamoff size = in.tellg();
-    if (size < 0) throw IoError("cannot read '" + path + "': not a regular file");
-    Text content;
-    content.resize(static_cast<std::size_t>(size));
-    in.seekg(0);
-    if (!in.read(content.data(), size)) throw IoError("cannot read '" + path + "'");
-    return content;
+}  // namespace
+
+ObjResult parseObj(std::string_view text, std::string_view fileName) {
+    ObjParser parser(fileName, text.size());
+    LineSplitter lines(fileName);
+    lines.feed(text, true, parser);
+    return parser.finish(lines.lineCount());
 }
 
-template std::string readFile<std::string>(const std::string&);
-template LargeString readFile<LargeString>(const std::string&);
-
-ObjResult loadObj(const std::string& path) { return parseObj(readFile<LargeString>(path), path); }
+// A piece at a time, never the whole file: memory for the mesh and for one
+// piece plus the line it cuts, whatever the file holds.
+ObjResult loadObj(const std::string& path) {
+    FileReader file(path);
+    try {
+        ObjParser parser(path, file.size());
+        LineSplitter lines(path);
+        const std::size_t chunk = file.chunkSize();
+        // In huge pages (memory.h) when large: faulting in 4 KiB pages would cost more than the parse.
+        // Room for the unfinished line only when there can be one: a small file comes in one read.
+        LargeVector<char> buffer(chunk < FileReader::kChunkSize ? chunk : kMaxLineLength + chunk);
+        std::size_t kept = 0;  // the unfinished line at the buffer's start
+        for (;;) {
+            if (buffer.size() < kept + chunk) buffer.resize(kMaxLineLength + chunk);  // a small file that grew
+            const std::size_t got = file.read(buffer.data() + kept, chunk);
+            const bool atEnd = got < chunk;
+            const std::string_view text(buffer.data(), kept + got);
+            const std::size_t used = lines.feed(text, atEnd, parser);
+            if (atEnd) break;
+            kept = text.size() - used;  // at most kMaxLineLength, or feed would have refused it
+            std::memmove(buffer.data(), buffer.data() + used, kept);
+        }
+        return parser.finish(lines.lineCount());
+    } catch (const std::bad_alloc&) {
+        throw OutOfMemoryError("parsing '" + path + "'");
+    }
+}
 
 }  // namespace raycast

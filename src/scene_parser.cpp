@@ -1,6 +1,7 @@
 #include "raycast/scene_parser.h"
 
 #include <array>
+#include <new>
 #include <optional>
 #include <system_error>
 
@@ -16,18 +17,18 @@ namespace raycast {
 
 namespace {
 
-std::string inQuotes(std::string_view text) { return "'" + std::string(text) + "'"; }
+std::string inQuotes(std::string_view text) { return quoteForMessage(text); }
 
 // Reads `{ name value name value ... }`: calls readField(name) for each name,
 // which consumes the value and returns false for a name the block lacks.
 // A name given twice is an error; returns the names seen.
 template <typename ReadField>
-std::vector<std::string_view> parseFields(Tokenizer& tokens, std::string_view block, ReadField readField) {
+std::vector<std::string> parseFields(Tokenizer& tokens, std::string_view block, ReadField readField) {
     tokens.expect("{");
-    std::vector<std::string_view> seen;
+    std::vector<std::string> seen;
     while (tokens.peek().text != "}") {
         const Token name = tokens.readWord("a field of " + std::string(block) + " or '}'");
-        for (const auto s : seen)
+        for (const auto& s : seen)
             if (s == name.text) throw InputError(name.loc, inQuotes(name.text) + " given twice in " + std::string(block));
         if (!readField(name.text))
             throw InputError(name.loc, "unknown field " + inQuotes(name.text) + " in " + std::string(block));
@@ -37,11 +38,23 @@ std::vector<std::string_view> parseFields(Tokenizer& tokens, std::string_view bl
     return seen;
 }
 
-void requireFields(const std::vector<std::string_view>& seen, std::initializer_list<std::string_view> required,
+// No control byte belongs in a file name, and a NUL would even cut it short,
+// so that another file than the one written would be opened.
+void requireNoControlBytes(const Token& path) {
+    for (std::size_t i = 0; i < path.text.size(); ++i) {
+        const auto byte = static_cast<unsigned char>(path.text[i]);
+        if (byte < 0x20 || byte == 0x7F)
+            throw InputError(path.loc, "file name " + inQuotes(path.text) + " holds control byte " +
+                                           quoteForMessage(path.text.substr(i, 1)) + " at character " +
+                                           std::to_string(i + 1));
+    }
+}
+
+void requireFields(const std::vector<std::string>& seen, std::initializer_list<std::string_view> required,
                    std::string_view block, const FileLoc& loc) {
     for (const auto name : required) {
         bool found = false;
-        for (const auto s : seen) found |= s == name;
+        for (const auto& s : seen) found |= s == name;
         if (!found) throw InputError(loc, std::string(block) + " lacks " + inQuotes(name));
     }
 }
@@ -51,6 +64,9 @@ void requireFields(const std::vector<std::string_view>& seen, std::initializer_l
 SceneParser::SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn)
     : tokens_(std::move(text), std::move(fileName)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)) {}
 
+SceneParser::SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn)
+    : tokens_(std::move(file)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)) {}
+
 void SceneParser::warn(const FileLoc& loc, const std::string& message) {
     if (warningSink_) warningSink_(loc.str() + ": warning: " + message);
 }
@@ -58,10 +74,10 @@ void SceneParser::warn(const FileLoc& loc, const std::string& message) {
 Scene SceneParser::parse() {
     std::optional<PerspectiveCamera> camera;
     std::unique_ptr<Group> group;
-    std::vector<std::string_view> blocksSeen;
+    std::vector<std::string> blocksSeen;
     while (!tokens_.atEnd()) {
         const Token block = tokens_.readWord("a top-level block");
-        for (const auto s : blocksSeen)
+        for (const auto& s : blocksSeen)
             if (s == block.text) throw InputError(block.loc, "block " + inQuotes(block.text) + " given twice");
         if (block.text == "PerspectiveCamera") {
             camera = parseCamera();
@@ -373,6 +389,7 @@ MeshData SceneParser::parseMesh(const Token& keyword) {
     const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
         if (name != "obj_file") return false;
         const Token path = tokens_.readWord("an OBJ file name");
+        requireNoControlBytes(path);
         fileLoc = path.loc;
         file = std::filesystem::path(std::string(path.text));
         return true;
@@ -405,7 +422,12 @@ MeshData SceneParser::parseMesh(const Token& keyword) {
 }
 
 Scene loadScene(const std::string& path, const WarningSink& warn) {
-    return SceneParser(readFile(path), path, std::filesystem::path(path).parent_path(), warn).parse();
+    FileReader file(path);  // IoError before the try: an unreadable scene is no memory problem
+    try {
+        return SceneParser(std::move(file), std::filesystem::path(path).parent_path(), warn).parse();
+    } catch (const std::bad_alloc&) {
+        throw OutOfMemoryError("parsing '" + path + "'");
+    }
 }
 
 }  // namespace raycast

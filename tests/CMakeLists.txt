@@ -13,6 +13,7 @@ add_executable(reference_render reference/reference_render.cpp)
 target_compile_options(reference_render PRIVATE -Wall -Wextra)
 
 add_subdirectory(golden)
+add_subdirectory(input)
 add_subdirectory(malformed)
 
 # A render killed by SIGINT or SIGTERM loses nothing.

@@ -56,4 +56,18 @@ public:
     explicit UsageError(const std::string& message) : Error(ExitCode::Usage, "error: " + message) {}
 };
 
+// Memory ran out while doing `what` ("parsing 'mesh.obj'"): exit 4 like an
+// I/O failure, but not an IoError, which callers turn into other messages
+// (an unreadable scene gets the usage, an unreadable mesh a scene position).
+class OutOfMemoryError : public Error {
+public:
+    explicit OutOfMemoryError(const std::string& what) : Error(ExitCode::Io, "error: out of memory while " + what) {}
+};
+
+// An input word as messages show it: in quotes, control bytes as \xNN, and
+// cut after kQuotedLength characters with "...' (N characters)", so that a
+// hostile word can make no message long or unprintable.
+inline constexpr std::size_t kQuotedLength = 80;
+std::string quoteForMessage(std::string_view word);
+
 }  // namespace raycast

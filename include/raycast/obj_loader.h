@@ -2,6 +2,7 @@
 #include <string>
 #include <string_view>
 
+#include "raycast/file_reader.h"
 #include "raycast/mesh.h"
 
 namespace raycast {
@@ -14,15 +15,14 @@ struct ObjResult {
 // Reads the `v` and `f` statements of a Wavefront OBJ text (faces `i`, `i/j`,
 // `i/j/k`, `i//k`, negative indices relative to the vertices so far, polygons
 // fan-triangulated); ignores vn, vt, g, o, s, usemtl, mtllib and comments.
-// Throws InputError at `fileName:line:col` for anything else or out of range.
+// Throws InputError at `fileName:line:col` for anything else or out of range,
+// and for lines of more than a MiB. LF, CR and CRLF end lines; a UTF-8
+// byte-order mark at the start is skipped.
 ObjResult parseObj(std::string_view text, std::string_view fileName);
 
-// Reads the file at once and parses it; IoError when it cannot be read.
+// Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
+// IoError when it cannot be read, OutOfMemoryError naming it when the mesh
+// does not fit.
 ObjResult loadObj(const std::string& path);
-
-// The whole content of a file; IoError naming `path` when it cannot be read.
-// (Text: std::string, or LargeString for meshes and images.)
-template <typename Text = std::string>
-Text readFile(const std::string& path);
 
 }  // namespace raycast

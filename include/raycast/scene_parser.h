@@ -26,6 +26,8 @@ public:
 
     // `sceneDir` is where relative obj_file paths are looked up first.
     SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn = {});
+    // Reads the file as it goes (Tokenizer), never whole; its path names it in messages.
+    SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn = {});
 
     Scene parse();
 
@@ -53,7 +55,8 @@ private:
     std::vector<std::string> meshFiles_;
 };
 
-// Reads and parses the scene file at `path` (IoError when it cannot be read).
+// Reads and parses the scene file at `path` (IoError when it cannot be read,
+// OutOfMemoryError naming it when memory runs out).
 Scene loadScene(const std::string& path, const WarningSink& warn);
 
 }  // namespace raycast

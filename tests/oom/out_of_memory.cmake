@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
 # An allocation failure is a clear error, not an abort: raycast runs under a
 # 100 MB address-space limit (ulimit -v) on scenes that need more, and must
-# exit 4 with "out of memory", leaving an existing output untouched and no
+# exit 4 with "out of memory" (naming the mesh that did not fit), leaving an existing output untouched and no
 # temporary file. A positive control renders a small scene under the same
 # limit, so that the limit itself is not what fails.
 file(REMOVE_RECURSE ${WORK})
@@ -33,6 +33,9 @@ if(NOT status EQUAL 0)
   message(FATAL_ERROR "the positive control failed under the limit (${status}): ${errors}")
 endif()
 
+# The message names what ran out: the mesh file being parsed.
+set(expected_huge_image "raycast: error: out of memory")
+set(expected_huge_mesh "raycast: error: out of memory while parsing '${WORK}/huge.obj'")
 foreach(case huge_image huge_mesh)
   set(out ${WORK}/out/${case}.bmp)
   file(WRITE ${out} "existing image\n")
@@ -40,8 +43,8 @@ foreach(case huge_image huge_mesh)
   if(NOT status EQUAL 4)
     message(FATAL_ERROR "${case}: exit ${status}, expected 4 (out of memory): ${errors}")
   endif()
-  if(NOT errors MATCHES "^raycast: error: out of memory\n$")
-    message(FATAL_ERROR "${case}: stderr was\n${errors}\nexpected 'raycast: error: out of memory'")
+  if(NOT errors STREQUAL "${expected_${case}}\n")
+    message(FATAL_ERROR "${case}: stderr was\n${errors}\nexpected '${expected_${case}}'")
   endif()
   file(READ ${out} kept)
   if(NOT kept STREQUAL "existing image\n")

@@ -1,0 +1,219 @@
+// Reading scene and OBJ text: files read in chunks give exactly what the same
+// text in memory gives (words and lines cut by a chunk boundary, a CRLF split
+// between two chunks), LF/CR/CRLF line ends, the byte-order mark, input words
+// in messages (quoteForMessage), and files that are not regular files.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <functional>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "raycast/error.h"
+#include "raycast/file_reader.h"
+#include "raycast/obj_loader.h"
+#include "raycast/tokenizer.h"
+#include "unit_helpers.h"
+
+using namespace raycast;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kChunk = FileReader::kChunkSize;
+
+// A folder of its own under the system's temporary folder, removed at the end.
+class TempDir {
+public:
+    TempDir() {
+        const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+        path_ = fs::temp_directory_path() / ("raycast_text_" + std::to_string(stamp));
+        fs::create_directories(path_);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    std::string write(const std::string& name, const std::string& bytes) const {
+        const fs::path file = path_ / name;
+        std::ofstream(file, std::ios::binary) << bytes;
+        return file.string();
+    }
+    const fs::path& path() const { return path_; }
+
+private:
+    fs::path path_;
+};
+
+std::string what(const std::function<void()>& body) {
+    try {
+        body();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+std::vector<Token> allTokens(Tokenizer& tokens) {
+    std::vector<Token> out;
+    while (!tokens.atEnd()) out.push_back(tokens.next());
+    return out;
+}
+
+bool sameTokens(const std::vector<Token>& a, const std::vector<Token>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (a[i].text != b[i].text || a[i].loc.line != b[i].loc.line || a[i].loc.column != b[i].loc.column)
+            return false;
+    return true;
+}
+
+// `text` with `piece` placed so that it starts at offset `at` (padded with blanks).
+std::string placedAt(std::string text, std::size_t at, const std::string& piece) {
+    text.resize(at, ' ');
+    return text + piece;
+}
+
+}  // namespace
+
+TEST(quote_for_message_cuts_and_escapes) {
+    CHECK_EQ(quoteForMessage("Sphere"), std::string("'Sphere'"));
+    CHECK_EQ(quoteForMessage(""), std::string("''"));
+    const std::string quoted80 = std::string("'").append(80, 'a');
+    CHECK_EQ(quoteForMessage(std::string(80, 'a')), quoted80 + "'");
+    CHECK_EQ(quoteForMessage(std::string(10'000'000, 'a')), quoted80 + "...' (10000000 characters)");
+    CHECK_EQ(quoteForMessage(std::string("a\0b\x1f\x7f", 5)), std::string("'a\\x00b\\x1f\\x7f'"));
+    // Not cut inside a UTF-8 sequence: 79 letters and a two-byte e-acute, then more.
+    const std::string accented = std::string(79, 'a') + "\xC3\xA9" + "bbbb";
+    CHECK_EQ(quoteForMessage(accented), std::string("'").append(79, 'a') + "...' (85 characters)");
+}
+
+TEST(tokenizer_counts_lf_cr_and_crlf_lines) {
+    for (const std::string end : {"\n", "\r", "\r\n"}) {
+        Tokenizer tokens("a" + end + "b" + end + end + "  c # x" + end + "d", "t.txt");
+        const auto all = allTokens(tokens);
+        CHECK_EQ(all.size(), std::size_t(4));
+        CHECK_EQ(all[1].loc.line, 2);
+        CHECK_EQ(all[2].loc.line, 4);
+        CHECK_EQ(all[2].loc.column, 3);
+        CHECK_EQ(all[3].loc.line, 5);
+        CHECK_EQ(all[3].loc.column, 1);
+    }
+    // LF then CR is two line ends, not one.
+    Tokenizer tokens("a\n\rb", "t.txt");
+    tokens.next();
+    CHECK_EQ(tokens.peek().loc.line, 3);
+}
+
+TEST(tokenizer_skips_a_byte_order_mark) {
+    Tokenizer tokens("\xEF\xBB\xBFGroup  {", "t.txt");
+    CHECK_EQ(tokens.peek().text, std::string("Group"));
+    CHECK_EQ(tokens.peek().loc.column, 1);
+    tokens.next();
+    CHECK_EQ(tokens.peek().loc.column, 8);
+    // Only at the start: elsewhere it is part of a word.
+    Tokenizer later("a \xEF\xBB\xBF", "t.txt");
+    later.next();
+    CHECK_EQ(later.peek().text, std::string("\xEF\xBB\xBF"));
+}
+
+TEST(tokenizer_reads_a_file_as_it_reads_the_text) {
+    const TempDir dir;
+    // A word across the first chunk boundary, a CRLF split by the second, a
+    // brace and a comment at the third, and a BOM at the start.
+    std::string text = "\xEF\xBB\xBF" "first {\r\n";
+    text = placedAt(text, kChunk - 5, "straddling_word}\n");
+    text = placedAt(text, 2 * kChunk - 1, "\r\nafter_crlf");
+    text = placedAt(text, 3 * kChunk - 1, "{#comment\rlast");
+    const std::string path = dir.write("chunks.txt", text);
+    Tokenizer inMemory(text, path);
+    Tokenizer fromFile{FileReader(path)};
+    const auto expected = allTokens(inMemory);
+    CHECK(sameTokens(allTokens(fromFile), expected));
+    CHECK_EQ(expected.size(), std::size_t(7));
+    CHECK_EQ(expected[2].text, std::string("straddling_word"));
+    CHECK_EQ(expected[4].loc.line, 4);  // after_crlf: the split CRLF is one line end
+    CHECK_EQ(expected[6].text, std::string("last"));
+    CHECK_EQ(expected[6].loc.line, 5);
+}
+
+TEST(tokenizer_refuses_a_long_word_from_a_file) {
+    const TempDir dir;
+    const std::string path = dir.write("long.txt", "Group\n  " + std::string(3 * kChunk, 'w'));
+    CHECK_EQ(what([&] {
+                 Tokenizer tokens{FileReader(path)};
+                 tokens.next();
+             }),
+             path + ":2:3: error: word of more than 4096 characters");
+    // Exactly the limit is a word.
+    Tokenizer fits(std::string(Tokenizer::kMaxTokenLength, 'w'), "t.txt");
+    CHECK_EQ(fits.peek().text.size(), Tokenizer::kMaxTokenLength);
+}
+
+TEST(obj_file_read_in_chunks_as_in_memory) {
+    const TempDir dir;
+    // Vertex and face lines with every line end, CRLFs split by each chunk
+    // boundary, then an error after the last boundary.
+    std::string text = "\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\rv 0 1 0\n";
+    int vertices = 3;
+    for (std::size_t boundary = kChunk; boundary <= 3 * kChunk; boundary += kChunk) {
+        while (text.size() + 40 < boundary) {
+            text += "v " + std::to_string(vertices) + " 1 2\n";
+            ++vertices;
+            text += "f 1 2 " + std::to_string(vertices) + (vertices % 3 == 0 ? "\r" : "\r\n");
+        }
+        text = placedAt(text, boundary - 1, "\r\nf 1 2 3\n");
+    }
+    const std::string good = text + "f 1 2 3";
+    const std::string goodPath = dir.write("good.obj", good);
+    const ObjResult fromFile = loadObj(goodPath);
+    const ObjResult inMemory = parseObj(good, goodPath);
+    CHECK(fromFile.mesh.vertices == inMemory.mesh.vertices);
+    CHECK(fromFile.mesh.faces == inMemory.mesh.faces);
+    CHECK_EQ(fromFile.mesh.vertices.size(), std::size_t(vertices));
+    CHECK(fromFile.mesh.faces.back() == (std::array<int, 3>{0, 1, 2}));
+
+    const std::string bad = text + "f 1 2 x\n";
+    const std::string badPath = dir.write("bad.obj", bad);
+    const std::string fileError = what([&] { loadObj(badPath); });
+    CHECK_EQ(fileError, what([&] { parseObj(bad, badPath); }));
+    CHECK(fileError.find("malformed face vertex 'x'") != std::string::npos);
+}
+
+TEST(obj_lines_are_bounded_and_words_cut) {
+    const TempDir dir;
+    const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    const std::string longLine = dir.write("long.obj", head + "f 1 2 3 " + std::string(3 * kChunk, '4') + "\n");
+    CHECK_EQ(what([&] { loadObj(longLine); }),
+             longLine + ":4:1: error: line of more than 1048576 characters (not a text OBJ file?)");
+    CHECK_THROWS(parseObj(head + std::string(kChunk + 1, 'x'), "m.obj"), InputError, "m.obj:4:1: error: line of more");
+    // A line of exactly the bound is read.
+    CHECK_EQ(parseObj(head + "f 1 2 3" + std::string(kChunk - 7, ' ') + "\n", "m.obj").mesh.faces.size(), std::size_t(1));
+    CHECK_EQ(what([&] { parseObj(head + std::string(500, 'k') + " 1\n", "m.obj"); }),
+             "m.obj:4:1: error: unknown OBJ statement '" + std::string(80, 'k') + "...' (500 characters)");
+    CHECK_EQ(what([&] { parseObj(std::string("\0\0\0", 3), "m.obj"); }),
+             "m.obj:1:1: error: unknown OBJ statement '\\x00\\x00\\x00'");
+}
+
+TEST(files_that_are_not_regular_are_refused) {
+    const TempDir dir;
+    const std::string fifo = (dir.path() / "fifo").string();
+    CHECK_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // Refused at once, not waited on: reading would block until a writer came.
+    CHECK_EQ(what([&] { FileReader{fifo}; }), "error: cannot read '" + fifo + "': not a regular file (a FIFO)");
+    CHECK_EQ(what([&] { loadObj(fifo); }), "error: cannot read '" + fifo + "': not a regular file (a FIFO)");
+    const std::string folder = dir.path().string();
+    CHECK_EQ(what([&] { readFile(folder); }), "error: cannot read '" + folder + "': not a regular file (a folder)");
+    if (fs::exists("/dev/zero"))
+        CHECK_EQ(what([&] { loadObj("/dev/zero"); }),
+                 "error: cannot read '/dev/zero': not a regular file (a character device)");
+    const std::string missing = (dir.path() / "missing").string();
+    CHECK_EQ(what([&] { FileReader{missing}; }), "error: cannot read '" + missing + "': No such file or directory");
+    // A regular file is read whole, also when larger than a chunk.
+    const std::string big(kChunk + 17, 'b');
+    CHECK(readFile(dir.write("big", big)) == big);
+}
+
+CHECK_MAIN()
