@@ -262,10 +262,13 @@ int SceneParser::materialFor(const Token& object) const {
     return currentMaterial_;
 }
 
+// `depth` levels of Groups and Transforms hold the object; only a Group or
+// Transform adds one, so a leaf at the deepest allowed level is fine.
 std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int depth) {
-    if (depth >= kMaxNesting)
-        throw InputError(keyword.loc, "Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
     const std::string_view kind = keyword.text;
+    if ((kind == "Group" || kind == "Transform") && depth >= kMaxNesting)
+        throw InputError(keyword.loc, std::string(kind) + " at level " + std::to_string(depth + 1) +
+                                          ": Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
     if (kind == "Group") return parseGroup(depth + 1);
     if (kind == "Transform") return parseTransform(keyword, depth + 1);
     if (kind == "TriangleMesh") {

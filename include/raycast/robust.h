@@ -5,6 +5,7 @@
 // stored in lower precision, so that acceleration structures only ever cull
 // what exact arithmetic would cull.
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -82,12 +83,30 @@ inline Real nextUp(Real t) {
                                      : std::nextafter(t, std::numeric_limits<Real>::infinity());
 }
 
+// a times the power of two that brings its largest component into [1, 2);
+// zero and non-finite vectors as they are. Scaling by a power of two is
+// exact (short of the denormal range), so that a predicate computed on the
+// result decides as on a, without overflow or underflow of its products: the
+// scaling step of Blue's norm ("A Portable Fortran Program to Find the
+// Euclidean Norm of a Vector", ACM TOMS 4(1), 1978), by powers of two.
+inline Vec3 scaledToUnitRange(const Vec3& a) {
+    const Real largest = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+    if (!(largest > 0) || !std::isfinite(largest)) return a;
+    const int exponent = std::ilogb(largest);
+    return {std::scalbn(a.x, -exponent), std::scalbn(a.y, -exponent), std::scalbn(a.z, -exponent)};
+}
+
 // True when a and b are parallel (or one is zero) up to the rounding of their
 // components: each component of a x b carries an error of at most
 // gamma(2) (|a_i b_j| + |a_j b_i|), and decimal input adds one rounding per
 // number, so |a x b| <= gamma(6) |a| |b| cannot tell them from parallel.
+// Both are scaled first, so that vectors of any finite size are judged by
+// their directions (1e308 1e308 -1e308 as 1 1 -1, 1e-320 0 0 as 1 0 0); a
+// component that the scaling takes below the normal range moves by at most
+// half the smallest denormal, the largest being at least 1: far inside the bound.
 inline bool parallelWithinRounding(const Vec3& a, const Vec3& b) {
-    return length(cross(a, b)) <= gamma(6) * length(a) * length(b);
+    const Vec3 sa = scaledToUnitRange(a), sb = scaledToUnitRange(b);
+    return length(cross(sa, sb)) <= gamma(6) * length(sa) * length(sb);
 }
 
 }  // namespace raycast

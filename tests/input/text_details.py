@@ -5,7 +5,10 @@ A UTF-8 byte-order mark at the start of a scene or an OBJ file is skipped,
 with columns counted as if it were not there; LF, CR and CRLF line ends all
 count lines in both readers; a NUL or other control byte in an obj_file path
 is refused at that word (a NUL would cut the path short and load another
-file), shown escaped. Usage: text_details.py RAYCAST WORKDIR
+file), shown escaped. A camera direction of any finite size renders as the
+plain one (1e308 1e308 -1e308 as 1 1 -1), and a denormal one either renders
+as its direction or is refused at the direction's line, never at up's.
+Usage: text_details.py RAYCAST WORKDIR
 """
 import os
 import shutil
@@ -82,6 +85,35 @@ for byte, shown in ((b"\x00", "\\x00"), (b"\x01", "\\x01"), (b"\x7f", "\\x7f")):
     run(f"obj_file path with byte {shown}", path, 3,
         f"{path}:5:25: error: file name 'tri.obj{shown}x' holds control byte '{shown}' at character 8")
 
+
+def render(name, direction):
+    """Exit status, stderr and image bytes of a sphere scene seen along `direction` (line 3)."""
+    text = (b"PerspectiveCamera {\ncenter 0 0 0\ndirection " + direction + b"\nup 0 1 0\nangle 60 width 16 height 12 }\n"
+            b"Lights { numLights 1 DirectionalLight { direction " + direction + b" color 1 1 1 } }\n"
+            b"Materials { numMaterials 1 Material { diffuseColor 1 0 0 } }\n"
+            b"Group { numObjects 2 MaterialIndex 0 Sphere { center 3 3 -3 radius 2 }\n"
+            b"Sphere { center 3 0 0 radius 1 } }\n")
+    path = write(name + ".txt", text)
+    out = os.path.join(work, name + ".bmp")
+    result = subprocess.run([raycast, "--quiet", path, out], capture_output=True, timeout=20)
+    image = open(out, "rb").read() if os.path.exists(out) else None
+    return result.returncode, result.stderr.decode("utf-8", "replace").strip(), path, image
+
+
+for scaled, plain in ((b"1e308 1e308 -1e308", b"1 1 -1"), (b"1e-320 0 0", b"1 0 0")):
+    code, stderr, path, image = render("scaled", scaled)
+    plain_code, plain_stderr, _, plain_image = render("plain", plain)
+    name = f"direction {scaled.decode()}"
+    if plain_code != 0:
+        failures.append(f"{name}: the plain scene failed: {plain_stderr}")
+    elif code == 0 and image == plain_image:
+        print(f"ok: {name} renders as {plain.decode()}")
+    elif code == 3 and stderr.startswith(f"{path}:3:11: error: ") and "finite" not in stderr:
+        print(f"ok: {name} refused at the direction: {stderr}")  # a denormal read as zero
+    elif code == 3 and "expected a finite number" in stderr:
+        print(f"skipped: {name} is not finite in this build's Real: {stderr}")
+    else:
+        failures.append(f"{name}: exit {code}, {'another image' if code == 0 else stderr}")
 
 shutil.rmtree(work, ignore_errors=True)
 for failure in failures:

@@ -3,8 +3,11 @@
 // f = height / (2 tan(angle / 2)); pixel (i, j), j = 0 the bottom row:
 // direction normalize(((i - width/2)/f) h + ((j - height/2)/f) u + w).
 #include <cmath>
+#include <cstring>
+#include <string>
 
 #include "raycast/camera.h"
+#include "raycast/error.h"
 #include "raycast/scene_parser.h"
 #include "unit_helpers.h"
 
@@ -92,6 +95,64 @@ TEST(camera_from_a_scene_takes_degrees) {
     const Ray r = s.camera.generateRay(0, 0);
     CHECK(r.origin == Vec3(0, 0, 10));
     CHECK_VEC_NEAR(r.direction, Vec3(-k, -k, -k), kTol);
+}
+
+namespace {
+
+// The largest and the smallest (denormal) magnitudes that Real reads.
+const std::string kHuge = unit::kFloat ? "3e38" : "1e308";
+const std::string kDenormal = unit::kFloat ? "1e-44" : "1e-320";
+
+Scene sceneWithCamera(const std::string& direction, const std::string& up) {
+    return SceneParser("PerspectiveCamera { center 0 0 10\ndirection " + direction + "\nup " + up +
+                           "\nangle 40 width 5 height 4 }\nGroup { numObjects 0 }\n",
+                       "cam.txt", ".")
+        .parse();
+}
+
+// Every pixel's ray, bit for bit.
+bool sameRays(const PerspectiveCamera& a, const PerspectiveCamera& b) {
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const Ray ra = a.generateRay(x, y), rb = b.generateRay(x, y);
+            if (std::memcmp(&ra, &rb, sizeof(Ray)) != 0) return false;
+        }
+    return true;
+}
+
+std::string errorOf(const std::string& direction, const std::string& up) {
+    try {
+        sceneWithCamera(direction, up);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(accepted)";
+}
+
+}  // namespace
+
+TEST(camera_vectors_of_any_finite_size_are_their_directions) {
+    const std::string h = kHuge, d = kDenormal;
+    // Direction and up each scaled to the ends of the range: the rays of the plain camera.
+    CHECK(sameRays(sceneWithCamera(h + " " + h + " -" + h, "0 1 0").camera, sceneWithCamera("1 1 -1", "0 1 0").camera));
+    CHECK(sameRays(sceneWithCamera(d + " 0 0", "0 1 0").camera, sceneWithCamera("1 0 0", "0 1 0").camera));
+    CHECK(sameRays(sceneWithCamera("0 0 -1", "0 " + h + " 0").camera, sceneWithCamera("0 0 -1", "0 1 0").camera));
+    CHECK(sameRays(sceneWithCamera("0 0 -1", d + " " + d + " 0").camera, sceneWithCamera("0 0 -1", "1 1 0").camera));
+    // Both at once: cross(w, up) rounds differently at 1e308 than at 1, so the
+    // rays agree to rounding, not to the bit.
+    const PerspectiveCamera both = sceneWithCamera(d + " 0 -" + d, h + " " + h + " 0").camera;
+    const PerspectiveCamera plain = sceneWithCamera("1 0 -1", "1 1 0").camera;
+    for (int x = 0; x < 5; ++x) CHECK_VEC_NEAR(both.generateRay(x, 1).direction, plain.generateRay(x, 1).direction, kTol);
+}
+
+TEST(camera_refusals_name_the_wrong_field) {
+    // Line 2 holds the direction, line 3 the up.
+    CHECK_EQ(errorOf("0 0 0", "0 1 0"), std::string("cam.txt:2:11: error: camera direction is zero"));
+    CHECK_EQ(errorOf("0 0 -1", "0 0 0"), std::string("cam.txt:3:4: error: camera up is zero or parallel to the direction"));
+    CHECK_EQ(errorOf(kHuge + " 0 0", "-" + kHuge + " 0 0"),
+             std::string("cam.txt:3:4: error: camera up is zero or parallel to the direction"));
+    CHECK_EQ(errorOf("0 " + kDenormal + " 0", "0 1 0"),
+             std::string("cam.txt:3:4: error: camera up is zero or parallel to the direction"));
 }
 
 CHECK_MAIN()

@@ -2,6 +2,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "raycast/mat4.h"
@@ -115,6 +116,23 @@ TEST(mat4_rotation_about_an_axis) {
     // About +x by 90: like XRotate 90.
     CHECK_VEC_NEAR(Mat4::rotation({2, 0, 0}, deg(90)).transformDirection({0, 1, 0}), Vec3(0, 0, 1), kTol);
     CHECK(r.isAffine());
+}
+
+TEST(vectors_of_any_finite_size_normalize_and_compare_by_direction) {
+    constexpr Real big = std::numeric_limits<Real>::max() / 2, tiny = std::numeric_limits<Real>::denorm_min() * 8;
+    // Beyond the range of |a|^2 either way: the direction of the plain vector, to the bit.
+    CHECK(normalize(Vec3(big, big, -big)) == normalize(Vec3(1, 1, -1)));
+    CHECK(normalize(Vec3(tiny, 0, -tiny)) == normalize(Vec3(1, 0, -1)));
+    CHECK(normalize(Vec3(0, tiny, 0)) == Vec3(0, 1, 0));
+    CHECK(Mat4::rotation({big, big, big}, deg(120)).m == Mat4::rotation({1, 1, 1}, deg(120)).m);
+    CHECK(Mat4::rotation({0, 0, tiny}, deg(90)).m == Mat4::rotation({0, 0, 1}, deg(90)).m);
+    // parallelWithinRounding judges directions at any scale.
+    CHECK(!parallelWithinRounding({big, big, -big}, {0, 1, 0}));
+    CHECK(!parallelWithinRounding({tiny, 0, 0}, {0, 1, 0}));
+    CHECK(!parallelWithinRounding({tiny, 0, 0}, {0, big, 0}));
+    CHECK(parallelWithinRounding({big, big, -big}, {-1, -1, 1}));
+    CHECK(parallelWithinRounding({tiny, 0, 0}, {big, 0, 0}));
+    CHECK(parallelWithinRounding({0, 0, 0}, {0, 1, 0}));
 }
 
 TEST(mat4_from_column_major_reads_columns) {
