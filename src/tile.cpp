@@ -35,7 +35,7 @@ public:
         int value = 0;
         if (!parseInt(text, value) || value < low || value > high)
             fail(column, what + " must be an integer " + std::to_string(low) + ".." + std::to_string(high) +
-                             ", not '" + std::string(text) + "'");
+                             ", not " + quoteForMessage(text));
         return value;
     }
     [[noreturn]] void fail(int column, const std::string& message) const {
@@ -147,8 +147,9 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
     constexpr int kSceneLine = 2, kSettingsLine = 3, kSizeLine = 4, kTileLine = 5;
     const auto differs = [&](std::size_t i, int line, const std::string& what, const std::string& mine,
                              const std::string& theirs) {
-        throw InputError(FileLoc{fileNames[i], line, 1}, what + " '" + mine + "' does not match '" + theirs + "' in " +
-                                                             fileNames[0] + ": the tiles are not from one render");
+        throw InputError(FileLoc{fileNames[i], line, 1}, what + " " + quoteForMessage(mine) + " does not match " +
+                                                             quoteForMessage(theirs) + " in " + fileNames[0] +
+                                                             ": the tiles are not from one render");
     };
     const auto sizeOf = [](const TileFile& t) { return std::to_string(t.width) + " " + std::to_string(t.height); };
     for (std::size_t i = 0; i < tiles.size(); ++i) {

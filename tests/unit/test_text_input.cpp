@@ -154,8 +154,8 @@ TEST(tokenizer_refuses_a_long_word_from_a_file) {
 
 TEST(obj_file_read_in_chunks_as_in_memory) {
     const TempDir dir;
-    // Vertex and face lines with every line end, CRLFs split by each chunk
-    // boundary, then an error after the last boundary.
+    // Vertex and face lines with every line end, CRLFs split by the first and
+    // third chunk boundaries, a line cut by the second, then an error after them.
     std::string text = "\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\rv 0 1 0\n";
     int vertices = 3;
     for (std::size_t boundary = kChunk; boundary <= 3 * kChunk; boundary += kChunk) {
@@ -164,16 +164,25 @@ TEST(obj_file_read_in_chunks_as_in_memory) {
             ++vertices;
             text += "f 1 2 " + std::to_string(vertices) + (vertices % 3 == 0 ? "\r" : "\r\n");
         }
-        text = placedAt(text, boundary - 1, "\r\nf 1 2 3\n");
+        if (boundary == 2 * kChunk) {  // a vertex line cut by the boundary
+            ++vertices;
+            text = placedAt(text, boundary - 6, "\nv 1.25 2.5 3.75\nf 1 2 " + std::to_string(vertices) + "\n");
+        } else {
+            text = placedAt(text, boundary - 1, "\r\nf 1 2 3\n");
+        }
     }
     const std::string good = text + "f 1 2 3";
     const std::string goodPath = dir.write("good.obj", good);
-    const ObjResult fromFile = loadObj(goodPath);
-    const ObjResult inMemory = parseObj(good, goodPath);
+    ObjResult fromFile, inMemory;
+    CHECK_EQ(what([&] {
+                 fromFile = loadObj(goodPath);
+                 inMemory = parseObj(good, goodPath);
+             }),
+             std::string("(no error)"));
     CHECK(fromFile.mesh.vertices == inMemory.mesh.vertices);
     CHECK(fromFile.mesh.faces == inMemory.mesh.faces);
     CHECK_EQ(fromFile.mesh.vertices.size(), std::size_t(vertices));
-    CHECK(fromFile.mesh.faces.back() == (std::array<int, 3>{0, 1, 2}));
+    CHECK(!fromFile.mesh.faces.empty() && fromFile.mesh.faces.back() == (std::array<int, 3>{0, 1, 2}));
 
     const std::string bad = text + "f 1 2 x\n";
     const std::string badPath = dir.write("bad.obj", bad);

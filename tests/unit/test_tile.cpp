@@ -141,6 +141,18 @@ TEST(merge_refuses_anything_but_one_complete_render) {
     CHECK(refused(otherCount));
 }
 
+TEST(merge_messages_cut_long_header_values) {
+    std::vector<TileFile> tiles{makeTile(4, 6, {0, 2}), makeTile(4, 6, {1, 2})};
+    tiles[1].settings = std::string(1000, 's');
+    const std::string cut = std::string("'").append(80, 's') + "...' (1000 characters)";
+    CHECK_THROWS(mergeTiles(tiles, {"a", "b"}), InputError, "b:3:1: error: the settings line " + cut + " does not match 'spp=1'");
+    const std::string header = encodeTile(makeTile(4, 6, {0, 2}));
+    std::string forged = header;
+    forged.replace(forged.find("size 4 6"), 8, "size 4 " + std::string(500, '9'));
+    CHECK_THROWS(decodeTile(forged, "f"), InputError, "the height must be an integer 1..268435456, not '99999");
+    CHECK_THROWS(decodeTile(forged, "f"), InputError, "...' (500 characters)");
+}
+
 TEST(a_forged_tile_count_is_refused_without_a_table_of_that_size) {
     // One row of a 2^28-row image: a 3-byte tile that claims 2^28 tiles.
     const int height = 1 << 28;
