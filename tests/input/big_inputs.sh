@@ -6,8 +6,13 @@
 # a 10 MB word; shorter long words are echoed cut to 80 characters. Each run
 # has a 200 MB address-space limit (a whole-file read fails it) and
 # `timeout 10`; its peak memory is checked when /usr/bin/time is there.
-# Usage: big_inputs.sh RAYCAST WORKDIR
+# With a third argument `sanitized`, neither memory check is made (a
+# sanitizer's shadow memory needs the address space and the resident pages).
+# Usage: big_inputs.sh RAYCAST WORKDIR [sanitized]
 source "$(dirname "$0")/setup.sh"
+sanitized=${3:-}
+address_limit_kb=200000
+[ "$sanitized" = sanitized ] && address_limit_kb=unlimited
 peak_limit_kb=65536
 
 # run NAME WANT_EXIT WANT_STDERR_PREFIX MAX_STDERR_BYTES ARGS...
@@ -15,8 +20,8 @@ run() {
     local name=$1 want_exit=$2 want=$3 max_bytes=$4
     shift 4
     local timer=()
-    [ -x /usr/bin/time ] && timer=(/usr/bin/time -f %M -o "$work/peak_kb")
-    (ulimit -v 200000 && exec timeout 10 "${timer[@]}" "$raycast" "$@") >/dev/null 2>"$work/stderr" </dev/null
+    [ -x /usr/bin/time ] && [ "$sanitized" != sanitized ] && timer=(/usr/bin/time -f %M -o "$work/peak_kb")
+    (ulimit -v "$address_limit_kb" && exec timeout 10 "${timer[@]}" "$raycast" "$@") >/dev/null 2>"$work/stderr" </dev/null
     local code=$?
     local bytes
     bytes=$(wc -c <"$work/stderr")
