@@ -262,6 +262,9 @@ private:
         throw InputError(FileLoc{fileName_, lineCount_ + 1, 1},
                          "line of more than " + std::to_string(kMaxLineLength) + " characters (not a text OBJ file?)");
     }
+    [[noreturn]] void failTooManyLines() const {
+        throw InputError(FileLoc{fileName_, lineCount_, 1}, "more lines than positions can count");
+    }
 
     std::string_view fileName_;
     int lineCount_ = 0;
@@ -292,7 +295,7 @@ std::size_t LineSplitter::feed(std::string_view text, bool atEnd, ObjParser& par
         }
         if (lineEnd - lineStart > kMaxLineLength) failTooLong();
         if (lineEnd == text.size() && !atEnd) break;  // unfinished
-        if (lineCount_ == std::numeric_limits<int>::max()) failTooLong();
+        if (lineCount_ == std::numeric_limits<int>::max()) failTooManyLines();
         parser.parseLine(text.substr(lineStart, lineEnd - lineStart), ++lineCount_);
         if (lineEnd == text.size()) return lineEnd;
         if (text[lineEnd] == '\r' && lineEnd + 1 == text.size()) afterCarriageReturn_ = true;

@@ -47,6 +47,8 @@ void Tokenizer::skipByteOrderMark() {
 }
 
 void Tokenizer::advance(int byte) {
+    if (line_ == std::numeric_limits<int>::max() || column_ == std::numeric_limits<int>::max())
+        throw InputError(FileLoc{fileName_, line_, column_}, "more lines or columns than positions can count");
     if (byte == '\n' || byte == '\r') {
         if (byte == '\r' || !afterCarriageReturn_) ++line_;
         column_ = 1;
