@@ -40,7 +40,6 @@ add_library(raycast_lib STATIC
   src/suggest.cpp
   src/tile.cpp
   src/tile_merge.cpp
-  src/input_file.cpp
   src/tokenizer.cpp
   src/transform.cpp
   src/triangle.cpp
