@@ -15,10 +15,16 @@ add_library(raycast_lib STATIC
   src/bmp.cpp
   src/bvh.cpp
   src/camera.cpp
+  src/checksum.cpp
+  src/deflate.cpp
   src/error.cpp
   src/group.cpp
+  src/huffman.cpp
   src/image.cpp
   src/image_diff.cpp
+  src/image_format.cpp
+  src/inflate.cpp
+  src/lz77.cpp
   src/mat4.cpp
   src/material.cpp
   src/memory.cpp
@@ -29,6 +35,9 @@ add_library(raycast_lib STATIC
   src/output_file.cpp
   src/parse_number.cpp
   src/plane.cpp
+  src/png.cpp
+  src/png_filter.cpp
+  src/ppm.cpp
   src/renderer.cpp
   src/sampler.cpp
   src/scene.cpp
