@@ -18,9 +18,9 @@
 #include <string_view>
 #include <vector>
 
-#include "raycast/bmp.h"
 #include "raycast/error.h"
 #include "raycast/image_diff.h"
+#include "raycast/image_format.h"
 #include "raycast/obj_loader.h"
 #include "raycast/output_file.h"
 #include "raycast/parse_number.h"
@@ -35,14 +35,16 @@ namespace {
 
 constexpr std::string_view kUsage =
     "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
-    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--stats] [--quiet]\n"
-    "               SCENE.txt OUT.bmp\n"
-    "       raycast merge OUT.bmp TILE...\n"
-    "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
+    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--format bmp|png|ppm]\n"
+    "               [--stats] [--quiet] SCENE.txt OUT\n"
+    "       raycast merge OUT TILE...\n"
+    "       raycast diff A B [--tolerance LEVELS] [--max-fraction F] [--out DIFF]\n"
     "       raycast --help | --version\n";
 
 constexpr std::string_view kHelp =
-    "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to a 24-bit BMP.\n"
+    "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to an image. Every\n"
+    "image written (OUT, --depth, --normals, merge's OUT, diff's --out) has the format of\n"
+    "its name's extension, in any case: .bmp (24-bit), .png (8-bit RGB) or .ppm (binary P6).\n"
     "\n"
     "  --threads N          render on N threads (default: all hardware threads); the image\n"
     "                       is the same for every N\n"
@@ -58,18 +60,22 @@ constexpr std::string_view kHelp =
     "                       at FAR and for misses (default: the range of the hits)\n"
     "  --normals FILE       also write |normal| per channel, black for misses\n"
     "  --tile K/N           render only band K (0..N-1, 0 at the top) of N equal row bands,\n"
-    "                       into a tile file for `raycast merge` instead of a BMP\n"
+    "                       into a tile file for `raycast merge` instead of an image (OUT\n"
+    "                       may then have any name)\n"
+    "  --format bmp|png|ppm the format of OUT when it is - (standard output); otherwise it\n"
+    "                       must agree with OUT's extension\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
     "  --version            show the version\n"
     "\n"
-    "diff compares two BMPs: it prints the largest and mean channel difference and the\n"
-    "share of pixels off by more than LEVELS (default 0); it exits 0 when that share is\n"
-    "at most F (default 0), 1 when not, 2 when an image cannot be read. --out writes a\n"
-    "picture of the difference: A in dim grey, offending pixels in red.\n"
+    "diff compares two images, each a BMP, PNG or PPM: it prints the largest and mean\n"
+    "channel difference and the share of pixels off by more than LEVELS (default 0); it\n"
+    "exits 0 when that share is at most F (default 0), 1 when not, 2 when an image cannot\n"
+    "be read. --out writes a picture of the difference: A in dim grey, offending pixels\n"
+    "in red.\n"
     "\n"
-    "merge assembles the tiles of one render into OUT.bmp, byte for byte the image of the\n"
+    "merge assembles the tiles of one render into OUT, pixel for pixel the image of the\n"
     "whole render; it refuses tiles that are missing, given twice, or from another scene,\n"
     "size or setting.\n"
     "\n"
@@ -114,10 +120,11 @@ int runDiff(const std::vector<std::string_view>& args) {
     }
     if (files.size() != 2) throw UsageFailure{"diff needs exactly two images"};
     if (!out.empty()) checkOutputPath(out);
+    const ImageFormat outFormat = out.empty() ? ImageFormat::Bmp : requireImageFormat(out);
     RgbImage a, b;
     try {
-        a = decodeBmp(readFile(files[0]), files[0]);
-        b = decodeBmp(readFile(files[1]), files[1]);
+        a = decodeImage(readFile(files[0]), files[0]);
+        b = decodeImage(readFile(files[1]), files[1]);
     } catch (const IoError& e) {
         std::cerr << "raycast diff: " << e.what() << '\n';
         return 2;
@@ -132,7 +139,7 @@ int runDiff(const std::vector<std::string_view>& args) {
               << "mean_difference: " << diff.meanDifference << '\n'
               << "pixels_over_tolerance: " << diff.pixelsOver << '\n'
               << "fraction_over_tolerance: " << diff.fractionOver << '\n';
-    if (!out.empty()) writeFileAtomically(out, encodeBmp(diff.picture));
+    if (!out.empty()) writeFileAtomically(out, encodeImage(diff.picture, outFormat));
     return diff.fractionOver <= maxFraction ? 0 : 1;
 }
 
@@ -142,10 +149,11 @@ int runMerge(const std::vector<std::string_view>& args) {
     for (const auto a : args)
         if (a.size() > 1 && a[0] == '-') throw UsageFailure{"unknown option '" + std::string(a) + "'"};
     checkOutputPath(out);
+    const ImageFormat format = requireImageFormat(out);
     std::vector<std::string> names(args.begin() + 1, args.end());
     std::vector<TileFile> tiles;
     for (const std::string& name : names) tiles.push_back(decodeTile(readFile(name), name));
-    writeFileAtomically(out, encodeBmp(mergeTiles(tiles, names)));
+    writeFileAtomically(out, encodeImage(mergeTiles(tiles, names), format));
     return 0;
 }
 
@@ -218,6 +226,7 @@ int runRender(const std::vector<std::string_view>& args) {
     bool depthRangeGiven = false;
     Real depthNear = 0, depthFar = 0;
     std::optional<TileSpec> tile;
+    std::optional<ImageFormat> format;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -260,6 +269,10 @@ int runRender(const std::vector<std::string_view>& args) {
             normalsPath = std::string(value());
         } else if (a == "--tile") {
             tile = parseTile(value());
+        } else if (a == "--format") {
+            const std::string_view v = value();
+            format = parseImageFormat(v);
+            if (!format) throw UsageFailure{"--format takes bmp, png or ppm, not '" + std::string(v) + "'"};
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -278,6 +291,10 @@ int runRender(const std::vector<std::string_view>& args) {
     checkOutputPath(outPath);
     if (!depthPath.empty()) checkOutputPath(depthPath);
     if (!normalsPath.empty()) checkOutputPath(normalsPath);
+    // A tile file has a format of its own, whatever its name.
+    const ImageFormat outFormat = tile ? ImageFormat::Bmp : outputFormat(outPath, format);
+    const ImageFormat depthFormat = depthPath.empty() ? ImageFormat::Bmp : requireImageFormat(depthPath);
+    const ImageFormat normalsFormat = normalsPath.empty() ? ImageFormat::Bmp : requireImageFormat(normalsPath);
 
     // An unreadable scene is a misuse too: the usage follows the message.
     const auto readScene = [&] {
@@ -329,7 +346,7 @@ int runRender(const std::vector<std::string_view>& args) {
                                 scene.camera.width(), scene.camera.height(), *tile, image};
         writeFileAtomically(outPath, encodeTile(tileFile));
     } else {
-        writeFileAtomically(outPath, encodeBmp(image));
+        writeFileAtomically(outPath, encodeImage(image, outFormat));
     }
     if (!depthPath.empty()) {
         if (!depthRangeGiven) {
@@ -341,9 +358,9 @@ int runRender(const std::vector<std::string_view>& args) {
                     depthFar = std::max(depthFar, t);
                 }
         }
-        writeFileAtomically(depthPath, encodeBmp(depthImage(hits, image.width, image.height, depthNear, depthFar)));
+        writeFileAtomically(depthPath, encodeImage(depthImage(hits, image.width, image.height, depthNear, depthFar), depthFormat));
     }
-    if (!normalsPath.empty()) writeFileAtomically(normalsPath, encodeBmp(normalImage(hits, image.width, image.height)));
+    if (!normalsPath.empty()) writeFileAtomically(normalsPath, encodeImage(normalImage(hits, image.width, image.height), normalsFormat));
     const double writeSeconds = secondsSince(writeStart);
 
     if (stats) {
