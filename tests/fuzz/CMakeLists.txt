@@ -12,7 +12,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "fuzzer-no-link")
                   "the library will not be instrumented (no coverage feedback, no sanitizers inside it)")
 endif()
 
-foreach(target fuzz_scene fuzz_obj fuzz_tile)
+foreach(target fuzz_scene fuzz_obj fuzz_tile fuzz_png)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE raycast_lib)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

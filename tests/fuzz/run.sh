@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # Fuzzes the scene parser (with a tiny render and a BVH-versus-brute-force
-# check), the OBJ parser and the tile file reader of `raycast merge` with libFuzzer, AddressSanitizer and
+# check), the OBJ parser, the tile file reader of `raycast merge` and the PNG/PPM readers
+# of `raycast diff` (with the zlib encoder and inflater) with libFuzzer, AddressSanitizer and
 # UndefinedBehaviorSanitizer.
 #
 #   tests/fuzz/run.sh [SECONDS]      # SECONDS per target, default 60
 #
 # 1. configures build-fuzz with clang++ and the sanitizer flags, builds
-#    fuzz_scene, fuzz_obj and fuzz_tile;
-# 2. replays every input in tests/fuzz/regressions/{scene,obj,tile}/ (stops with
+#    fuzz_scene, fuzz_obj, fuzz_tile and fuzz_png;
+# 2. replays every input in tests/fuzz/regressions/{scene,obj,tile,png}/ (stops with
 #    status 1 if one still fails, unless RAYCAST_FUZZ_KEEP_GOING=1);
 # 3. seeds build-fuzz/corpus/{scene,obj} from testcases/ and tests/malformed/,
-#    build-fuzz/corpus/tile from tests/fuzz/seeds/tile/
+#    build-fuzz/corpus/tile and png from tests/fuzz/seeds/tile/ and png/
 #    (the corpora are kept and grow from run to run);
 # 4. runs each target for SECONDS seconds, one process at a time, from an empty
 #    temporary working directory. Findings go to build-fuzz/artifacts/{scene,obj,tile}/;
@@ -45,7 +46,7 @@ echo "== configure and build $build ($cxx)"
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
       -DRAYCAST_FUZZ=ON -DBUILD_TESTING=OFF >/dev/null
-cmake --build "$build" -j"$jobs" --target fuzz_scene fuzz_obj fuzz_tile
+cmake --build "$build" -j"$jobs" --target fuzz_scene fuzz_obj fuzz_tile fuzz_png
 
 # Every run of a target happens in a fresh empty folder: fuzzed scenes can name
 # relative obj_file paths, which the parser also looks up in the working directory.
@@ -70,7 +71,7 @@ fi
 
 echo "== replay tests/fuzz/regressions"
 regression_failures=0
-for target in scene obj tile; do
+for target in scene obj tile png; do
   shopt -s nullglob
   inputs=("$fuzz_src/regressions/$target"/*)
   shopt -u nullglob
@@ -91,13 +92,14 @@ if [[ $regression_failures -gt 0 && ${RAYCAST_FUZZ_KEEP_GOING:-0} != 1 ]]; then
 fi
 
 echo "== seed corpora"
-mkdir -p "$build"/corpus/{scene,obj,tile} "$build"/artifacts/{scene,obj,tile}
+mkdir -p "$build"/corpus/{scene,obj,tile,png} "$build"/artifacts/{scene,obj,tile,png}
 cp -f "$root"/testcases/*.txt "$root"/tests/malformed/*.txt "$build/corpus/scene/"
 cp -f "$root"/testcases/mesh/*.obj "$root"/tests/malformed/mesh/*.obj "$build/corpus/obj/"
 cp -f "$fuzz_src"/seeds/tile/*.tile "$build/corpus/tile/"
+cp -f "$fuzz_src"/seeds/png/* "$build/corpus/png/"
 
 status=$([[ $regression_failures -gt 0 ]] && echo 1 || echo 0)
-for target in scene obj tile; do
+for target in scene obj tile png; do
   echo "== fuzz_$target for $seconds s"
   dict=()
   [[ -f $fuzz_src/$target.dict ]] && dict=(-dict="$fuzz_src/$target.dict")
