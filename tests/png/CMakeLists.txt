@@ -20,3 +20,16 @@ add_test(NAME png.hostile
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${CMAKE_CURRENT_SOURCE_DIR}/hostile.py
           $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR} ${memory_limit})
 set_tests_properties(png.hostile PROPERTIES SKIP_RETURN_CODE 77)
+
+# README's gallery (tests/golden/make_gallery.sh) holds the goldens' pixels.
+foreach(scene ${course_scenes})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME png.gallery.${name}
+    COMMAND $<TARGET_FILE:raycast> diff ${PROJECT_SOURCE_DIR}/tests/golden/png/${name}.png
+            ${PROJECT_SOURCE_DIR}/tests/golden/${name}.bmp)
+endforeach()
+
+# OUT, --depth, --normals, merge's OUT and diff --out each follow their extension.
+add_test(NAME png.every_output
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/every_output.sh $<TARGET_FILE:raycast>
+          ${PROJECT_SOURCE_DIR}/testcases/scene03_sphere.txt ${CMAKE_CURRENT_BINARY_DIR})
