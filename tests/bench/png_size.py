@@ -4,11 +4,15 @@
 Renders the 7 course testcases (testcases/scene0[1-7]*.txt) and the bunny
 bench scene at 1920x1080 to PNG and to BMP, and compares
 
-  * the PNG's size with what libpng gives at its default level: ImageMagick's
-    `convert x.bmp x.png` (libpng, zlib level 6 with libpng's adaptive filter
-    choice) when a real ImageMagick is installed, and always Python's zlib at
-    level 6 over the very rows raycast filtered (the same filter choice, so
-    that column isolates the DEFLATE encoder);
+  * the PNG's size with what libpng gives at its default level: always
+    Python's zlib at level 6 over the very rows raycast filtered (the same
+    filter choice, so that column isolates the DEFLATE encoder), and, when a
+    real ImageMagick is installed, `convert x.bmp -strip PNG24:x.png` (libpng
+    writing 8-bit RGB as raycast does: zlib level 6, libpng's filter choice)
+    and plain `convert x.bmp -strip x.png` (which writes a palette image
+    when there are at most 256 colours; raycast writes RGB only); and whether
+    ImageMagick reads raycast's PNG back to the BMP's pixels (`convert
+    x.png y.bmp`, then `raycast diff y.bmp x.bmp`);
   * the encode time (--stats write_s of the PNG run minus that of the BMP run,
     medians of RUNS runs) with the render time (render_s).
 
@@ -57,9 +61,9 @@ def main():
     scenes.append(os.path.join(bench, 'bench_bunny.txt'))
     convert = real_imagemagick()
     folder = tempfile.mkdtemp()
-    print('| scene | pixels | raycast PNG | zlib -6, same filters | ratio | libpng (convert) | ratio '
-          '| encode s | render s |')
-    print('|---|---:|---:|---:|---:|---:|---:|---:|---:|')
+    print('| scene | pixels | raycast PNG | zlib -6, same filters | ratio | libpng RGB | ratio '
+          '| convert default | ratio | ImageMagick reads | encode s | render s |')
+    print('|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|')
     try:
         for scene in scenes:
             name = os.path.basename(scene)[:-4]
@@ -74,15 +78,20 @@ def main():
             rows = zlib.decompress(b''.join(d for k, d, _ in pngutil.chunks(data) if k == b'IDAT'))
             overhead = 8 + 25 + 12 + 12  # signature, IHDR, one IDAT's frame, IEND
             reference = overhead + len(zlib.compress(rows, 6))
-            libpng = ratio_libpng = '-'
+            magick = ['-', '-', '-', '-', '-']
             if convert:
-                ref = os.path.join(folder, name + '.im.png')
-                subprocess.run([convert, bmp, '-strip', ref], check=True)
-                libpng = os.path.getsize(ref)
-                ratio_libpng = '%.2f' % (len(data) / libpng)
-            print('| %s | %dx%d | %d | %d | %.2f | %s | %s | %.3f | %.3f |' %
-                  (name, width, height, len(data), reference, len(data) / reference, libpng, ratio_libpng,
-                   encode, render))
+                back = os.path.join(folder, name + '.back.bmp')
+                subprocess.run([convert, png, back], check=True)
+                same = subprocess.run([raycast, 'diff', back, bmp], capture_output=True).returncode == 0
+                magick[4] = 'same pixels' if same else 'DIFFERENT'
+
+                for k, prefix in enumerate(('PNG24:', '')):
+                    ref = os.path.join(folder, name + '.im.png')
+                    subprocess.run([convert, bmp, '-strip', prefix + ref], check=True)
+                    magick[2 * k:2 * k + 2] = [os.path.getsize(ref), '%.2f' % (len(data) / os.path.getsize(ref))]
+            print('| %s | %dx%d | %d | %d | %.2f | %s | %s | %s | %s | %s | %.3f | %.3f |' %
+                  ((name, width, height, len(data), reference, len(data) / reference) + tuple(magick) +
+                   (encode, render)))
     finally:
         shutil.rmtree(folder)
 
