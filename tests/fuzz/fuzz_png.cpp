@@ -1,5 +1,7 @@
 // libFuzzer target: the buffer is an image file for `raycast diff` (decoded as
-// PNG, then as PPM), and also data for the zlib encoder and inflater.
+// PNG, once more as PNG with every chunk's CRC made right, so that mutations
+// get past the CRCs into the header and the zlib stream, then as PPM), and
+// also data for the zlib encoder and inflater.
 //
 // raycast::IoError is the expected answer to a bad file; any other
 // exception, a sanitizer report, a crash, a leak or a timeout (the inflater
@@ -10,8 +12,10 @@
 // __builtin_trap().
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 
+#include "raycast/checksum.h"
 #include "raycast/deflate.h"
 #include "raycast/error.h"
 #include "raycast/image_format.h"
@@ -33,6 +37,20 @@ void checkImage(const RgbImage& image) {
     }
 }
 
+// The bytes with the CRC of each whole chunk after the signature recomputed.
+std::string withRightCrcs(std::string_view bytes) {
+    std::string out(bytes);
+    for (std::size_t at = 8; at + 12 <= out.size();) {
+        const std::size_t length = std::size_t(std::uint8_t(out[at])) << 24 | std::size_t(std::uint8_t(out[at + 1])) << 16 |
+                                   std::size_t(std::uint8_t(out[at + 2])) << 8 | std::uint8_t(out[at + 3]);
+        if (length > out.size() - at - 12) break;
+        const std::uint32_t crc = raycast::crc32(std::string_view(out).substr(at + 4, 4 + length));
+        for (int i = 0; i < 4; ++i) out[at + 8 + length + i] = static_cast<char>(crc >> (24 - 8 * i));
+        at += 12 + length;
+    }
+    return out;
+}
+
 template <typename Decode>
 void tryDecode(Decode decode, std::string_view bytes) {
     try {
@@ -46,6 +64,7 @@ void tryDecode(Decode decode, std::string_view bytes) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string_view bytes(reinterpret_cast<const char*>(data), size);
     tryDecode(raycast::decodePng, bytes);
+    tryDecode(raycast::decodePng, withRightCrcs(bytes));
     tryDecode(raycast::decodePpm, bytes);
     // The raw inflater, on the buffer after a 2-byte zlib header that passes its check.
     try {
