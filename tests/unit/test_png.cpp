@@ -248,6 +248,13 @@ TEST(image_format_follows_the_extension) {
     CHECK(parseImageFormat("ppm") == ImageFormat::Ppm);
     CHECK(!parseImageFormat("jpeg"));
     CHECK_THROWS(requireImageFormat("out.jpg"), UsageError, ".bmp, .png or .ppm");
+    // "-" (standard output) takes --format, BMP without it; a file name must agree with it.
+    CHECK(outputFormat("-", std::nullopt) == ImageFormat::Bmp);
+    CHECK(outputFormat("-", ImageFormat::Ppm) == ImageFormat::Ppm);
+    CHECK(outputFormat("a.PNG", std::nullopt) == ImageFormat::Png);
+    CHECK(outputFormat("a.png", ImageFormat::Png) == ImageFormat::Png);
+    CHECK_THROWS(outputFormat("a.png", ImageFormat::Bmp), UsageError, "--format contradicts the extension of 'a.png'");
+    CHECK_THROWS(outputFormat("a", ImageFormat::Png), UsageError, "name it .bmp, .png or .ppm");
     std::mt19937 rng(29);
     const RgbImage img = makeImage(3, 2, false, rng);
     for (const ImageFormat f : {ImageFormat::Bmp, ImageFormat::Png, ImageFormat::Ppm})
