@@ -15,11 +15,17 @@ add_library(raycast_lib STATIC
   src/bmp.cpp
   src/bvh.cpp
   src/camera.cpp
+  src/checksum.cpp
+  src/deflate.cpp
   src/error.cpp
   src/file_reader.cpp
   src/group.cpp
+  src/huffman.cpp
   src/image.cpp
   src/image_diff.cpp
+  src/image_format.cpp
+  src/inflate.cpp
+  src/lz77.cpp
   src/mat4.cpp
   src/material.cpp
   src/memory.cpp
@@ -31,6 +37,9 @@ add_library(raycast_lib STATIC
   src/signal_cleanup.cpp
   src/parse_number.cpp
   src/plane.cpp
+  src/png.cpp
+  src/png_filter.cpp
+  src/ppm.cpp
   src/renderer.cpp
   src/sampler.cpp
   src/scene.cpp

@@ -261,6 +261,8 @@ void OutputSet::refuseInput(const std::string& path, const std::string& what) co
                              ": refusing to overwrite an input (name another output)");
 }
 
+bool OutputSet::isStream(std::size_t k) const { return outputs_.at(k)->stream; }
+
 void OutputSet::stage(std::size_t k, std::string_view bytes) {
     Output& out = *outputs_.at(k);
     if (out.stream) {

@@ -36,6 +36,9 @@ public:
     // the run that `what` describes ("the scene file").
     void refuseInput(const std::string& path, const std::string& what) const;
 
+    // Output k is written into as a stream ("-", a FIFO, a device).
+    bool isStream(std::size_t k) const;
+
     // The complete content of output k: written to its temporary file now,
     // or kept for a stream until commit.
     void stage(std::size_t k, std::string_view bytes);

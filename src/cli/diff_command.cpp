@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "raycast/bmp.h"
+#include "raycast/image_format.h"
 #include "raycast/error.h"
 #include "raycast/image_diff.h"
 #include "raycast/obj_loader.h"
@@ -21,16 +21,16 @@ struct DiffRequest {
 Command makeDiffCommand(DiffRequest& d) {
     return Command{
         "diff",
-        "A.bmp B.bmp",
+        "A B",
         {
             {"--tolerance", "LEVELS", 1, {}, "a channel may differ by this many levels (default 0)",
              [&d](const Args& v) { d.tolerance = intValue("--tolerance", v[0], 0, 255, "a level 0..255"); }},
             {"--max-fraction", "F", 1, {}, "the share of pixels that may differ more (default 0)",
              [&d](const Args& v) { d.maxFraction = realValue("--max-fraction", v[0], 0, 1, "a number in 0..1"); }},
-            {"--out", "DIFF.bmp", 1, {}, "write a picture of the difference: A in dim grey,\noffending pixels in red",
+            {"--out", "DIFF", 1, {}, "write a picture of the difference: A in dim grey,\noffending pixels in red",
              [&d](const Args& v) { d.out = std::string(v[0]); }},
         },
-        "Prints the largest and mean channel difference and the share of pixels off by more\n"
+        "A and B are BMP, PNG or PPM images. Prints the largest and mean channel difference and the share of pixels off by more\n"
         "than LEVELS; exits 0 when that share is at most F, 1 when not (or the sizes differ),\n"
         "2 when an image cannot be read.\n"};
 }
@@ -38,7 +38,7 @@ Command makeDiffCommand(DiffRequest& d) {
 // An image that cannot be read is exit 2 for diff (as for the usage).
 RgbImage readImage(const std::string& path) {
     try {
-        return decodeBmp(readFile(path), path);
+        return decodeImage(readFile(path), path);
     } catch (const IoError& e) {
         throw CommandFailure{std::string("raycast diff: ") + e.what(), static_cast<int>(ExitCode::Usage)};
     }
@@ -57,10 +57,12 @@ int runDiff(const Args& args) {
     const Args files = parseOptions(makeDiffCommand(d), args);
     if (files.size() != 2) throw UsageFailure{"diff needs exactly two images"};
     OutputSet outputs;
+    ImageFormat outFormat = ImageFormat::Bmp;
     if (!d.out.empty()) {
         outputs.add(d.out, "--out");
         outputs.refuseInput(std::string(files[0]), "image A");
         outputs.refuseInput(std::string(files[1]), "image B");
+        outFormat = outputFormat(d.out, std::nullopt, outputs.isStream(0));
     }
     setStage("reading the images");
     const RgbImage a = readImage(std::string(files[0]));
@@ -77,7 +79,7 @@ int runDiff(const Args& args) {
               << "fraction_over_tolerance: " << diff.fractionOver << '\n';
     if (!d.out.empty()) {
         setStage("writing the difference picture");
-        outputs.stage(0, encodeBmp(diff.picture));
+        outputs.stage(0, encodeImage(diff.picture, outFormat));
         outputs.commit();
     }
     return diff.fractionOver <= d.maxFraction ? 0 : static_cast<int>(ExitCode::Mismatch);

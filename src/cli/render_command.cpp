@@ -16,7 +16,7 @@
 
 #include "commands.h"
 #include "progress_bar.h"
-#include "raycast/bmp.h"
+#include "raycast/image_format.h"
 #include "raycast/error.h"
 #include "raycast/obj_loader.h"
 #include "raycast/output_set.h"
@@ -41,6 +41,7 @@ struct RenderRequest {
     std::string depthPath, normalsPath;
     std::optional<std::pair<Real, Real>> depthRange;
     std::optional<TileSpec> tile;
+    std::optional<ImageFormat> format;  // --format, for OUT '-'
 };
 
 TileSpec parseTile(std::string_view v) {
@@ -73,7 +74,7 @@ void parseSize(RenderRequest& r, const Args& v) {
 Command makeRenderCommand(RenderRequest& r) {
     return Command{
         "",
-        "SCENE.txt OUT.bmp|-",
+        "SCENE.txt OUT",
         {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
@@ -100,14 +101,21 @@ Command makeRenderCommand(RenderRequest& r) {
              }},
             {"--normals", "FILE", 1, {}, "also write |normal| per channel, black for misses",
              [&r](const Args& v) { r.normalsPath = std::string(v[0]); }},
-            {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of a BMP",
+            {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of an image (OUT\nmay then have any name)",
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
+            {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, which has no extension (default\nbmp); for any other name it must agree with the extension",
+             [&r](const Args& v) {
+                 r.format = parseImageFormat(v[0]);
+                 if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not '" + std::string(v[0]) + "'"};
+             }},
             {"--stats", "", 0, {}, "print timings and counts to stderr, one 'key: value' per line\n(also with --quiet)",
              [&r](const Args&) { r.stats = true; }},
             {"--quiet", "", 0, {}, "print no warnings and no progress bar (errors, and the figures\nof --stats, still)",
              [&r](const Args&) { r.quiet = true; }},
         },
-        "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to a 24-bit BMP.\n"
+        "Renders a scene in the MIT 6.837 / Tsinghua PA1 ray caster format to an image. Every\n"
+        "image written (OUT, --depth, --normals, merge's OUT, diff's --out) has the format of\n"
+        "its name's extension, in any case: .bmp (24-bit), .png (8-bit RGB) or .ppm (binary P6).\n"
         "OUT '-' is standard output. No output may be an input or another output; all are\n"
         "written to temporary files and renamed into place together once complete.\n"
         "\n"
@@ -201,9 +209,11 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
 }
 
 // The outputs of the request, checked before any work (OutputSet).
+// and the format of each, from its name (or --format for a stream).
 struct PlannedOutputs {
     OutputSet set;
     std::size_t out = 0, depth = 0, normals = 0;
+    ImageFormat outFormat = ImageFormat::Bmp, depthFormat = ImageFormat::Bmp, normalsFormat = ImageFormat::Bmp;
 };
 
 void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
@@ -213,6 +223,16 @@ void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
     p.set.refuseInput(r.scenePath, "the scene file");
 }
 
+// After the scene is read, so that an output that is one of its meshes is
+// named as such, and before the render.
+void chooseFormats(const RenderRequest& r, PlannedOutputs& p) {
+    // A tile file has a format of its own, whatever its name.
+    if (!r.tile) p.outFormat = outputFormat(r.outPath, r.format, p.set.isStream(p.out));
+    if (!r.depthPath.empty()) p.depthFormat = outputFormat(r.depthPath, std::nullopt, p.set.isStream(p.depth));
+    if (!r.normalsPath.empty())
+        p.normalsFormat = outputFormat(r.normalsPath, std::nullopt, p.set.isStream(p.normals));
+}
+
 void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& image, const PixelHits& hits,
                  PlannedOutputs& p) {
     if (r.tile) {
@@ -220,13 +240,14 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
                                 scene.camera.height(), *r.tile};
         p.set.stage(p.out, encodeTile(header, image));
     } else {
-        p.set.stage(p.out, encodeBmp(image));
+        p.set.stage(p.out, encodeImage(image, p.outFormat));
     }
     if (!r.depthPath.empty()) {
         const auto [nearest, farthest] = r.depthRange ? *r.depthRange : depthRangeOf(hits);
-        p.set.stage(p.depth, encodeBmp(depthImage(hits, image.width, image.height, nearest, farthest)));
+        p.set.stage(p.depth, encodeImage(depthImage(hits, image.width, image.height, nearest, farthest), p.depthFormat));
     }
-    if (!r.normalsPath.empty()) p.set.stage(p.normals, encodeBmp(normalImage(hits, image.width, image.height)));
+    if (!r.normalsPath.empty())
+        p.set.stage(p.normals, encodeImage(normalImage(hits, image.width, image.height), p.normalsFormat));
     p.set.commit();
 }
 
@@ -247,6 +268,7 @@ int runRender(const Args& args) {
 
     setStage("parsing the scene");
     const Scene scene = loadRequestedScene(r, outputs.set);
+    chooseFormats(r, outputs);
     t.parse = secondsSince(start);
 
     setStage("building the BVH");
