@@ -16,6 +16,9 @@ add_library(raycast_lib STATIC
   src/bvh.cpp
   src/camera.cpp
   src/error.cpp
+  src/explain.cpp
+  src/explain_command.cpp
+  src/explain_format.cpp
   src/group.cpp
   src/image.cpp
   src/image_diff.cpp

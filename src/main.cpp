@@ -20,6 +20,7 @@
 
 #include "raycast/bmp.h"
 #include "raycast/error.h"
+#include "raycast/explain_command.h"
 #include "raycast/image_diff.h"
 #include "raycast/obj_loader.h"
 #include "raycast/output_set.h"
@@ -404,6 +405,7 @@ int main(int argc, char** argv) {
         }
         if (!args.empty() && args[0] == "diff") return runDiff({args.begin() + 1, args.end()});
         if (!args.empty() && args[0] == "merge") return runMerge({args.begin() + 1, args.end()});
+        if (!args.empty() && args[0] == "explain") return runExplain({args.begin() + 1, args.end()});
         return runRender(args);
     } catch (const UsageFailure& e) {
         std::cerr << "raycast: error: " << e.message << '\n' << kUsage;

@@ -165,7 +165,7 @@ bool isIgnored(std::string_view keyword) {
 
 }  // namespace
 
-ObjResult parseObj(std::string_view text, std::string_view fileName) {
+ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines) {
     ObjResult result;
     auto& vertices = result.mesh.vertices;
     auto& faces = result.mesh.faces;
@@ -189,6 +189,7 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
             while (lineEnd < text.size() && text[lineEnd] != '\n' && text[lineEnd] != '\r') ++lineEnd;
         }
         const std::string_view line = text.substr(lineStart, lineEnd - lineStart);
+        if (faceLines) faceLines->resize(faces.size(), lineNumber - 1);
         // "\r\n" is one line end, and so is a lone '\r' or '\n'.
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);
 
@@ -227,6 +228,7 @@ ObjResult parseObj(std::string_view text, std::string_view fileName) {
             reader.fail("unknown OBJ statement '" + std::string(keyword) + "'");
         }
     }
+    if (faceLines) faceLines->resize(faces.size(), lineNumber);
     if (faces.empty())
         throw InputError(FileLoc{fileName, lineNumber > 0 ? lineNumber : 1, 1},
                          result.degenerateFaces > 0 ? "mesh has only degenerate (zero-area) faces"

@@ -18,9 +18,11 @@ namespace {
 
 constexpr int kBlockSize = 32;
 
-// The camera rows a render covers: options.rows, or all of them.
-RowRange renderedRows(const Scene& scene, const RenderOptions& options) {
-    return options.rows.value_or(RowRange{0, scene.camera.height()});
+// The camera pixels a render covers: options.crop, options.rows, or all of them.
+PixelRect renderedRect(const Scene& scene, const RenderOptions& options) {
+    if (options.crop) return *options.crop;
+    const RowRange rows = options.rows.value_or(RowRange{0, scene.camera.height()});
+    return {0, rows.begin, scene.camera.width(), rows.end};
 }
 
 }  // namespace
@@ -51,15 +53,15 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 }
 
 // Calls store(i, j, colour, hit of the first sample) once for every pixel of
-// `options.rows`, from `options.threads` threads; j counts from the first row.
+// renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
 // Within a block, rectangles of pixels are traced as packets (ray_packet.h),
 // two side by side at a time (Object3D::intersectPacketPair), sample by
 // sample; each pixel's samples are averaged in sample order, as a pixel
 // traced alone would average them.
 template <typename Store>
 void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
-    const RowRange rows = renderedRows(scene, options);
-    const int width = scene.camera.width(), height = rows.size();
+    const PixelRect rect = renderedRect(scene, options);
+    const int width = rect.width(), height = rect.height();
     const int blocksX = (width + kBlockSize - 1) / kBlockSize;
     const int blocksY = (height + kBlockSize - 1) / kBlockSize;
     const int blocks = blocksX * blocksY;
@@ -75,7 +77,7 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     // stack slots lie just below it, and a line it keeps writing, read by the
     // other core for every packet, cost a paired-packet renderer +20% on two
     // threads here.
-    const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rows, width, height, blocksX, blocks,
+    const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rect, width, height, blocksX, blocks,
                        sampler](auto&& afterBlock) {
         const PerspectiveCamera& camera = scene.camera;
         // The pixels of N (1 or 2) packets side by side from (x0, y0): lane k
@@ -97,12 +99,14 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                 for (int p = 0; p < N; ++p) {
                     Real x[kPacketSize], y[kPacketSize];
                     for (int k = 0; k < kPacketSize; ++k) {
-                        const int i = column(p, k), j = rows.begin + y0 + k / kPacketWidth;
-                        // One sample is the course's ray through (i, j): offsets 0, exactly.
-                        Real dx = 0, dy = 0;
-                        if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) sampler.offset(i, j, s, dx, dy);
-                        x[k] = i + dx;
-                        y[k] = j + dy;
+                        const int i = rect.x0 + column(p, k), j = rect.y0 + y0 + k / kPacketWidth;
+                        // Lanes outside the block trace (i, j) and are not stored.
+                        if ((pair.lanes[p] >> k) & 1u) {
+                            sampler.position(i, j, s, x[k], y[k]);
+                        } else {
+                            x[k] = i;
+                            y[k] = j;
+                        }
                     }
                     camera.generatePacket(x, y, pair.packets[p]);
                 }
@@ -119,10 +123,7 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                         const int k = std::countr_zero(rest);
                         const Vec3 sample = (found[p] >> k) & 1u ? shade(scene, pair.packets[p].rays[k], hits[p][k])
                                                                  : scene.background;
-                        // A running mean, m += (x - m) / k: equal samples give exactly
-                        // that sample (a sum then a division drifts by an ulp, which
-                        // truncating quantization can turn into a level).
-                        const Vec3 sofar = s == 0 ? sample : mean[p][k] + (sample - mean[p][k]) / Real(s + 1);
+                        const Vec3 sofar = runningMean(mean[p][k], sample, s);
                         if (s + 1 < samples)
                             mean[p][k] = sofar;
                         else
@@ -168,13 +169,15 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
 }
 
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
-    Image image(scene.camera.width(), renderedRows(scene, options).size());
+    const PixelRect rect = renderedRect(scene, options);
+    Image image(rect.width(), rect.height());
     renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
     return image;
 }
 
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
-    RgbImage image{scene.camera.width(), renderedRows(scene, options).size(), {}};
+    const PixelRect rect = renderedRect(scene, options);
+    RgbImage image{rect.width(), rect.height(), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
     image.rgb.resize(bytes);
     if (hits) {

@@ -83,6 +83,7 @@ Scene SceneParser::parse() {
             parseMaterials();
         } else if (block.text == "Group") {
             group = parseGroup(1);
+            provenance_.objects[group.get()].keyword = {block.loc.line, block.loc.column};
         } else {
             throw InputError(block.loc, "unknown top-level block " + inQuotes(block.text) +
                                             " (expected PerspectiveCamera, Lights, Background, Materials or Group)");
@@ -98,7 +99,8 @@ Scene SceneParser::parse() {
                                       std::to_string(materials_.size()) + " materials)");
     std::vector<std::string> sources{std::string(tokens_.fileName())};
     sources.insert(sources.end(), meshFiles_.begin(), meshFiles_.end());
-    return Scene{*camera, std::move(lights_), background_, std::move(materials_), std::move(group), std::move(sources)};
+    return Scene{*camera, std::move(lights_), background_, std::move(materials_), std::move(group),
+                 std::move(sources), std::move(provenance_)};
 }
 
 PerspectiveCamera SceneParser::parseCamera() {
@@ -170,6 +172,7 @@ void SceneParser::parseLights() {
             return true;
         });
         requireFields(seen, {where, "color"}, kind.text, kind.loc);
+        provenance_.lights.push_back({kind.loc.line, kind.loc.column});
         if (directional) {
             if (vector == Vec3{}) throw InputError(vectorLoc, "light direction is zero");
             lights_.push_back(std::make_unique<DirectionalLight>(vector, color));
@@ -184,6 +187,8 @@ void SceneParser::parseLights() {
 }
 
 void SceneParser::parseBackground() {
+    const FileLoc loc = tokens_.peek().loc;
+    provenance_.background = {loc.line, loc.column};
     parseFields(tokens_, "Background", [&](std::string_view name) {
         if (name != "color") return false;
         background_ = tokens_.readVec3("color");
@@ -220,6 +225,7 @@ void SceneParser::parseMaterials() {
             return true;
         });
         materials_.push_back(material);
+        provenance_.materials.push_back({kind.loc.line, kind.loc.column});
     }
     if (static_cast<int>(materials_.size()) != expected)
         throw InputError(tokens_.peek().loc, "numMaterials is " + std::to_string(expected) + " but " +
@@ -260,11 +266,13 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
     if (depth >= kMaxNesting)
         throw InputError(keyword.loc, "Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
     const std::string_view kind = keyword.text;
-    if (kind == "Group") return parseGroup(depth + 1);
-    if (kind == "Transform") return parseTransform(keyword, depth + 1);
+    if (kind == "Group") return located(parseGroup(depth + 1), keyword);
+    if (kind == "Transform") return located(parseTransform(keyword, depth + 1), keyword);
     if (kind == "TriangleMesh") {
         const int material = materialFor(keyword);
-        return std::make_unique<Mesh>(parseMesh(keyword), material);
+        ObjectOrigin origin;
+        auto mesh = parseMesh(keyword, origin);
+        return located(std::make_unique<Mesh>(std::move(mesh), material), keyword, std::move(origin));
     }
     if (kind == "Sphere") {
         const int material = materialFor(keyword);
@@ -284,7 +292,7 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
         });
         requireFields(seen, {"center", "radius"}, kind, keyword.loc);
         if (!(radius > 0)) throw InputError(radiusLoc, "sphere radius must be positive");
-        return std::make_unique<Sphere>(center, radius, material);
+        return located(std::make_unique<Sphere>(center, radius, material), keyword);
     }
     if (kind == "Plane") {
         const int material = materialFor(keyword);
@@ -304,7 +312,7 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
         });
         requireFields(seen, {"normal", "offset"}, kind, keyword.loc);
         if (normal == Vec3{}) throw InputError(normalLoc, "plane normal is zero");
-        return std::make_unique<Plane>(normal, offset, material);
+        return located(std::make_unique<Plane>(normal, offset, material), keyword);
     }
     if (kind == "Triangle") {
         const int material = materialFor(keyword);
@@ -320,10 +328,17 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
         requireFields(seen, {"vertex0", "vertex1", "vertex2"}, kind, keyword.loc);
         if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{})
             throw InputError(keyword.loc, "triangle has zero area");
-        return std::make_unique<Triangle>(v[0], v[1], v[2], material);
+        return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
     }
     throw InputError(keyword.loc, "unknown object " + inQuotes(kind) +
                                       " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)");
+}
+
+std::unique_ptr<Object3D> SceneParser::located(std::unique_ptr<Object3D> object, const Token& keyword,
+                                                ObjectOrigin origin) {
+    origin.keyword = {keyword.loc.line, keyword.loc.column};
+    provenance_.objects.emplace(object.get(), std::move(origin));
+    return object;
 }
 
 std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int depth) {
@@ -376,7 +391,7 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
     }
 }
 
-std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword) {
+std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, ObjectOrigin& origin) {
     std::filesystem::path file;
     FileLoc fileLoc;
     const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
@@ -387,6 +402,7 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword) {
         return true;
     });
     requireFields(seen, {"obj_file"}, "TriangleMesh", keyword.loc);
+    origin.meshName = file.string();
     // Next to the scene file first, then the working directory, so the course's
     // `obj_file mesh/cube.obj` works from its own folder and from anywhere else.
     std::error_code ec;
@@ -400,6 +416,7 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword) {
                                       (file.is_relative() ? " beside the scene (" + inQuotes(resolved.string()) +
                                                                 ") or in the working directory"
                                                           : ""));
+    origin.meshPath = resolved.string();
     const auto identity = fileIdentity(resolved);
     if (identity)
         if (const auto cached = meshesByFile_.find(*identity); cached != meshesByFile_.end()) return cached->second;

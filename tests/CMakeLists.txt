@@ -20,6 +20,7 @@ add_test(NAME signal.interrupt
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
 add_subdirectory(stability)
 add_subdirectory(tiles)
+add_subdirectory(explain)
 
 # Out of memory is a clear error (tests/oom). Sanitizer builds reserve vast
 # address ranges of their own, which an address-space limit would break.

@@ -18,6 +18,13 @@ public:
     // order, lane by lane in the vector unit, so the very same bits.
     void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
 
+    // The basis and focal length the rays are made of (camera.h's header).
+    const Vec3& center() const { return center_; }
+    const Vec3& w() const { return w_; }
+    const Vec3& h() const { return h_; }
+    const Vec3& u() const { return u_; }
+    Real focal() const { return focal_; }
+
     int width() const { return width_; }
     int height() const { return height_; }
 

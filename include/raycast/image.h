@@ -26,6 +26,13 @@ struct RowRange {
     int size() const { return end - begin; }
 };
 
+// The pixels x0 <= x < x1, y0 <= y < y1 of an image, row 0 the bottom.
+struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
+};
+
 // 8-bit RGB triples, row 0 the bottom: what a BMP holds.
 struct RgbImage {
     int width = 0;

@@ -24,6 +24,9 @@ public:
     Mesh(std::shared_ptr<const MeshData> data, int material) : data_(std::move(data)), material_(material) {}
     Mesh(MeshData data, int material) : Mesh(std::make_shared<const MeshData>(std::move(data)), material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
+    // The face intersect() takes: the nearest at 0 < t < tMax (its t in `t`),
+    // -1 for none. `raycast explain` names it.
+    int nearestFace(const Ray& ray, Real tMax, Real& t) const;
 
     const MeshData& data() const { return *data_; }
     const std::shared_ptr<const MeshData>& sharedData() const { return data_; }

@@ -1,6 +1,7 @@
 #pragma once
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "raycast/mesh.h"
 
@@ -15,7 +16,9 @@ struct ObjResult {
 // `i/j/k`, `i//k`, negative indices relative to the vertices so far, polygons
 // fan-triangulated); ignores vn, vt, g, o, s, usemtl, mtllib and comments.
 // Throws InputError at `fileName:line:col` for anything else or out of range.
-ObjResult parseObj(std::string_view text, std::string_view fileName);
+// With `faceLines`, also the line of the statement each face came from
+// (`raycast explain`; a render passes none and keeps no such list).
+ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines = nullptr);
 
 // Reads the file at once and parses it; IoError when it cannot be read.
 ObjResult loadObj(const std::string& path);

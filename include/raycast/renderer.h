@@ -17,6 +17,13 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray);
 // The same, also handing back the nearest hit (hit.found() false on a miss).
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit);
 
+// The mean of a pixel's samples 0..s after sample s: m += (x - m) / (s + 1).
+// Equal samples give exactly that sample (a sum then a division drifts by an
+// ulp, which truncating quantization can turn into a level).
+inline Vec3 runningMean(const Vec3& mean, const Vec3& sample, int s) {
+    return s == 0 ? sample : mean + (sample - mean) / Real(s + 1);
+}
+
 struct RenderOptions {
     int threads = 1;
     // Samples per pixel (PixelSampler); 1 is the course's single ray at (i, j).
@@ -24,6 +31,8 @@ struct RenderOptions {
     std::uint64_t seed = 0;
     // Only these rows of the camera's image (a --tile band); all when empty.
     std::optional<RowRange> rows;
+    // Only this rectangle of the camera's image (--crop); overrides `rows`.
+    std::optional<PixelRect> crop;
     // Called now and then from the calling thread with the finished share, 0..1.
     std::function<void(double)> progress;
 };
@@ -45,7 +54,8 @@ struct PixelHits {
 // The same pixels, quantized as they are computed: what the command line
 // writes, without holding 24 bytes of Real colour per pixel. With `hits`,
 // also what each pixel's first ray met, at no extra intersection. With
-// `options.rows`, the image holds just those rows (its row 0 their first).
+// `options.rows` or `options.crop`, the image holds just those pixels (its
+// pixel (0, 0) their first).
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options,
                      PixelHits* hits = nullptr);
 

@@ -18,6 +18,14 @@ public:
     int count() const { return count_; }
     // Offset of sample s of pixel (i, j) from (i, j), each in [-1/2, 1/2).
     void offset(int i, int j, int s, Real& dx, Real& dy) const;
+    // The image-plane point of sample s of pixel (i, j): (i, j) itself for a
+    // single sample (offsets 0, exactly), else (i, j) plus the offset.
+    void position(int i, int j, int s, Real& x, Real& y) const {
+        Real dx = 0, dy = 0;
+        if (count_ > 1) offset(i, j, s, dx, dy);
+        x = i + dx;
+        y = j + dy;
+    }
 
 private:
     int count_;

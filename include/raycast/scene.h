@@ -7,6 +7,7 @@
 #include "raycast/group.h"
 #include "raycast/light.h"
 #include "raycast/material.h"
+#include "raycast/provenance.h"
 
 namespace raycast {
 
@@ -20,6 +21,8 @@ struct Scene {
     // The files it was read from, the scene file first, then each distinct
     // mesh file once, in the order first named: what a --tile fingerprint covers.
     std::vector<std::string> sourceFiles;
+    // Where each part was written, for `raycast explain`.
+    SceneProvenance provenance;
 };
 
 // What --stats reports: primitives after flattening Groups (a mesh is one

@@ -38,7 +38,10 @@ private:
     std::unique_ptr<Group> parseGroup(int depth);
     std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
     std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
-    std::shared_ptr<const MeshData> parseMesh(const Token& keyword);
+    std::shared_ptr<const MeshData> parseMesh(const Token& keyword, ObjectOrigin& origin);
+    // Notes where `object` was written; returns it.
+    std::unique_ptr<Object3D> located(std::unique_ptr<Object3D> object, const Token& keyword,
+                                      ObjectOrigin origin = {});
     int materialFor(const Token& object) const;
     void warn(const FileLoc& loc, const std::string& message);
 
@@ -51,6 +54,7 @@ private:
     // MaterialIndex values, checked once Materials is known (it may come last).
     std::vector<std::pair<int, FileLoc>> materialUses_;
     WarningSink warningSink_;
+    SceneProvenance provenance_;
     std::vector<std::string> meshFiles_;  // each distinct mesh file once, as first named
     // Each mesh file loaded, by (device, inode): the same file named twice (by
     // any path, link or spelling) is read, checked and warned about once.
