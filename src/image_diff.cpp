@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <string>
 
 namespace raycast {
 
@@ -34,6 +35,36 @@ ImageDiff compareImages(const RgbImage& a, const RgbImage& b, int tolerance) {
         diff.fractionOver = double(diff.pixelsOver) / double(pixels);
     }
     return diff;
+}
+
+std::vector<PixelDifference> largestDifferences(const RgbImage& a, const RgbImage& b, std::size_t count) {
+    std::vector<PixelDifference> found;
+    for (int y = a.height - 1; y >= 0; --y)  // the top row first: the order among equal differences
+        for (int x = 0; x < a.width; ++x) {
+            const std::uint8_t* pa = a.at(x, y);
+            const std::uint8_t* pb = b.at(x, y);
+            int worst = 0;
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(pa[c]) - int(pb[c])));
+            if (worst > 0) found.push_back({x, y, worst, {pa[0], pa[1], pa[2]}, {pb[0], pb[1], pb[2]}});
+        }
+    const auto larger = [](const PixelDifference& p, const PixelDifference& q) { return p.difference > q.difference; };
+    const std::size_t kept = std::min(count, found.size());
+    // Stable: equal differences keep the reading order of the scan.
+    std::stable_sort(found.begin(), found.end(), larger);
+    found.resize(kept);
+    return found;
+}
+
+std::string differenceListText(const std::vector<PixelDifference>& list, int height) {
+    const auto rgb = [](const std::array<std::uint8_t, 3>& c) {
+        return std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(c[2]);
+    };
+    std::string text;
+    for (const PixelDifference& p : list)
+        text += std::to_string(p.x) + " " + std::to_string(p.y) + " (row " + std::to_string(height - 1 - p.y) +
+                " from the top) A " + rgb(p.a) + " B " + rgb(p.b) + " difference " + std::to_string(p.difference) +
+                "\n";
+    return text;
 }
 
 }  // namespace raycast

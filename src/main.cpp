@@ -41,7 +41,8 @@ constexpr std::string_view kUsage =
     "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--stats] [--quiet]\n"
     "               SCENE.txt OUT.bmp|-\n"
     "       raycast merge OUT.bmp TILE...\n"
-    "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp]\n"
+    "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp] [--list N]\n"
+    "       raycast explain SCENE.txt X Y [--spp N] [--seed S] [--sample K] [--size W H] [--accel bvh|none] [--json]\n"
     "       raycast --help | --version\n";
 
 constexpr std::string_view kHelp =
@@ -72,7 +73,14 @@ constexpr std::string_view kHelp =
     "diff compares two BMPs: it prints the largest and mean channel difference and the\n"
     "share of pixels off by more than LEVELS (default 0); it exits 0 when that share is\n"
     "at most F (default 0), 1 when not, 2 when an image cannot be read. --out writes a\n"
-    "picture of the difference: A in dim grey, offending pixels in red.\n"
+    "picture of the difference: A in dim grey, offending pixels in red. --list N prints the\n"
+    "N pixels that differ most (largest channel difference first, ties top row first, then\n"
+    "left to right), as X Y from the bottom row, ready for `raycast explain SCENE X Y`.\n"
+    "\n"
+    "explain prints everything the render computes for pixel (X, Y), X from the left, Y from\n"
+    "the bottom row: samples, rays, every object tested and where it is written, the nearest\n"
+    "hit, its shading per light and the stored bytes; --json as one JSON object (README).\n"
+    "--sample K reports only sample K; the other options are the render's.\n"
     "\n"
     "merge assembles the tiles of one render into OUT.bmp, byte for byte the image of the\n"
     "whole render; it refuses tiles that are missing, given twice, or from another scene,\n"
@@ -98,6 +106,7 @@ int runDiff(const std::vector<std::string_view>& args) {
     int tolerance = 0;
     Real maxFraction = 0;
     std::string out;
+    int listCount = 0;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
         auto value = [&]() -> std::string_view {
@@ -114,6 +123,10 @@ int runDiff(const std::vector<std::string_view>& args) {
                 throw UsageFailure{"--max-fraction takes a number in 0..1, not '" + std::string(v) + "'"};
         } else if (a == "--out") {
             out = std::string(value());
+        } else if (a == "--list") {
+            const std::string_view v = value();
+            if (!parseInt(v, listCount) || listCount < 1)
+                throw UsageFailure{"--list takes a count of at least 1, not '" + std::string(v) + "'"};
         } else if (a.size() > 1 && a[0] == '-') {
             throw UsageFailure{"unknown option '" + std::string(a) + "'"};
         } else {
@@ -146,6 +159,7 @@ int runDiff(const std::vector<std::string_view>& args) {
               << "mean_difference: " << diff.meanDifference << '\n'
               << "pixels_over_tolerance: " << diff.pixelsOver << '\n'
               << "fraction_over_tolerance: " << diff.fractionOver << '\n';
+    if (listCount > 0) std::cout << differenceListText(largestDifferences(a, b, listCount), a.height);
     if (!out.empty()) {
         stage = "writing the difference picture";
         outputs.stage(0, encodeBmp(diff.picture));

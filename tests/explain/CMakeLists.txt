@@ -18,3 +18,7 @@ endforeach()
 add_test(NAME explain.mesh_provenance
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/explain_mesh.py $<TARGET_FILE:raycast>
           ${CMAKE_CURRENT_SOURCE_DIR}/scenes/nested_mesh.txt)
+# raycast diff --list: exactly the changed pixels, in the documented order.
+add_test(NAME explain.diff_list
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/diff_list.py $<TARGET_FILE:raycast>
+          ${PROJECT_SOURCE_DIR}/testcases/scene09_transforms.txt ${CMAKE_CURRENT_BINARY_DIR})
