@@ -38,7 +38,8 @@ namespace {
 
 constexpr std::string_view kUsage =
     "usage: raycast [--threads N] [--accel bvh|none] [--spp N] [--seed S] [--size W H]\n"
-    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--stats] [--quiet]\n"
+    "               [--depth FILE [NEAR FAR]] [--normals FILE] [--tile K/N] [--crop X0 Y0 X1 Y1]\n"
+    "               [--stats] [--quiet]\n"
     "               SCENE.txt OUT.bmp|-\n"
     "       raycast merge OUT.bmp TILE...\n"
     "       raycast diff A.bmp B.bmp [--tolerance LEVELS] [--max-fraction F] [--out DIFF.bmp] [--list N]\n"
@@ -65,6 +66,9 @@ constexpr std::string_view kHelp =
     "  --normals FILE       also write |normal| per channel, black for misses\n"
     "  --tile K/N           render only band K (0..N-1, 0 at the top) of N equal row bands,\n"
     "                       into a tile file for `raycast merge` instead of a BMP\n"
+    "  --crop X0 Y0 X1 Y1   render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\n"
+    "                       row) into an image of that size: the same bytes as that part of\n"
+    "                       the whole render (the default --depth range is the crop's own)\n"
     "  --stats              print timings and counts to stderr, one 'key: value' per line\n"
     "  --quiet              print nothing but errors\n"
     "  --help               show this help\n"
@@ -241,6 +245,14 @@ int parseThreads(std::string_view v) {
     return threads;
 }
 
+// --crop X0 Y0 X1 Y1: x from the left, y from the bottom row, X1 and Y1 excluded.
+void checkCrop(const PixelRect& r, const PerspectiveCamera& camera) {
+    if (!(0 <= r.x0 && r.x0 < r.x1 && r.x1 <= camera.width() && 0 <= r.y0 && r.y0 < r.y1 && r.y1 <= camera.height()))
+        throw UsageFailure{"--crop " + std::to_string(r.x0) + " " + std::to_string(r.y0) + " " + std::to_string(r.x1) +
+                           " " + std::to_string(r.y1) + " is not inside the " + std::to_string(camera.width()) + "x" +
+                           std::to_string(camera.height()) + " image (0 <= X0 < X1 <= W, 0 <= Y0 < Y1 <= H)"};
+}
+
 int runRender(const std::vector<std::string_view>& args) {
     const auto start = Clock::now();
     std::vector<std::string> files;
@@ -252,6 +264,7 @@ int runRender(const std::vector<std::string_view>& args) {
     bool depthRangeGiven = false;
     Real depthNear = 0, depthFar = 0;
     std::optional<TileSpec> tile;
+    std::optional<PixelRect> crop;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view a = args[i];
@@ -294,6 +307,12 @@ int runRender(const std::vector<std::string_view>& args) {
             normalsPath = std::string(value());
         } else if (a == "--tile") {
             tile = parseTile(value());
+        } else if (a == "--crop") {
+            PixelRect rect;
+            for (int* bound : {&rect.x0, &rect.y0, &rect.x1, &rect.y1})
+                if (const std::string_view v = value(); !parseInt(v, *bound))
+                    throw UsageFailure{"--crop takes four pixel positions X0 Y0 X1 Y1, not '" + std::string(v) + "'"};
+            crop = rect;
         } else if (a == "--accel") {
             const std::string_view v = value();
             if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
@@ -305,6 +324,7 @@ int runRender(const std::vector<std::string_view>& args) {
         }
     }
     if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
+    if (tile && crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (tile && (!depthPath.empty() || !normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
     const std::string& scenePath = files[0];
@@ -330,6 +350,7 @@ int runRender(const std::vector<std::string_view>& args) {
     for (std::size_t k = 1; k < scene.sourceFiles.size(); ++k)
         outputs.refuseInput(scene.sourceFiles[k], "a mesh of the scene");
     if (sizeWidth > 0) scene.camera = scene.camera.withResolution(sizeWidth, sizeHeight);
+    if (crop) checkCrop(*crop, scene.camera);
     if (tile && tile->count > scene.camera.height())
         throw UsageFailure{"--tile " + std::to_string(tile->index) + "/" + std::to_string(tile->count) +
                            ": the image has only " + std::to_string(scene.camera.height()) + " rows"};
@@ -357,6 +378,7 @@ int runRender(const std::vector<std::string_view>& args) {
     options.samplesPerPixel = samplesPerPixel;
     options.seed = seed;
     if (tile) options.rows = tileRows(scene.camera.height(), *tile);
+    options.crop = crop;
     ProgressBar bar;
     if (!quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
     PixelHits hits;

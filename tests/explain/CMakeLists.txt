@@ -22,3 +22,10 @@ add_test(NAME explain.mesh_provenance
 add_test(NAME explain.diff_list
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/diff_list.py $<TARGET_FILE:raycast>
           ${PROJECT_SOURCE_DIR}/testcases/scene09_transforms.txt ${CMAKE_CURRENT_BINARY_DIR})
+# --crop: byte for byte the rectangle of the full render (and of its --normals
+# and --depth), at the corners, the edges and random places.
+foreach(scene scene06_bunny_1k scene09_transforms)
+  add_test(NAME explain.crop.${scene}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/crop.py $<TARGET_FILE:raycast>
+            ${PROJECT_SOURCE_DIR}/testcases/${scene}.txt ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
