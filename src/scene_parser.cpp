@@ -78,6 +78,7 @@ Scene SceneParser::parse() {
         } else if (block.text == "Lights") {
             parseLights();
         } else if (block.text == "Background") {
+            provenance_.background = {block.loc.line, block.loc.column};
             parseBackground();
         } else if (block.text == "Materials") {
             parseMaterials();
@@ -187,8 +188,6 @@ void SceneParser::parseLights() {
 }
 
 void SceneParser::parseBackground() {
-    const FileLoc loc = tokens_.peek().loc;
-    provenance_.background = {loc.line, loc.column};
     parseFields(tokens_, "Background", [&](std::string_view name) {
         if (name != "color") return false;
         background_ = tokens_.readVec3("color");

@@ -30,14 +30,27 @@ def run(args):
     return result.stdout
 
 
+def check_keyword(scene_lines, keywords, line, column, failures):
+    text = scene_lines[line - 1][column - 1:] if line > 0 else ""
+    if not any(text.startswith(k) for k in keywords):
+        failures.append("%s at %d:%d reads %r" % ("/".join(keywords), line, column, text[:20]))
+
+
 def check_keywords(explanation, scene_lines, failures):
-    """Each object's line:col is where its kind's keyword is written."""
+    """Each object's, light's, material's and the background's line:col is where its keyword is written."""
+    background = explanation["background"]
+    if background["line"] > 0:
+        check_keyword(scene_lines, ["Background"], background["line"], background["column"], failures)
     for sample in explanation["samples"]:
         for obj in sample["objects"]:
             for step in obj["path"]:
-                text = scene_lines[step["line"] - 1][step["column"] - 1:]
-                if not text.startswith(step["kind"]):
-                    failures.append("%s at %d:%d reads %r" % (step["kind"], step["line"], step["column"], text[:20]))
+                check_keyword(scene_lines, [step["kind"]], step["line"], step["column"], failures)
+        hit = sample["hit"]
+        if hit:
+            check_keyword(scene_lines, ["Material", "PhongMaterial"], hit["material_line"], hit["material_column"],
+                          failures)
+            for light in hit["lights"]:
+                check_keyword(scene_lines, [light["kind"]], light["line"], light["column"], failures)
 
 
 def check_text_matches(raycast, scene, x, y, options, explanation, failures):
