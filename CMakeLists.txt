@@ -19,6 +19,8 @@ add_library(raycast_lib STATIC
   src/deflate.cpp
   src/error.cpp
   src/file_reader.cpp
+  src/explain.cpp
+  src/explain_format.cpp
   src/group.cpp
   src/huffman.cpp
   src/image.cpp
@@ -84,6 +86,7 @@ endif()
 # The command line (src/cli): only argument handling, messages and exit codes.
 add_executable(raycast
   src/cli/diff_command.cpp
+  src/cli/explain_command.cpp
   src/cli/legacy_flags.cpp
   src/cli/main.cpp
   src/cli/merge_command.cpp

@@ -172,21 +172,28 @@ class ObjParser {
 public:
     // `sizeHint`: the text's size, for reserving room once the first vertex
     // and face come (not before: a file with none must not cost memory).
-    ObjParser(std::string_view fileName, std::uint64_t sizeHint) : fileName_(fileName), sizeHint_(sizeHint) {}
+    // With `faceLines`, also the line each face came from (raycast explain).
+    ObjParser(std::string_view fileName, std::uint64_t sizeHint, std::vector<int>* faceLines = nullptr)
+        : fileName_(fileName), sizeHint_(sizeHint), faceLines_(faceLines) {}
 
-    void parseLine(std::string_view line, int lineNumber);
+    void parseLine(std::string_view line, int lineNumber) {
+        parseStatement(line, lineNumber);
+        if (faceLines_) faceLines_->resize(result_.mesh.faces.size(), lineNumber);
+    }
     ObjResult finish(int lineCount);
 
 private:
+    void parseStatement(std::string_view line, int lineNumber);
     void parseGeneral(std::string_view line, int lineNumber);
 
     std::string_view fileName_;
     std::uint64_t sizeHint_;
+    std::vector<int>* faceLines_;
     ObjResult result_;
     std::vector<int> corners_;
 };
 
-void ObjParser::parseLine(std::string_view line, int lineNumber) {
+void ObjParser::parseStatement(std::string_view line, int lineNumber) {
     auto& vertices = result_.mesh.vertices;
     auto& faces = result_.mesh.faces;
     // Room for the usual line lengths (a vertex line of 24 bytes or more, a
@@ -306,8 +313,8 @@ std::size_t LineSplitter::feed(std::string_view text, bool atEnd, ObjParser& par
 
 }  // namespace
 
-ObjResult parseObj(std::string_view text, std::string_view fileName) {
-    ObjParser parser(fileName, text.size());
+ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines) {
+    ObjParser parser(fileName, text.size(), faceLines);
     LineSplitter lines(fileName);
     lines.feed(text, true, parser);
     return parser.finish(lines.lineCount());

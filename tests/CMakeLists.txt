@@ -22,6 +22,7 @@ add_test(NAME signal.interrupt
 add_subdirectory(stability)
 add_subdirectory(tiles)
 add_subdirectory(png)
+add_subdirectory(explain)
 
 # Out of memory is a clear error (tests/oom). Sanitizer builds reserve vast
 # address ranges of their own, which an address-space limit would break.

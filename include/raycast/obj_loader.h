@@ -1,6 +1,7 @@
 #pragma once
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "raycast/file_reader.h"
 #include "raycast/mesh.h"
@@ -18,7 +19,9 @@ struct ObjResult {
 // Throws InputError at `fileName:line:col` for anything else or out of range,
 // and for lines of more than a MiB. LF, CR and CRLF end lines; a UTF-8
 // byte-order mark at the start is skipped.
-ObjResult parseObj(std::string_view text, std::string_view fileName);
+// With `faceLines`, also the line of the statement each face came from
+// (`raycast explain`; a render passes none and keeps no such list).
+ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines = nullptr);
 
 // Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
 // IoError when it cannot be read, OutOfMemoryError naming it when the mesh

@@ -1,7 +1,9 @@
 #pragma once
 // The subcommands of the command line, each a function of its arguments
 // returning the exit code; errors are thrown for main to print.
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <string_view>
 
 #include "options.h"
@@ -28,9 +30,16 @@ std::string_view currentStage();
 const Command& renderCommand();
 const Command& mergeCommand();
 const Command& diffCommand();
+const Command& explainCommand();
 int runRender(const Args& args);
 int runMerge(const Args& args);
 int runDiff(const Args& args);
+int runExplain(const Args& args);
+
+// Option values shared by the render and explain.
+std::uint64_t parseSeed(std::string_view value);
+std::pair<int, int> parseSize(const Args& values);  // --size W H
+bool parseAccel(std::string_view value);            // --accel bvh|none
 
 // When `args` are the MIT 6.837 ray caster's flags (-input, -output, -size,
 // -depth, -normals), the raycast command that does the same; else empty.

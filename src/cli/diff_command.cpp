@@ -16,6 +16,7 @@ struct DiffRequest {
     int tolerance = 0;
     Real maxFraction = 0;
     std::string out;
+    int list = 0;
 };
 
 Command makeDiffCommand(DiffRequest& d) {
@@ -29,6 +30,8 @@ Command makeDiffCommand(DiffRequest& d) {
              [&d](const Args& v) { d.maxFraction = realValue("--max-fraction", v[0], 0, 1, "a number in 0..1"); }},
             {"--out", "DIFF", 1, {}, "write a picture of the difference: A in dim grey,\noffending pixels in red",
              [&d](const Args& v) { d.out = std::string(v[0]); }},
+            {"--list", "N", 1, {}, "print the N pixels that differ most (largest channel difference\nfirst, ties top row first, then left to right), as X Y from the\nbottom row, ready for `raycast explain SCENE X Y`",
+             [&d](const Args& v) { d.list = intValue("--list", v[0], 1, 1 << 28, "a count of at least 1"); }},
         },
         "A and B are BMP, PNG or PPM images. Prints the largest and mean channel difference and the share of pixels off by more\n"
         "than LEVELS; exits 0 when that share is at most F, 1 when not (or the sizes differ),\n"
@@ -77,6 +80,7 @@ int runDiff(const Args& args) {
               << "mean_difference: " << diff.meanDifference << '\n'
               << "pixels_over_tolerance: " << diff.pixelsOver << '\n'
               << "fraction_over_tolerance: " << diff.fractionOver << '\n';
+    if (d.list > 0) std::cout << differenceListText(largestDifferences(a, b, static_cast<std::size_t>(d.list)), a.height);
     if (!d.out.empty()) {
         setStage("writing the difference picture");
         outputs.stage(0, encodeImage(diff.picture, outFormat));

@@ -19,6 +19,7 @@ std::string_view stageNow = "starting";
 const Command& commandFor(const Args& args) {
     if (!args.empty() && args[0] == "merge") return mergeCommand();
     if (!args.empty() && args[0] == "diff") return diffCommand();
+    if (!args.empty() && args[0] == "explain") return explainCommand();
     return renderCommand();
 }
 
@@ -33,7 +34,7 @@ bool asks(const Args& args, std::string_view a, std::string_view b = {}) {
 // A first word that is no file and looks like a misspelt command.
 void refuseMisspeltCommand(const Args& args) {
     if (args.empty() || args[0].find_first_of("./") != std::string_view::npos || args[0][0] == '-') return;
-    const std::string hint = didYouMean(args[0], {"merge", "diff"});
+    const std::string hint = didYouMean(args[0], {"merge", "diff", "explain"});
     if (!hint.empty() && args.size() != 2) throw UsageFailure{"unknown command '" + std::string(args[0]) + "'" + hint};
 }
 
@@ -57,6 +58,7 @@ int run(const Args& args) {
     const Args rest(args.begin() + (command.name.empty() ? 0 : 1), args.end());
     if (&command == &mergeCommand()) return runMerge(rest);
     if (&command == &diffCommand()) return runDiff(rest);
+    if (&command == &explainCommand()) return runExplain(rest);
     refuseLegacyFlags(args);
     refuseMisspeltCommand(args);
     return runRender(rest);
@@ -69,7 +71,7 @@ namespace raycast::cli {
 std::string usageText(const Command& command) {
     std::string text = "usage: " + usageLine(command);
     if (!command.name.empty()) return text;
-    for (const Command* other : {&mergeCommand(), &diffCommand()}) {
+    for (const Command* other : {&mergeCommand(), &diffCommand(), &explainCommand()}) {
         text += "       " + usageLine(*other);
     }
     return text + "       raycast --help | --version\n";

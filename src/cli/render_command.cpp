@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "commands.h"
 #include "progress_bar.h"
@@ -41,6 +42,7 @@ struct RenderRequest {
     std::string depthPath, normalsPath;
     std::optional<std::pair<Real, Real>> depthRange;
     std::optional<TileSpec> tile;
+    std::optional<PixelRect> crop;
     std::optional<ImageFormat> format;  // --format, for OUT '-'
 };
 
@@ -53,22 +55,21 @@ TileSpec parseTile(std::string_view v) {
     return tile;
 }
 
-std::uint64_t parseSeed(std::string_view v) {
-    std::uint64_t seed = 0;
-    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
-    if (v.empty() || ec != std::errc() || end != v.data() + v.size())
-        throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
-    return seed;
+// --crop X0 Y0 X1 Y1: x from the left, y from the bottom row, X1 and Y1 excluded.
+PixelRect parseCrop(const Args& v) {
+    PixelRect rect;
+    int* bounds[] = {&rect.x0, &rect.y0, &rect.x1, &rect.y1};
+    for (int k = 0; k < 4; ++k)
+        if (!parseInt(v[k], *bounds[k]))
+            throw UsageFailure{"--crop takes four pixel positions X0 Y0 X1 Y1, not '" + std::string(v[k]) + "'"};
+    return rect;
 }
 
-void parseSize(RenderRequest& r, const Args& v) {
-    int w = 0, h = 0;
-    if (!parseInt(v[0], w) || !parseInt(v[1], h) || w < 1 || h < 1 ||
-        static_cast<long long>(w) * h > SceneParser::kMaxPixels)
-        throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
-                           std::string(v[0]) + " " + std::string(v[1]) + "'"};
-    r.width = w;
-    r.height = h;
+void checkCrop(const PixelRect& r, const PerspectiveCamera& camera) {
+    if (!(0 <= r.x0 && r.x0 < r.x1 && r.x1 <= camera.width() && 0 <= r.y0 && r.y0 < r.y1 && r.y1 <= camera.height()))
+        throw UsageFailure{"--crop " + std::to_string(r.x0) + " " + std::to_string(r.y0) + " " + std::to_string(r.x1) +
+                           " " + std::to_string(r.y1) + " is not inside the " + std::to_string(camera.width()) + "x" +
+                           std::to_string(camera.height()) + " image (0 <= X0 < X1 <= W, 0 <= Y0 < Y1 <= H)"};
 }
 
 Command makeRenderCommand(RenderRequest& r) {
@@ -79,17 +80,13 @@ Command makeRenderCommand(RenderRequest& r) {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
             {"--accel", "bvh|none", 1, {}, "bvh (default): bounding volume hierarchies; none: test every\nprimitive (the reference path; the same image, slower)",
-             [&r](const Args& v) {
-                 if (v[0] != "bvh" && v[0] != "none")
-                     throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v[0]) + "'"};
-                 r.accelerate = v[0] == "bvh";
-             }},
+             [&r](const Args& v) { r.accelerate = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) { r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536"); }},
             {"--seed", "S", 1, {}, "the jitter's seed (default 0); the image depends on it only",
              [&r](const Args& v) { r.seed = parseSeed(v[0]); }},
             {"--size", "W H", 2, {}, "render at W x H pixels instead of the camera's size, keeping\nits vertical field of view",
-             [&r](const Args& v) { parseSize(r, v); }},
+             [&r](const Args& v) { std::tie(r.width, r.height) = parseSize(v); }},
             {"--depth", "FILE [NEAR FAR]", 1, {"NEAR", "FAR"}, "also write the hit distance as grey, white at NEAR, black\nat FAR and for misses (default: the range of the hits)",
              [&r](const Args& v) {
                  r.depthPath = std::string(v[0]);
@@ -103,6 +100,8 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { r.normalsPath = std::string(v[0]); }},
             {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of an image (OUT\nmay then have any name)",
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
+            {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render (the default --depth range is the crop's own)",
+             [&r](const Args& v) { r.crop = parseCrop(v); }},
             {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, which has no extension (default\nbmp); for any other name it must agree with the extension",
              [&r](const Args& v) {
                  r.format = parseImageFormat(v[0]);
@@ -128,6 +127,7 @@ RenderRequest parseRequest(const Args& args) {
     RenderRequest r;
     const Args files = parseOptions(makeRenderCommand(r), args);
     if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
+    if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
     r.scenePath = std::string(files[0]);
@@ -148,6 +148,7 @@ Scene loadRequestedScene(const RenderRequest& r, const OutputSet& outputs) {
     for (std::size_t k = 1; k < scene.sourceFiles.size(); ++k)
         outputs.refuseInput(scene.sourceFiles[k], "a mesh of the scene");
     if (r.width > 0) scene.camera = scene.camera.withResolution(r.width, r.height);
+    if (r.crop) checkCrop(*r.crop, scene.camera);
     if (r.tile && r.tile->count > scene.camera.height())
         throw UsageFailure{"--tile " + std::to_string(r.tile->index) + "/" + std::to_string(r.tile->count) +
                            ": the image has only " + std::to_string(scene.camera.height()) + " rows"};
@@ -253,6 +254,28 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
 
 }  // namespace
 
+std::uint64_t parseSeed(std::string_view v) {
+    std::uint64_t seed = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
+    if (v.empty() || ec != std::errc() || end != v.data() + v.size())
+        throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
+    return seed;
+}
+
+std::pair<int, int> parseSize(const Args& v) {
+    int w = 0, h = 0;
+    if (!parseInt(v[0], w) || !parseInt(v[1], h) || w < 1 || h < 1 ||
+        static_cast<long long>(w) * h > SceneParser::kMaxPixels)
+        throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
+                           std::string(v[0]) + " " + std::string(v[1]) + "'"};
+    return {w, h};
+}
+
+bool parseAccel(std::string_view v) {
+    if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
+    return v == "bvh";
+}
+
 const Command& renderCommand() {
     static RenderRequest unused;
     static const Command command = makeRenderCommand(unused);
@@ -284,6 +307,7 @@ int runRender(const Args& args) {
     options.samplesPerPixel = r.samplesPerPixel;
     options.seed = r.seed;
     if (r.tile) options.rows = tileRows(scene.camera.height(), *r.tile);
+    options.crop = r.crop;
     ProgressBar bar;
     if (!r.quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
     PixelHits hits;
