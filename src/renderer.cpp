@@ -100,8 +100,11 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                     Real x[kPacketSize], y[kPacketSize];
                     for (int k = 0; k < kPacketSize; ++k) {
                         const int i = rect.x0 + column(p, k), j = rect.y0 + y0 + k / kPacketWidth;
-                        // Lanes outside the block trace (i, j) and are not stored.
-                        if ((pair.lanes[p] >> k) & 1u) {
+                        // One sample is the course's ray through (i, j) itself; lanes
+                        // outside the block trace (i, j) too and are not stored. (The
+                        // test of `samples` first lets the compiler drop the branch
+                        // from the loop of the default --spp 1.)
+                        if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) {
                             sampler.position(i, j, s, x[k], y[k]);
                         } else {
                             x[k] = i;
