@@ -2,7 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <new>
 #include <optional>
 #include <system_error>
@@ -12,6 +14,7 @@
 #include "raycast/plane.h"
 #include "raycast/robust.h"
 #include "raycast/sphere.h"
+#include "raycast/suggest.h"
 #include "raycast/transform.h"
 #include "raycast/triangle.h"
 
@@ -21,19 +24,68 @@ namespace {
 
 std::string inQuotes(std::string_view text) { return quoteForMessage(text); }
 
+// The fields each block may hold, for "did you mean" (the readers below
+// decide what each one means).
+const std::vector<std::string_view>& fieldNames(std::string_view block) {
+    static const std::vector<std::string_view> material = {"diffuseColor", "specularColor", "shininess", "texture"};
+    static const std::map<std::string_view, std::vector<std::string_view>> table = {
+        {"PerspectiveCamera", {"center", "direction", "up", "angle", "width", "height"}},
+        {"DirectionalLight", {"direction", "color"}},
+        {"PointLight", {"position", "color"}},
+        {"Background", {"color"}},
+        {"Material", material},
+        {"PhongMaterial", material},
+        {"Sphere", {"center", "radius"}},
+        {"Plane", {"normal", "offset"}},
+        {"Triangle", {"vertex0", "vertex1", "vertex2"}},
+        {"TriangleMesh", {"obj_file"}},
+    };
+    static const std::vector<std::string_view> none;
+    const auto found = table.find(block);
+    return found == table.end() ? none : found->second;
+}
+
+// The words that begin a block or an object: met where a field or a '}'
+// should be, they mean that the block before was not closed.
+bool beginsBlock(std::string_view word) {
+    static const std::vector<std::string_view> words = {
+        "PerspectiveCamera", "Lights", "Background", "Materials", "Material", "PhongMaterial", "DirectionalLight",
+        "PointLight", "Group", "Transform", "Sphere", "Plane", "Triangle", "TriangleMesh", "MaterialIndex"};
+    return std::find(words.begin(), words.end(), word) != words.end();
+}
+
+// What a Group may hold.
+bool isObjectWord(std::string_view word) {
+    return word == "Group" || word == "Transform" || word == "Sphere" || word == "Plane" || word == "Triangle" ||
+           word == "TriangleMesh" || word == "MaterialIndex";
+}
+
+// At a word where a block's field or '}' should be: refuses it when it shows
+// that the block, opened at `opened`, was never closed.
+void refuseUnclosed(const Tokenizer& tokens, std::string_view block, const FileLoc& opened) {
+    const Token& found = tokens.peek();
+    const std::string what = std::string(block) + " opened at line " + std::to_string(opened.line);
+    if (found.text.empty()) throw InputError(found.loc, "missing '}': the " + what + " is not closed at the end of the file");
+    if (beginsBlock(found.text))
+        throw InputError(found.loc, "missing '}' to close the " + what + " (found " + inQuotes(found.text) + ")");
+}
+
 // Reads `{ name value name value ... }`: calls readField(name) for each name,
 // which consumes the value and returns false for a name the block lacks.
 // A name given twice is an error; returns the names seen.
 template <typename ReadField>
 std::vector<std::string> parseFields(Tokenizer& tokens, std::string_view block, ReadField readField) {
+    const FileLoc opened = tokens.peek().loc;
     tokens.expect("{");
     std::vector<std::string> seen;
     while (tokens.peek().text != "}") {
+        refuseUnclosed(tokens, block, opened);
         const Token name = tokens.readWord("a field of " + std::string(block) + " or '}'");
         for (const auto& s : seen)
             if (s == name.text) throw InputError(name.loc, inQuotes(name.text) + " given twice in " + std::string(block));
         if (!readField(name.text))
-            throw InputError(name.loc, "unknown field " + inQuotes(name.text) + " in " + std::string(block));
+            throw InputError(name.loc, "unknown field " + inQuotes(name.text) + " in " + std::string(block) +
+                                           didYouMean(name.text, fieldNames(block)));
         seen.push_back(name.text);
     }
     tokens.next();
@@ -103,7 +155,9 @@ Scene SceneParser::parse() {
             provenance_.objects[group.get()].keyword = {block.loc.line, block.loc.column};
         } else {
             throw InputError(block.loc, "unknown top-level block " + inQuotes(block.text) +
-                                            " (expected PerspectiveCamera, Lights, Background, Materials or Group)");
+                                            " (expected PerspectiveCamera, Lights, Background, Materials or Group)" +
+                                            didYouMean(block.text, {"PerspectiveCamera", "Lights", "Background",
+                                                                    "Materials", "Group"}));
         }
         blocksSeen.push_back(block.text);
     }
@@ -164,13 +218,17 @@ PerspectiveCamera SceneParser::parseCamera() {
 }
 
 void SceneParser::parseLights() {
+    const FileLoc opened = tokens_.peek().loc;
     tokens_.expect("{");
     tokens_.expect("numLights");
     const int expected = tokens_.readCount("numLights");
     while (tokens_.peek().text != "}") {
+        if (tokens_.peek().text != "DirectionalLight" && tokens_.peek().text != "PointLight")
+            refuseUnclosed(tokens_, "Lights", opened);
         const Token kind = tokens_.readWord("DirectionalLight, PointLight or '}'");
         if (kind.text != "DirectionalLight" && kind.text != "PointLight")
-            throw InputError(kind.loc, "unknown light " + inQuotes(kind.text));
+            throw InputError(kind.loc, "unknown light " + inQuotes(kind.text) +
+                                           didYouMean(kind.text, {"DirectionalLight", "PointLight"}));
         if (static_cast<int>(lights_.size()) == expected)
             throw InputError(kind.loc, "more lights than numLights " + std::to_string(expected));
         const bool directional = kind.text == "DirectionalLight";
@@ -212,13 +270,17 @@ void SceneParser::parseBackground() {
 }
 
 void SceneParser::parseMaterials() {
+    const FileLoc opened = tokens_.peek().loc;
     tokens_.expect("{");
     tokens_.expect("numMaterials");
     const int expected = tokens_.readCount("numMaterials");
     while (tokens_.peek().text != "}") {
+        if (tokens_.peek().text != "Material" && tokens_.peek().text != "PhongMaterial")
+            refuseUnclosed(tokens_, "Materials", opened);
         const Token kind = tokens_.readWord("Material, PhongMaterial or '}'");
         if (kind.text != "Material" && kind.text != "PhongMaterial")
-            throw InputError(kind.loc, "unknown material " + inQuotes(kind.text));
+            throw InputError(kind.loc, "unknown material " + inQuotes(kind.text) +
+                                           didYouMean(kind.text, {"Material", "PhongMaterial"}));
         if (static_cast<int>(materials_.size()) == expected)
             throw InputError(kind.loc, "more materials than numMaterials " + std::to_string(expected));
         PhongMaterial material;
@@ -249,11 +311,13 @@ void SceneParser::parseMaterials() {
 }
 
 std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
+    const FileLoc opened = tokens_.peek().loc;
     tokens_.expect("{");
     tokens_.expect("numObjects");
     const int expected = tokens_.readCount("numObjects");
     std::vector<std::unique_ptr<Object3D>> objects;
     while (tokens_.peek().text != "}") {
+        if (!isObjectWord(tokens_.peek().text)) refuseUnclosed(tokens_, "Group", opened);
         const Token word = tokens_.readWord("an object, MaterialIndex or '}'");
         if (word.text == "MaterialIndex") {
             const FileLoc loc = tokens_.peek().loc;
@@ -349,7 +413,17 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
         return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
     }
     throw InputError(keyword.loc, "unknown object " + inQuotes(kind) +
-                                      " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)");
+                                      " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)" +
+                                      didYouMean(kind, {"Group", "Transform", "Sphere", "Plane", "Triangle",
+                                                        "TriangleMesh", "MaterialIndex"}));
+}
+
+void SceneParser::refuseMisspeltTransformation(const Token& word) {
+    static const std::vector<std::string_view> operations = {"Scale",   "UniformScale", "Translate", "XRotate",
+                                                             "YRotate", "ZRotate",      "Rotate",    "Matrix4f"};
+    if (beginsBlock(word.text)) return;
+    const std::string hint = didYouMean(word.text, operations);
+    if (!hint.empty()) throw InputError(word.loc, "unknown transformation " + inQuotes(word.text) + hint);
 }
 
 std::unique_ptr<Object3D> SceneParser::located(std::unique_ptr<Object3D> object, const Token& keyword,
@@ -360,9 +434,11 @@ std::unique_ptr<Object3D> SceneParser::located(std::unique_ptr<Object3D> object,
 }
 
 std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int depth) {
+    const FileLoc opened = tokens_.peek().loc;
     tokens_.expect("{");
     Mat4 matrix = Mat4::identity();
     for (;;) {
+        if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
         const Token word = tokens_.readWord("a transformation or an object");
         const std::string_view op = word.text;
         const FileLoc loc = tokens_.peek().loc;
@@ -400,7 +476,12 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
             if (!given.inverse()) throw InputError(loc, "Matrix4f is singular");
             matrix = given * matrix;
         } else {
+            refuseMisspeltTransformation(word);
             auto child = parseObject(word, depth);
+            if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
+            if (isObjectWord(tokens_.peek().text))
+                throw InputError(tokens_.peek().loc, "expected '}', found " + inQuotes(tokens_.peek().text) +
+                                                         " (a Transform holds exactly one object)");
             tokens_.expect("}");
             const auto inverse = matrix.inverse();
             if (!inverse) throw InputError(keyword.loc, "Transform matrix is singular");

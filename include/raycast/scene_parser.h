@@ -46,6 +46,8 @@ private:
                                       ObjectOrigin origin = {});
     int materialFor(const Token& object) const;
     void warn(const FileLoc& loc, const std::string& message);
+    // A word in a Transform that is no object but nearly an operation.
+    void refuseMisspeltTransformation(const Token& word);
 
     Tokenizer tokens_;
     std::filesystem::path sceneDir_;
