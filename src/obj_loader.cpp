@@ -157,9 +157,19 @@ bool fastFace(const char* p, const char* end, std::vector<int>& corners, ObjResu
     return true;
 }
 
-bool isIgnored(std::string_view keyword) {
-    return keyword == "vn" || keyword == "vt" || keyword == "g" || keyword == "o" || keyword == "s" ||
-           keyword == "usemtl" || keyword == "mtllib";
+bool isSkipped(std::string_view keyword) {
+    for (const std::string_view k : {"vt", "vn", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p"})
+        if (keyword == k) return true;
+    return false;
+}
+
+void countSkipped(std::string_view keyword, ObjResult& result) {
+    for (auto& [kind, count] : result.skipped)
+        if (kind == keyword) {
+            ++count;
+            return;
+        }
+    result.skipped.emplace_back(std::string(keyword), 1);
 }
 
 // Longer lines are refused unread: a text OBJ's lines are short (a polygon of
@@ -218,7 +228,11 @@ void ObjParser::parseGeneral(std::string_view line, int lineNumber) {
     LineReader reader(line, fileName_, lineNumber);
     const std::string_view keyword = reader.word();
     const int keywordColumn = reader.column();
-    if (keyword.empty() || isIgnored(keyword)) return;
+    if (keyword.empty()) return;
+    if (isSkipped(keyword)) {
+        countSkipped(keyword, result_);
+        return;
+    }
     if (keyword == "v") {
         Real xyz[3];
         for (Real& c : xyz) {

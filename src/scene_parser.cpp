@@ -316,6 +316,7 @@ std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
     tokens_.expect("numObjects");
     const int expected = tokens_.readCount("numObjects");
     std::vector<std::unique_ptr<Object3D>> objects;
+    std::optional<Token> lastMaterialIndex;  // not yet followed by an object
     while (tokens_.peek().text != "}") {
         if (!isObjectWord(tokens_.peek().text)) refuseUnclosed(tokens_, "Group", opened);
         const Token word = tokens_.readWord("an object, MaterialIndex or '}'");
@@ -323,12 +324,18 @@ std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
             const FileLoc loc = tokens_.peek().loc;
             currentMaterial_ = tokens_.readCount("MaterialIndex");
             materialUses_.emplace_back(currentMaterial_, loc);
+            lastMaterialIndex = word;
             continue;
         }
         if (static_cast<int>(objects.size()) == expected)
             throw InputError(word.loc, "more objects than numObjects " + std::to_string(expected));
         objects.push_back(parseObject(word, depth));
+        lastMaterialIndex.reset();
     }
+    // The course's parser refuses this; accepted, as it harms nothing, but
+    // said, as it is most likely an object forgotten or put elsewhere.
+    if (lastMaterialIndex)
+        warn(lastMaterialIndex->loc, "MaterialIndex after the Group's last object applies to no object of this Group");
     if (static_cast<int>(objects.size()) != expected)
         throw InputError(tokens_.peek().loc, "numObjects is " + std::to_string(expected) + " but " +
                                                  std::to_string(objects.size()) + " objects are given");
@@ -530,6 +537,13 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, Obj
     if (obj.degenerateFaces > 0)
         warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +
                           inQuotes(resolved.string()));
+    if (!obj.skipped.empty()) {
+        std::string kinds;
+        for (const auto& [kind, count] : obj.skipped)
+            kinds += (kinds.empty() ? "" : ", ") + std::to_string(count) + " '" + kind + "'";
+        warn(fileLoc, "skipped " + kinds + " in " + inQuotes(resolved.string()) +
+                          ": raycast reads only the vertices (v) and faces (f)");
+    }
     auto data = std::make_shared<const MeshData>(std::move(obj.mesh));
     if (identity) meshesByFile_.emplace(*identity, data);
     return data;
