@@ -8,6 +8,7 @@ set -u
 raycast=$1
 testcases=$2
 case=$3
+here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d)
 trap 'chattr -i "$work"/* 2>/dev/null; rm -rf "$work"' EXIT
 cd "$work" || exit 1
@@ -26,6 +27,12 @@ no_temporaries() {
     local left
     left=$(find . -name '.*tmp*' -o -name '*.tmp-*' | head -5)
     [ -z "$left" ] || fail "temporary files left behind: $left"
+}
+# A reader of FIFO $1 into $2 (at most $3 bytes), running once this returns.
+start_reader() {
+    python3 "$here/fifo_reader.py" "$1" "$2" "$2.ready" ${3:+"$3"} &
+    for _ in $(seq 200); do [ -e "$2.ready" ] && return; sleep 0.05; done
+    fail "the FIFO reader did not start"
 }
 render_reference() { "$raycast" --quiet "$@" reference.bmp || fail "the reference render failed"; }
 
@@ -89,7 +96,7 @@ stream_fails_nothing_replaced)
     # OUT is a FIFO whose reader leaves after 10 bytes: the failed stream
     # write comes before any rename, so --depth's existing file stays.
     mkfifo pipe; printf precious > d.bmp
-    (head -c 10 pipe > /dev/null) &
+    start_reader pipe got 10
     run --depth d.bmp bunny.txt pipe
     wait
     expect_code 4; expect_message "Broken pipe"
@@ -123,8 +130,8 @@ out_stdout_closed)
     expect_code 4; expect_message "standard output is closed" ;;
 out_fifo)
     render_reference scene.txt; mkfifo pipe
-    cat pipe > got.bmp & reader=$!
-    run scene.txt pipe; wait $reader
+    start_reader pipe got.bmp
+    run scene.txt pipe; wait
     expect_code 0; [ -p pipe ] || fail "the FIFO was replaced"
     cmp -s got.bmp reference.bmp || fail "the reader did not get the image" ;;
 out_fifo_no_reader)
