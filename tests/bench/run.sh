@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # tests/bench/run.sh - measures raycast on the bench scenes and the course
 # testcases, side by side with the Embree anchor, and prints a Markdown table
-# for the README's Performance section. A measuring script, not a test: it
+# for docs/PERFORMANCE.md. A measuring script, not a test: it
 # prints figures and only fails when it cannot measure.
 #
 # The machine is shared and noisy, so the two programs alternate (raycast run k,
