@@ -120,7 +120,7 @@ Command makeRenderCommand(RenderRequest& r) {
         "\n"
         "Exit codes: 0 success, 1 images differ (diff), 2 bad usage, 3 malformed scene or mesh,\n"
         "4 file cannot be read or written, or memory ran out.\n"
-        "Other commands: raycast merge --help, raycast diff --help.\n"};
+        "Other commands, each with its --help: raycast merge, raycast diff, raycast explain.\n"};
 }
 
 RenderRequest parseRequest(const Args& args) {
