@@ -187,6 +187,7 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
         const std::size_t pixels = bytes / 3;
         hits->distance.assign(pixels, std::numeric_limits<Real>::infinity());
         hits->normal.assign(pixels, Vec3{});
+        hits->unbounded.assign(pixels, 0);
     }
     // By value, like renderPixels' own state: the helper threads read it for every pixel.
     std::uint8_t* const rgb = image.rgb.data();
@@ -196,6 +197,7 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
         if (hits && hit.found()) {
             hits->distance[index] = hit.t;
             hits->normal[index] = hit.normal;
+            hits->unbounded[index] = hit.unbounded;
         }
         std::uint8_t* p = &rgb[3 * index];
         p[0] = quantize(c.x);
@@ -215,6 +217,21 @@ RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Rea
         image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = quantize(grey);
     }
     return image;
+}
+
+std::pair<Real, Real> defaultDepthRange(const PixelHits& hits) {
+    const auto rangeOf = [&](bool bounded) {
+        Real nearest = std::numeric_limits<Real>::infinity(), farthest = -nearest;
+        for (std::size_t p = 0; p < hits.distance.size(); ++p) {
+            const Real t = hits.distance[p];
+            if (!std::isfinite(t) || (bounded && hits.unbounded[p])) continue;
+            nearest = std::min(nearest, t);
+            farthest = std::max(farthest, t);
+        }
+        return std::pair{nearest, farthest};
+    };
+    const auto bounded = rangeOf(true);
+    return std::isfinite(bounded.first) ? bounded : rangeOf(false);
 }
 
 RgbImage normalImage(const PixelHits& hits, int width, int height) {

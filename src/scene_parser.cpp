@@ -351,78 +351,88 @@ int SceneParser::materialFor(const Token& object) const {
 // `depth` levels of Groups and Transforms hold the object; only a Group or
 // Transform adds one, so a leaf at the deepest allowed level is fine.
 std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int depth) {
+    // Only Groups and Transforms recurse; the leaves are parsed in functions
+    // of their own so that each level of nesting costs a small stack frame
+    // (1000 levels must fit in a sanitizer build's 8 MiB stack too).
     const std::string_view kind = keyword.text;
     if ((kind == "Group" || kind == "Transform") && depth >= kMaxNesting)
         throw InputError(keyword.loc, std::string(kind) + " at level " + std::to_string(depth + 1) +
                                           ": Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
     if (kind == "Group") return located(parseGroup(depth + 1), keyword);
     if (kind == "Transform") return located(parseTransform(keyword, depth + 1), keyword);
-    if (kind == "TriangleMesh") {
-        const int material = materialFor(keyword);
-        ObjectOrigin origin;
-        auto mesh = parseMesh(keyword, origin);
-        return located(std::make_unique<Mesh>(std::move(mesh), material), keyword, std::move(origin));
-    }
-    if (kind == "Sphere") {
-        const int material = materialFor(keyword);
-        Vec3 center;
-        Real radius = 0;
-        FileLoc radiusLoc;
-        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
-            if (name == "center") {
-                center = tokens_.readVec3("center");
-            } else if (name == "radius") {
-                radiusLoc = tokens_.peek().loc;
-                radius = tokens_.readReal("radius");
-            } else {
-                return false;
-            }
-            return true;
-        });
-        requireFields(seen, {"center", "radius"}, kind, keyword.loc);
-        if (!(radius > 0)) throw InputError(radiusLoc, "sphere radius must be positive");
-        return located(std::make_unique<Sphere>(center, radius, material), keyword);
-    }
-    if (kind == "Plane") {
-        const int material = materialFor(keyword);
-        Vec3 normal;
-        Real offset = 0;
-        FileLoc normalLoc;
-        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
-            if (name == "normal") {
-                normalLoc = tokens_.peek().loc;
-                normal = tokens_.readVec3("normal");
-            } else if (name == "offset") {
-                offset = tokens_.readReal("offset");
-            } else {
-                return false;
-            }
-            return true;
-        });
-        requireFields(seen, {"normal", "offset"}, kind, keyword.loc);
-        if (normal == Vec3{}) throw InputError(normalLoc, "plane normal is zero");
-        return located(std::make_unique<Plane>(normal, offset, material), keyword);
-    }
-    if (kind == "Triangle") {
-        const int material = materialFor(keyword);
-        std::array<Vec3, 3> v;
-        const auto seen = parseFields(tokens_, kind, [&](std::string_view name) {
-            for (int i = 0; i < 3; ++i)
-                if (name == "vertex" + std::to_string(i)) {
-                    v[i] = tokens_.readVec3(name);
-                    return true;
-                }
-            return false;
-        });
-        requireFields(seen, {"vertex0", "vertex1", "vertex2"}, kind, keyword.loc);
-        if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{})
-            throw InputError(keyword.loc, "triangle has zero area");
-        return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
-    }
+    if (kind == "TriangleMesh") return parseTriangleMesh(keyword);
+    if (kind == "Sphere") return parseSphere(keyword);
+    if (kind == "Plane") return parsePlane(keyword);
+    if (kind == "Triangle") return parseTriangle(keyword);
     throw InputError(keyword.loc, "unknown object " + inQuotes(kind) +
                                       " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)" +
                                       didYouMean(kind, {"Group", "Transform", "Sphere", "Plane", "Triangle",
                                                         "TriangleMesh", "MaterialIndex"}));
+}
+
+std::unique_ptr<Object3D> SceneParser::parseTriangleMesh(const Token& keyword) {
+    const int material = materialFor(keyword);
+    ObjectOrigin origin;
+    auto mesh = parseMesh(keyword, origin);
+    return located(std::make_unique<Mesh>(std::move(mesh), material), keyword, std::move(origin));
+}
+
+std::unique_ptr<Object3D> SceneParser::parseSphere(const Token& keyword) {
+    const int material = materialFor(keyword);
+    Vec3 center;
+    Real radius = 0;
+    FileLoc radiusLoc;
+    const auto seen = parseFields(tokens_, keyword.text, [&](std::string_view name) {
+        if (name == "center") {
+            center = tokens_.readVec3("center");
+        } else if (name == "radius") {
+            radiusLoc = tokens_.peek().loc;
+            radius = tokens_.readReal("radius");
+        } else {
+            return false;
+        }
+        return true;
+    });
+    requireFields(seen, {"center", "radius"}, keyword.text, keyword.loc);
+    if (!(radius > 0)) throw InputError(radiusLoc, "sphere radius must be positive");
+    return located(std::make_unique<Sphere>(center, radius, material), keyword);
+}
+
+std::unique_ptr<Object3D> SceneParser::parsePlane(const Token& keyword) {
+    const int material = materialFor(keyword);
+    Vec3 normal;
+    Real offset = 0;
+    FileLoc normalLoc;
+    const auto seen = parseFields(tokens_, keyword.text, [&](std::string_view name) {
+        if (name == "normal") {
+            normalLoc = tokens_.peek().loc;
+            normal = tokens_.readVec3("normal");
+        } else if (name == "offset") {
+            offset = tokens_.readReal("offset");
+        } else {
+            return false;
+        }
+        return true;
+    });
+    requireFields(seen, {"normal", "offset"}, keyword.text, keyword.loc);
+    if (normal == Vec3{}) throw InputError(normalLoc, "plane normal is zero");
+    return located(std::make_unique<Plane>(normal, offset, material), keyword);
+}
+
+std::unique_ptr<Object3D> SceneParser::parseTriangle(const Token& keyword) {
+    const int material = materialFor(keyword);
+    std::array<Vec3, 3> v;
+    const auto seen = parseFields(tokens_, keyword.text, [&](std::string_view name) {
+        for (int i = 0; i < 3; ++i)
+            if (name == "vertex" + std::to_string(i)) {
+                v[i] = tokens_.readVec3(name);
+                return true;
+            }
+        return false;
+    });
+    requireFields(seen, {"vertex0", "vertex1", "vertex2"}, keyword.text, keyword.loc);
+    if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{}) throw InputError(keyword.loc, "triangle has zero area");
+    return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
 }
 
 void SceneParser::refuseMisspeltTransformation(const Token& word) {
@@ -447,54 +457,60 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
     for (;;) {
         if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
         const Token word = tokens_.readWord("a transformation or an object");
-        const std::string_view op = word.text;
-        const FileLoc loc = tokens_.peek().loc;
-        if (op == "Scale") {
-            const Vec3 s = tokens_.readVec3("Scale");
-            if (s.x == 0 || s.y == 0 || s.z == 0) throw InputError(loc, "Scale by zero makes the Transform singular");
-            matrix = matrix * Mat4::scaling(s);
-        } else if (op == "UniformScale") {
-            const Real s = tokens_.readReal("UniformScale");
-            if (s == 0) throw InputError(loc, "UniformScale by zero makes the Transform singular");
-            matrix = matrix * Mat4::scaling({s, s, s});
-        } else if (op == "Translate") {
-            matrix = matrix * Mat4::translation(tokens_.readVec3("Translate"));
-        } else if (op == "XRotate") {
-            matrix = matrix * Mat4::rotationX(degreesToRadians(tokens_.readReal("XRotate")));
-        } else if (op == "YRotate") {
-            matrix = matrix * Mat4::rotationY(degreesToRadians(tokens_.readReal("YRotate")));
-        } else if (op == "ZRotate") {
-            matrix = matrix * Mat4::rotationZ(degreesToRadians(tokens_.readReal("ZRotate")));
-        } else if (op == "Rotate") {
-            tokens_.expect("{");
-            const FileLoc axisLoc = tokens_.peek().loc;
-            const Vec3 axis = tokens_.readVec3("the Rotate axis");
-            if (axis == Vec3{}) throw InputError(axisLoc, "Rotate axis is zero");
-            const Real degrees = tokens_.readReal("the Rotate angle");
-            tokens_.expect("}");
-            matrix = matrix * Mat4::rotation(axis, degreesToRadians(degrees));
-        } else if (op == "Matrix4f") {
-            tokens_.expect("{");
-            std::array<Real, 16> values{};
-            for (Real& v : values) v = tokens_.readReal("Matrix4f");
-            tokens_.expect("}");
-            const Mat4 given = Mat4::fromColumnMajor(values);
-            if (!given.isAffine()) throw InputError(loc, "Matrix4f must be affine (last row 0 0 0 1)");
-            if (!given.inverse()) throw InputError(loc, "Matrix4f is singular");
-            matrix = given * matrix;
-        } else {
-            refuseMisspeltTransformation(word);
-            auto child = parseObject(word, depth);
-            if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
-            if (isObjectWord(tokens_.peek().text))
-                throw InputError(tokens_.peek().loc, "expected '}', found " + inQuotes(tokens_.peek().text) +
-                                                         " (a Transform holds exactly one object)");
-            tokens_.expect("}");
-            const auto inverse = matrix.inverse();
-            if (!inverse) throw InputError(keyword.loc, "Transform matrix is singular");
-            return std::make_unique<Transform>(matrix, *inverse, std::move(child));
-        }
+        if (applyTransformation(word.text, matrix)) continue;
+        refuseMisspeltTransformation(word);
+        auto child = parseObject(word, depth);
+        if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
+        if (isObjectWord(tokens_.peek().text))
+            throw InputError(tokens_.peek().loc, "expected '}', found " + inQuotes(tokens_.peek().text) +
+                                                     " (a Transform holds exactly one object)");
+        tokens_.expect("}");
+        const auto inverse = matrix.inverse();
+        if (!inverse) throw InputError(keyword.loc, "Transform matrix is singular");
+        return std::make_unique<Transform>(matrix, *inverse, std::move(child));
     }
+}
+
+// Its own function, out of parseTransform's recursive frame (see parseObject).
+bool SceneParser::applyTransformation(std::string_view op, Mat4& matrix) {
+    const FileLoc loc = tokens_.peek().loc;
+    if (op == "Scale") {
+        const Vec3 s = tokens_.readVec3("Scale");
+        if (s.x == 0 || s.y == 0 || s.z == 0) throw InputError(loc, "Scale by zero makes the Transform singular");
+        matrix = matrix * Mat4::scaling(s);
+    } else if (op == "UniformScale") {
+        const Real s = tokens_.readReal("UniformScale");
+        if (s == 0) throw InputError(loc, "UniformScale by zero makes the Transform singular");
+        matrix = matrix * Mat4::scaling({s, s, s});
+    } else if (op == "Translate") {
+        matrix = matrix * Mat4::translation(tokens_.readVec3("Translate"));
+    } else if (op == "XRotate") {
+        matrix = matrix * Mat4::rotationX(degreesToRadians(tokens_.readReal("XRotate")));
+    } else if (op == "YRotate") {
+        matrix = matrix * Mat4::rotationY(degreesToRadians(tokens_.readReal("YRotate")));
+    } else if (op == "ZRotate") {
+        matrix = matrix * Mat4::rotationZ(degreesToRadians(tokens_.readReal("ZRotate")));
+    } else if (op == "Rotate") {
+        tokens_.expect("{");
+        const FileLoc axisLoc = tokens_.peek().loc;
+        const Vec3 axis = tokens_.readVec3("the Rotate axis");
+        if (axis == Vec3{}) throw InputError(axisLoc, "Rotate axis is zero");
+        const Real degrees = tokens_.readReal("the Rotate angle");
+        tokens_.expect("}");
+        matrix = matrix * Mat4::rotation(axis, degreesToRadians(degrees));
+    } else if (op == "Matrix4f") {
+        tokens_.expect("{");
+        std::array<Real, 16> values{};
+        for (Real& v : values) v = tokens_.readReal("Matrix4f");
+        tokens_.expect("}");
+        const Mat4 given = Mat4::fromColumnMajor(values);
+        if (!given.isAffine()) throw InputError(loc, "Matrix4f must be affine (last row 0 0 0 1)");
+        if (!given.inverse()) throw InputError(loc, "Matrix4f is singular");
+        matrix = given * matrix;
+    } else {
+        return false;
+    }
+    return true;
 }
 
 std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, ObjectOrigin& origin) {

@@ -11,6 +11,9 @@ struct Hit {
     Real t = std::numeric_limits<Real>::infinity();
     Vec3 normal;        // unit length, world space once returned from the scene
     int material = -1;  // index into Scene::materials
+    // On a Plane, which reaches to the horizon: kept out of --depth's default
+    // range, which such hits would stretch (renderer.h, defaultDepthRange).
+    bool unbounded = false;
 
     bool found() const { return material >= 0; }
 };

@@ -2,6 +2,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "raycast/image.h"
@@ -49,6 +50,7 @@ Image render(const Scene& scene, const Object3D& objects, const RenderOptions& o
 struct PixelHits {
     std::vector<Real> distance;
     std::vector<Vec3> normal;
+    std::vector<char> unbounded;  // the hit is on a Plane
 };
 
 // The same pixels, quantized as they are computed: what the command line
@@ -62,6 +64,12 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
 // The 6.837 ray caster's depth image: grey (near - t) / (near - far) from
 // white at `near` to black at `far`, black for misses.
 RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far);
+// --depth's range when the user gives none: the nearest and the farthest hit
+// on a bounded object (sphere, triangle, mesh), so that a plane running to
+// the horizon does not squeeze them all into one grey; plane hits beyond it
+// are black. The range of all hits when only planes are hit; (inf, -inf)
+// when nothing is.
+std::pair<Real, Real> defaultDepthRange(const PixelHits& hits);
 // Its normal image: |n| per channel, black for misses.
 RgbImage normalImage(const PixelHits& hits, int width, int height);
 

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "raycast/mat4.h"
 #include "raycast/mesh.h"
 #include "raycast/scene.h"
 #include "raycast/tokenizer.h"
@@ -39,6 +40,10 @@ private:
     void parseMaterials();
     std::unique_ptr<Group> parseGroup(int depth);
     std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
+    std::unique_ptr<Object3D> parseTriangleMesh(const Token& keyword);
+    std::unique_ptr<Object3D> parseSphere(const Token& keyword);
+    std::unique_ptr<Object3D> parsePlane(const Token& keyword);
+    std::unique_ptr<Object3D> parseTriangle(const Token& keyword);
     std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
     std::shared_ptr<const MeshData> parseMesh(const Token& keyword, ObjectOrigin& origin);
     // Notes where `object` was written; returns it.
@@ -46,6 +51,9 @@ private:
                                       ObjectOrigin origin = {});
     int materialFor(const Token& object) const;
     void warn(const FileLoc& loc, const std::string& message);
+    // Applies operation `op` (Scale, Translate, ...) with its values to
+    // `matrix`; false when `op` is none.
+    bool applyTransformation(std::string_view op, Mat4& matrix);
     // A word in a Transform that is no object but nearly an operation.
     void refuseMisspeltTransformation(const Token& word);
 

@@ -87,7 +87,7 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { r.seed = parseSeed(v[0]); }},
             {"--size", "W H", 2, {}, "render at W x H pixels instead of the camera's size, keeping\nits vertical field of view",
              [&r](const Args& v) { std::tie(r.width, r.height) = parseSize(v); }},
-            {"--depth", "FILE [NEAR FAR]", 1, {"NEAR", "FAR"}, "also write the hit distance as grey, white at NEAR, black\nat FAR and for misses (default: the range of the hits)",
+            {"--depth", "FILE [NEAR FAR]", 1, {"NEAR", "FAR"}, "also write the hit distance as grey, white at NEAR, black\nat FAR and for misses (default: the range of the hits on\nbounded objects: planes only when nothing else is hit)",
              [&r](const Args& v) {
                  r.depthPath = std::string(v[0]);
                  if (v.size() == 3)
@@ -170,17 +170,6 @@ std::string sceneFingerprint(const Scene& scene) {
     return fingerprint.hex();
 }
 
-// --depth's range when not given: the nearest and farthest hit.
-std::pair<Real, Real> depthRangeOf(const PixelHits& hits) {
-    Real nearest = std::numeric_limits<Real>::infinity(), farthest = -nearest;
-    for (const Real t : hits.distance)
-        if (std::isfinite(t)) {
-            nearest = std::min(nearest, t);
-            farthest = std::max(farthest, t);
-        }
-    return {nearest, farthest};
-}
-
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -198,7 +187,7 @@ struct Timings {
 };
 
 void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh, const RgbImage& image,
-                const Timings& t) {
+                const PixelHits& hits, const Timings& t) {
     const PrimitiveCounts counts = countPrimitives(*scene.group);
     const double rays = double(image.width) * image.height * r.samplesPerPixel;
     std::fprintf(stderr,
@@ -207,6 +196,10 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
                  "threads: %d\npeak_rss_mb: %.1f\n",
                  counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
                  t.total, rays, rays / t.render / 1e6, r.threads, peakRssMb());
+    if (!r.depthPath.empty()) {
+        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : defaultDepthRange(hits);
+        std::fprintf(stderr, "depth_near: %.9g\ndepth_far: %.9g\n", double(nearest), double(farthest));
+    }
 }
 
 // The outputs of the request, checked before any work (OutputSet).
@@ -244,7 +237,7 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
         p.set.stage(p.out, encodeImage(image, p.outFormat));
     }
     if (!r.depthPath.empty()) {
-        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : depthRangeOf(hits);
+        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : defaultDepthRange(hits);
         p.set.stage(p.depth, encodeImage(depthImage(hits, image.width, image.height, nearest, farthest), p.depthFormat));
     }
     if (!r.normalsPath.empty())
@@ -320,7 +313,7 @@ int runRender(const Args& args) {
     writeImages(r, scene, image, hits, outputs);
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
-    if (r.stats) printStats(r, scene, bvh.get(), image, t);
+    if (r.stats) printStats(r, scene, bvh.get(), image, hits, t);
     return 0;
 }
 

@@ -39,4 +39,21 @@ if [[ "$stats" != *"rays: "* ]] || [[ "$stats" == *warning* ]]; then
 else
     echo "ok: --quiet --stats prints the figures and no warning"
 fi
+# --depth's default range: a ground plane to the horizon does not stretch it
+# (the sphere's hits, t 9..10, set it), and --stats says what it is.
+depth_scene() {
+    printf 'PerspectiveCamera { center 0 0 10 direction 0 0 -1 up 0 1 0 angle 40 width 64 height 64 }\n'
+    printf 'Lights { numLights 1 DirectionalLight { direction 0 -1 -1 color 1 1 1 } }\n'
+    printf 'Materials { numMaterials 1 Material { diffuseColor 1 1 1 } }\n'
+    printf 'Group { numObjects %s MaterialIndex 0 Plane { normal 0 1 0 offset -1 } %s }\n' "$1" "$2"
+}
+depth_scene 2 'Sphere { center 0 0 0 radius 1 }' > "$work/depth.txt"
+depth_scene 1 '' > "$work/plane.txt"
+range() { (cd "$work" && "$raycast" --quiet --stats --depth d.bmp "$1" o.bmp 2>&1) | awk -v k="$2" '$1 == k":" { print $2 }'; }
+far=$(range depth.txt depth_far); near=$(range depth.txt depth_near); plane_far=$(range plane.txt depth_far)
+if awk -v n="$near" -v f="$far" -v p="$plane_far" 'BEGIN { exit !(n > 8.9 && f < 10.1 && p > 50) }'; then
+    echo "ok: default --depth range $near..$far beside a plane (plane alone: ..$plane_far)"
+else
+    echo "FAIL: default --depth range near=$near far=$far, plane alone far=$plane_far"; status=1
+fi
 exit $status

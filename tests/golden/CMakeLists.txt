@@ -102,7 +102,7 @@ endforeach()
 
 # The same depth and normal goldens, made again by the independent reference
 # renderer (tests/reference: brute force, its own intersection formulas) with
-# --depth (NEAR/FAR from the range of the hits) and --normals.
+# --depth (NEAR/FAR from the range of the hits on bounded objects) and --normals.
 #   reference_aux.NAME   the reference's images equal depth/NAME.bmp and
 #                        normals/NAME.bmp.
 # Two renderers with different intersection formulas may round apart where

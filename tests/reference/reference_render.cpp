@@ -710,6 +710,7 @@ void writeBmp(const std::string& path, long w, long h, const std::vector<V3>& px
 // and the unit world-space shading normal. Filled by render().
 struct Aux {
     std::vector<char> hit;
+    std::vector<char> plane;  // the nearest hit is on a plane
     std::vector<double> t;
     std::vector<V3> n;
 };
@@ -729,6 +730,7 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
 
     std::vector<V3> img(static_cast<std::size_t>(sc.width * sc.height));
     aux.hit.assign(img.size(), 0);
+    aux.plane.assign(img.size(), 0);
     aux.t.assign(img.size(), 0.0);
     aux.n.assign(img.size(), V3{});
     for (long j = 0; j < sc.height; ++j) {
@@ -742,6 +744,7 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
             double best = 0;
             V3 bestN;
             int bestMat = -1;
+            bool bestPlane = false;
             for (const Prim& p : sc.prims) {
                 V3 o = org, d = dir;
                 if (p.transformed) {
@@ -756,6 +759,7 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
                     best = t;
                     bestN = p.transformed ? unit(xformTransposed(p.inv, n)) : n;
                     bestMat = p.material;
+                    bestPlane = p.kind == Kind::Plane;
                 }
             }
 
@@ -781,6 +785,7 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
             img[k] = col;
             if (any) {
                 aux.hit[k] = 1;
+                aux.plane[k] = bestPlane;
                 aux.t[k] = best;
                 aux.n[k] = bestN;
             }
@@ -790,15 +795,16 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
 }
 
 // Depth image: g = (FAR - t) / (FAR - NEAR), white (1) at NEAR, black at FAR
-// and for misses. Without an explicit range NEAR/FAR are the extreme hit t's.
+// and for misses. Without an explicit range NEAR/FAR are the extreme t's of
+// the hits on anything but planes, or of all hits when only planes are hit.
 std::vector<V3> depthImage(const Aux& aux, bool haveRange, double nearT, double farT) {
-    if (!haveRange) {
-        bool first = true;
+    for (const bool skipPlanes : {true, false}) {
+        if (haveRange) break;
         for (std::size_t k = 0; k < aux.t.size(); ++k) {
-            if (!aux.hit[k]) continue;
-            if (first || aux.t[k] < nearT) nearT = aux.t[k];
-            if (first || aux.t[k] > farT) farT = aux.t[k];
-            first = false;
+            if (!aux.hit[k] || (skipPlanes && aux.plane[k])) continue;
+            if (!haveRange || aux.t[k] < nearT) nearT = aux.t[k];
+            if (!haveRange || aux.t[k] > farT) farT = aux.t[k];
+            haveRange = true;
         }
     }
     std::vector<V3> img(aux.t.size());
