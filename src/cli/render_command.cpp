@@ -100,7 +100,7 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { r.normalsPath = std::string(v[0]); }},
             {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of an image (OUT\nmay then have any name)",
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
-            {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render (the default --depth range is the crop's own)",
+            {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render, --depth and --normals too",
              [&r](const Args& v) { r.crop = parseCrop(v); }},
             {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, which has no extension (default\nbmp); for any other name it must agree with the extension",
              [&r](const Args& v) {
@@ -202,6 +202,17 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
     }
 }
 
+// --depth's default range for a --crop: the whole frame's, so that the crop's
+// depth image is byte for byte that part of the whole one. It costs the
+// frame's rays once more, and only with --crop --depth FILE and no NEAR FAR.
+std::pair<Real, Real> fullFrameDepthRange(const Scene& scene, const Object3D& objects, RenderOptions options) {
+    options.crop.reset();
+    options.progress = nullptr;
+    PixelHits hits;
+    renderBytes(scene, objects, options, &hits);
+    return defaultDepthRange(hits);
+}
+
 // The outputs of the request, checked before any work (OutputSet).
 // and the format of each, from its name (or --format for a stream).
 struct PlannedOutputs {
@@ -277,7 +288,7 @@ const Command& renderCommand() {
 
 int runRender(const Args& args) {
     const auto start = Clock::now();
-    const RenderRequest r = parseRequest(args);
+    RenderRequest r = parseRequest(args);
     PlannedOutputs outputs;
     planOutputs(r, outputs);
     Timings t;
@@ -303,6 +314,7 @@ int runRender(const Args& args) {
     options.crop = r.crop;
     ProgressBar bar;
     if (!r.quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
+    if (r.crop && !r.depthPath.empty() && !r.depthRange) r.depthRange = fullFrameDepthRange(scene, objects, options);
     PixelHits hits;
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
     const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);

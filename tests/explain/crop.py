@@ -1,7 +1,8 @@
 """--crop X0 Y0 X1 Y1 renders exactly that rectangle of the full render (x from
 the left, y from the bottom row, X1 and Y1 excluded): for 1x1 crops at the
 corners, whole edge rows and columns and random rectangles, with --spp, --size,
---normals and --depth NEAR FAR, every byte equals the full image's.
+--normals and --depth (with NEAR FAR, and with the default range, which a crop
+takes from the whole frame), every byte equals the full image's.
 
 usage: crop.py RAYCAST SCENE WORKDIR"""
 import os
@@ -13,17 +14,18 @@ import tempfile
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from common import Bmp, report  # noqa: E402
 
+# Each with the --depth range it is run with (none: the default range).
 OPTION_SETS = [
-    ["--size", "61", "47"],
-    ["--size", "40", "37", "--spp", "5", "--seed", "2"],
-    ["--size", "33", "20", "--spp", "4"],
+    (["--size", "61", "47"], ["2", "30"]),
+    (["--size", "40", "37", "--spp", "5", "--seed", "2"], []),
+    (["--size", "33", "20", "--spp", "4"], ["2", "30"]),
 ]
 RANDOM_RECTS = 3
 
 
-def render(raycast, scene, out, options, crop, aux):
+def render(raycast, scene, out, options, depth_range, crop, aux):
     args = [raycast, "--quiet", "--threads", "2", scene, out] + options
-    args += ["--normals", aux + ".normals.bmp", "--depth", aux + ".depth.bmp", "2", "30"]
+    args += ["--normals", aux + ".normals.bmp", "--depth", aux + ".depth.bmp"] + depth_range
     if crop:
         args += ["--crop"] + [str(v) for v in crop]
     subprocess.run(args, check=True)
@@ -46,12 +48,13 @@ def main():
     rng = random.Random(os.path.basename(scene))
     failures, checked = [], 0
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
-        for n, options in enumerate(OPTION_SETS):
-            full = render(raycast, scene, os.path.join(tmp, "full.bmp"), options, None, os.path.join(tmp, "full"))
+        for options, depth_range in OPTION_SETS:
+            full = render(raycast, scene, os.path.join(tmp, "full.bmp"), options, depth_range, None,
+                          os.path.join(tmp, "full"))
             width, height = full[0].width, full[0].height
             for rect in rects(width, height, rng):
                 x0, y0, x1, y1 = rect
-                crop = render(raycast, scene, os.path.join(tmp, "crop.bmp"), options, rect,
+                crop = render(raycast, scene, os.path.join(tmp, "crop.bmp"), options, depth_range, rect,
                               os.path.join(tmp, "crop"))
                 checked += 1
                 for kind, whole, part in zip(("image", "normals", "depth"), full, crop):
