@@ -45,7 +45,10 @@ ImageFormat requireImageFormat(const std::string& path) {
 ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream) {
     if (path == "-" || (stream && !imageFormatFromPath(path))) return given.value_or(ImageFormat::Bmp);
     const ImageFormat format = requireImageFormat(path);
-    if (given && *given != format) throw UsageError("--format contradicts the extension of '" + path + "'");
+    // Chosen first and compared after, so that no branch reads the value of
+    // an empty optional (compilers may load it ahead; valgrind then objects).
+    const ImageFormat wanted = given.value_or(format);
+    if (wanted != format) throw UsageError("--format contradicts the extension of '" + path + "'");
     return format;
 }
 
