@@ -197,7 +197,7 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
                  counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
                  t.total, rays, rays / t.render / 1e6, r.threads, peakRssMb());
     if (!r.depthPath.empty()) {
-        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : defaultDepthRange(hits);
+        const auto [nearest, farthest] = *r.depthRange;
         std::fprintf(stderr, "depth_near: %.9g\ndepth_far: %.9g\n", double(nearest), double(farthest));
     }
 }
@@ -248,7 +248,7 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
         p.set.stage(p.out, encodeImage(image, p.outFormat));
     }
     if (!r.depthPath.empty()) {
-        const auto [nearest, farthest] = r.depthRange ? *r.depthRange : defaultDepthRange(hits);
+        const auto [nearest, farthest] = *r.depthRange;
         p.set.stage(p.depth, encodeImage(depthImage(hits, image.width, image.height, nearest, farthest), p.depthFormat));
     }
     if (!r.normalsPath.empty())
@@ -318,6 +318,8 @@ int runRender(const Args& args) {
     PixelHits hits;
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
     const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);
+    // Once, for the depth image and --stats alike.
+    if (!r.depthPath.empty() && !r.depthRange) r.depthRange = defaultDepthRange(hits);
     t.render = secondsSince(renderStart);
 
     setStage("writing the images");
