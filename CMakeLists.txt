@@ -12,50 +12,57 @@ set(RAYCAST_REAL "double" CACHE STRING "Scalar type of all computations: double 
 set_property(CACHE RAYCAST_REAL PROPERTY STRINGS double float)
 
 add_library(raycast_lib STATIC
-  src/bmp.cpp
-  src/bvh.cpp
-  src/camera.cpp
-  src/checksum.cpp
-  src/deflate.cpp
-  src/error.cpp
-  src/file_reader.cpp
-  src/explain.cpp
-  src/explain_format.cpp
-  src/group.cpp
-  src/huffman.cpp
-  src/image.cpp
-  src/image_diff.cpp
-  src/image_format.cpp
-  src/inflate.cpp
-  src/lz77.cpp
-  src/mat4.cpp
-  src/material.cpp
-  src/memory.cpp
-  src/mesh.cpp
-  src/mesh_bvh.cpp
-  src/object3d.cpp
-  src/obj_loader.cpp
-  src/output_set.cpp
-  src/signal_cleanup.cpp
-  src/parse_number.cpp
-  src/plane.cpp
-  src/png.cpp
-  src/png_filter.cpp
-  src/ppm.cpp
-  src/renderer.cpp
-  src/sampler.cpp
-  src/scene.cpp
-  src/scene_bvh.cpp
-  src/scene_parser.cpp
-  src/sphere.cpp
-  src/suggest.cpp
-  src/tile.cpp
-  src/tile_merge.cpp
-  src/tokenizer.cpp
-  src/transform.cpp
-  src/triangle.cpp
+  # core
+  src/core/error.cpp
+  src/core/file_reader.cpp
+  src/core/image.cpp
+  src/core/mat4.cpp
+  src/core/memory.cpp
+  src/core/suggest.cpp
+  # scene
+  src/scene/camera.cpp
+  src/scene/group.cpp
+  src/scene/material.cpp
+  src/scene/mesh.cpp
+  src/scene/object3d.cpp
+  src/scene/plane.cpp
+  src/scene/scene.cpp
+  src/scene/sphere.cpp
+  src/scene/transform.cpp
+  src/scene/triangle.cpp
+  # io
+  src/io/bmp.cpp
+  src/io/checksum.cpp
+  src/io/deflate.cpp
+  src/io/huffman.cpp
+  src/io/image_format.cpp
+  src/io/inflate.cpp
+  src/io/lz77.cpp
+  src/io/obj_loader.cpp
+  src/io/output_set.cpp
+  src/io/parse_number.cpp
+  src/io/png.cpp
+  src/io/png_filter.cpp
+  src/io/ppm.cpp
+  src/io/scene_parser.cpp
+  src/io/signal_cleanup.cpp
+  src/io/tile.cpp
+  src/io/tile_merge.cpp
+  src/io/tokenizer.cpp
+  # accel
+  src/accel/bvh.cpp
+  src/accel/mesh_bvh.cpp
+  src/accel/scene_bvh.cpp
+  # render
+  src/render/explain.cpp
+  src/render/explain_format.cpp
+  src/render/image_diff.cpp
+  src/render/renderer.cpp
+  src/render/sampler.cpp
 )
 target_include_directories(raycast_lib PUBLIC include)
+# Headers internal to a layer (src/io/lz77.h, ...) are included as "io/lz77.h".
+target_include_directories(raycast_lib PRIVATE src)
 find_package(Threads REQUIRED)
 target_link_libraries(raycast_lib PUBLIC Threads::Threads)
 # No fused multiply-add contraction: the bytes of an image must not depend on the compiler's mood.

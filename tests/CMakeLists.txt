@@ -4,7 +4,8 @@ foreach(source ${unit_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE raycast_lib)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Unit tests may reach a layer's internal headers (src/io/lz77.h as "io/lz77.h").
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   add_test(NAME unit.${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 
@@ -61,3 +62,10 @@ endforeach()
 # Command-line mistakes get a message that names the fix (tests/cli).
 add_test(NAME cli.messages
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/messages.sh $<TARGET_FILE:raycast> ${PROJECT_SOURCE_DIR}/testcases)
+
+# Includes point one way between the layer folders (tests/layers).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers.include_directions
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.checker
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/test_check_layers.py)

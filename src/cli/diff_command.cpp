@@ -2,11 +2,11 @@
 #include <iostream>
 
 #include "commands.h"
-#include "raycast/image_format.h"
-#include "raycast/error.h"
-#include "raycast/image_diff.h"
-#include "raycast/obj_loader.h"
-#include "raycast/output_set.h"
+#include "raycast/io/image_format.h"
+#include "raycast/core/error.h"
+#include "raycast/render/image_diff.h"
+#include "raycast/io/obj_loader.h"
+#include "raycast/io/output_set.h"
 
 namespace raycast::cli {
 

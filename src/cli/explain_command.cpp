@@ -3,10 +3,10 @@
 #include <memory>
 
 #include "commands.h"
-#include "raycast/explain.h"
-#include "raycast/explain_format.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
+#include "raycast/render/explain.h"
+#include "raycast/render/explain_format.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
 
 namespace raycast::cli {
 

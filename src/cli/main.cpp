@@ -5,9 +5,9 @@
 #include <string_view>
 
 #include "commands.h"
-#include "raycast/error.h"
-#include "raycast/signal_cleanup.h"
-#include "raycast/suggest.h"
+#include "raycast/core/error.h"
+#include "raycast/io/signal_cleanup.h"
+#include "raycast/core/suggest.h"
 
 using namespace raycast;
 using namespace raycast::cli;

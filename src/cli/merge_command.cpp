@@ -1,8 +1,8 @@
 // `raycast merge OUT TILE...`: the tiles of one render back into its image.
 #include "commands.h"
-#include "raycast/image_format.h"
-#include "raycast/output_set.h"
-#include "raycast/tile_merge.h"
+#include "raycast/io/image_format.h"
+#include "raycast/io/output_set.h"
+#include "raycast/io/tile_merge.h"
 
 namespace raycast::cli {
 

@@ -1,7 +1,7 @@
 #include "options.h"
 
-#include "raycast/parse_number.h"
-#include "raycast/suggest.h"
+#include "raycast/io/parse_number.h"
+#include "raycast/core/suggest.h"
 
 namespace raycast::cli {
 

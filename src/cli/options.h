@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "raycast/real.h"
+#include "raycast/core/real.h"
 
 namespace raycast::cli {
 

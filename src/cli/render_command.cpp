@@ -17,15 +17,15 @@
 
 #include "commands.h"
 #include "progress_bar.h"
-#include "raycast/image_format.h"
-#include "raycast/error.h"
-#include "raycast/obj_loader.h"
-#include "raycast/output_set.h"
-#include "raycast/parse_number.h"
-#include "raycast/renderer.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
-#include "raycast/tile.h"
+#include "raycast/io/image_format.h"
+#include "raycast/core/error.h"
+#include "raycast/io/obj_loader.h"
+#include "raycast/io/output_set.h"
+#include "raycast/io/parse_number.h"
+#include "raycast/render/renderer.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
+#include "raycast/io/tile.h"
 
 namespace raycast::cli {
 

@@ -23,10 +23,10 @@
 #include <string_view>
 #include <vector>
 
-#include "raycast/error.h"
-#include "raycast/mesh.h"
-#include "raycast/mesh_bvh.h"
-#include "raycast/obj_loader.h"
+#include "raycast/core/error.h"
+#include "raycast/scene/mesh.h"
+#include "raycast/accel/mesh_bvh.h"
+#include "raycast/io/obj_loader.h"
 #include "packet_check.h"
 
 namespace {

@@ -15,13 +15,13 @@
 #include <string>
 #include <string_view>
 
-#include "raycast/checksum.h"
-#include "raycast/deflate.h"
-#include "raycast/error.h"
-#include "raycast/image_format.h"
-#include "raycast/inflate.h"
-#include "raycast/png.h"
-#include "raycast/ppm.h"
+#include "io/checksum.h"
+#include "io/deflate.h"
+#include "raycast/core/error.h"
+#include "raycast/io/image_format.h"
+#include "io/inflate.h"
+#include "raycast/io/png.h"
+#include "raycast/io/ppm.h"
 
 namespace {
 

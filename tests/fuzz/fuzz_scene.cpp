@@ -30,10 +30,10 @@
 #include <system_error>
 #include <vector>
 
-#include "raycast/error.h"
-#include "raycast/renderer.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
+#include "raycast/core/error.h"
+#include "raycast/render/renderer.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
 #include "packet_check.h"
 
 #ifndef RAYCAST_SOURCE_DIR

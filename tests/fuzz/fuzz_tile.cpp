@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "raycast/error.h"
-#include "raycast/tile.h"
+#include "raycast/core/error.h"
+#include "raycast/io/tile.h"
 
 namespace {
 

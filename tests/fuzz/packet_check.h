@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "raycast/object3d.h"
+#include "raycast/scene/object3d.h"
 
 namespace fuzzcheck {
 

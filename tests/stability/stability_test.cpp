@@ -35,11 +35,11 @@
 #include <vector>
 
 #include "check.h"
-#include "raycast/bmp.h"
-#include "raycast/image.h"
-#include "raycast/renderer.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
+#include "raycast/io/bmp.h"
+#include "raycast/core/image.h"
+#include "raycast/render/renderer.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
 
 using namespace raycast;
 

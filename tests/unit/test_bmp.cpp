@@ -4,9 +4,9 @@
 #include <limits>
 #include <string>
 
-#include "raycast/bmp.h"
-#include "raycast/error.h"
-#include "raycast/image.h"
+#include "raycast/io/bmp.h"
+#include "raycast/core/error.h"
+#include "raycast/core/image.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

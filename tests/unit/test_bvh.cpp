@@ -24,17 +24,17 @@
 #include <vector>
 
 #include "check.h"
-#include "raycast/bvh.h"
-#include "raycast/error.h"
-#include "raycast/group.h"
-#include "raycast/mat4.h"
-#include "raycast/mesh.h"
-#include "raycast/plane.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
-#include "raycast/sphere.h"
-#include "raycast/transform.h"
-#include "raycast/triangle.h"
+#include "raycast/accel/bvh.h"
+#include "raycast/core/error.h"
+#include "raycast/scene/group.h"
+#include "raycast/core/mat4.h"
+#include "raycast/scene/mesh.h"
+#include "raycast/scene/plane.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
+#include "raycast/scene/sphere.h"
+#include "raycast/scene/transform.h"
+#include "raycast/scene/triangle.h"
 
 using namespace raycast;
 
@@ -786,24 +786,37 @@ MeshData blob(Rng& rng, int rings, int segments) {
 }
 
 // World-space points worth aiming at: mesh vertices and edge midpoints, and
-// sphere and triangle box centres, carried through the Transforms above them.
-void worldTargets(const Object3D& object, const Mat4& toWorld, std::vector<Vec3>& out) {
-    if (const auto* g = dynamic_cast<const Group*>(&object)) {
-        for (const auto& child : g->objects()) worldTargets(*child, toWorld, out);
-    } else if (const auto* t = dynamic_cast<const Transform*>(&object)) {
-        worldTargets(t->child(), toWorld * t->objectToWorld(), out);
-    } else if (const auto* m = dynamic_cast<const Mesh*>(&object)) {
-        const auto& v = m->data().vertices;
-        for (const auto& f : m->data().faces) {
-            out.push_back(toWorld.transformPoint(v[f[0]]));
-            out.push_back(toWorld.transformPoint((v[f[0]] + v[f[1]]) * Real(0.5)));
-        }
-    } else if (const auto* s = dynamic_cast<const Sphere*>(&object)) {
-        out.push_back(toWorld.transformPoint(s->bounds().center()));
-    } else if (const auto* tri = dynamic_cast<const Triangle*>(&object)) {
-        out.push_back(toWorld.transformPoint(tri->bounds().center()));
-        out.push_back(toWorld.transformPoint(tri->bounds().lo));
+// the centres (and a corner, for triangles) of the other primitives' boxes,
+// carried through the Transforms above them.
+class WorldTargets final : public PrimitiveSink {
+public:
+    std::vector<Vec3> points;
+
+    void bounded(const Object3D&, const Bounds3& box, std::size_t triangles) override {
+        points.push_back(toWorld_.back().transformPoint(box.center()));
+        if (triangles > 0) points.push_back(toWorld_.back().transformPoint(box.lo));
     }
+    void unbounded(const Object3D&) override {}
+    void mesh(const Object3D&, const MeshData& data, int) override {
+        const auto& v = data.vertices;
+        for (const auto& f : data.faces) {
+            points.push_back(toWorld_.back().transformPoint(v[f[0]]));
+            points.push_back(toWorld_.back().transformPoint((v[f[0]] + v[f[1]]) * Real(0.5)));
+        }
+    }
+    void enterTransform(const Transform& t) override { toWorld_.push_back(toWorld_.back() * t.objectToWorld()); }
+    void leaveTransform() override { toWorld_.pop_back(); }
+    void enterGroup(const Object3D&) override {}
+    void leaveGroup() override {}
+
+private:
+    std::vector<Mat4> toWorld_{Mat4::identity()};
+};
+
+std::vector<Vec3> worldTargets(const Object3D& root) {
+    WorldTargets targets;
+    root.handOver(targets);
+    return std::move(targets.points);
 }
 
 // Parses a scene text whose meshes are in `dir`; a parse error is a failed check.
@@ -948,8 +961,7 @@ TEST(bvh_parsed_mixed_scene_matches_brute_force) {
             const Vec3 o = uniformVec(rng, -10, 10);
             compare(group, bvh, {o, far.vertices[f[0]] - o}, tally, "from the scene to the far mesh");
         }
-        std::vector<Vec3> targets;
-        worldTargets(group, Mat4::identity(), targets);
+        const std::vector<Vec3> targets = worldTargets(group);
         for (int i = 0; i < scaled(3000) / share; ++i) {
             const Vec3& target = targets[pick(rng, static_cast<int>(targets.size()))];
             std::vector<Ray> rays;

@@ -6,9 +6,9 @@
 #include <cstring>
 #include <string>
 
-#include "raycast/camera.h"
-#include "raycast/error.h"
-#include "raycast/scene_parser.h"
+#include "raycast/scene/camera.h"
+#include "raycast/core/error.h"
+#include "raycast/io/scene_parser.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

@@ -5,13 +5,13 @@
 #include <memory>
 #include <vector>
 
-#include "raycast/group.h"
-#include "raycast/mat4.h"
-#include "raycast/mesh.h"
-#include "raycast/plane.h"
-#include "raycast/sphere.h"
-#include "raycast/transform.h"
-#include "raycast/triangle.h"
+#include "raycast/scene/group.h"
+#include "raycast/core/mat4.h"
+#include "raycast/scene/mesh.h"
+#include "raycast/scene/plane.h"
+#include "raycast/scene/sphere.h"
+#include "raycast/scene/transform.h"
+#include "raycast/scene/triangle.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

@@ -5,9 +5,9 @@
 #include <limits>
 #include <vector>
 
-#include "raycast/mat4.h"
-#include "raycast/robust.h"
-#include "raycast/vec3.h"
+#include "raycast/core/mat4.h"
+#include "raycast/core/robust.h"
+#include "raycast/core/vec3.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

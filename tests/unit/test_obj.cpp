@@ -3,8 +3,8 @@
 #include <array>
 #include <string>
 
-#include "raycast/error.h"
-#include "raycast/obj_loader.h"
+#include "raycast/core/error.h"
+#include "raycast/io/obj_loader.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

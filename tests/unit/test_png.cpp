@@ -6,15 +6,15 @@
 #include <string>
 #include <vector>
 
-#include "raycast/checksum.h"
-#include "raycast/deflate.h"
-#include "raycast/error.h"
-#include "raycast/huffman.h"
-#include "raycast/image_format.h"
-#include "raycast/inflate.h"
-#include "raycast/png.h"
-#include "raycast/png_filter.h"
-#include "raycast/ppm.h"
+#include "io/checksum.h"
+#include "io/deflate.h"
+#include "raycast/core/error.h"
+#include "io/huffman.h"
+#include "raycast/io/image_format.h"
+#include "io/inflate.h"
+#include "raycast/io/png.h"
+#include "io/png_filter.h"
+#include "raycast/io/ppm.h"
 #include "check.h"
 
 using namespace raycast;

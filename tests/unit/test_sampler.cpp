@@ -2,7 +2,7 @@
 #include <set>
 
 #include "check.h"
-#include "raycast/sampler.h"
+#include "raycast/render/sampler.h"
 
 using namespace raycast;
 

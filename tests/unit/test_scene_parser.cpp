@@ -8,10 +8,10 @@
 #include <set>
 #include <string>
 
-#include "raycast/error.h"
-#include "raycast/renderer.h"
-#include "raycast/scene_bvh.h"
-#include "raycast/scene_parser.h"
+#include "raycast/core/error.h"
+#include "raycast/render/renderer.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/io/scene_parser.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

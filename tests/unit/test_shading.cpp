@@ -4,10 +4,10 @@
 #include <cmath>
 #include <string>
 
-#include "raycast/light.h"
-#include "raycast/material.h"
-#include "raycast/renderer.h"
-#include "raycast/scene_parser.h"
+#include "raycast/scene/light.h"
+#include "raycast/scene/material.h"
+#include "raycast/render/renderer.h"
+#include "raycast/io/scene_parser.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "raycast/error.h"
-#include "raycast/file_reader.h"
-#include "raycast/obj_loader.h"
-#include "raycast/tokenizer.h"
+#include "raycast/core/error.h"
+#include "raycast/core/file_reader.h"
+#include "raycast/io/obj_loader.h"
+#include "raycast/io/tokenizer.h"
 #include "unit_helpers.h"
 
 using namespace raycast;

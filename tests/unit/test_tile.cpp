@@ -3,8 +3,8 @@
 #include <vector>
 
 #include "check.h"
-#include "raycast/error.h"
-#include "raycast/tile.h"
+#include "raycast/core/error.h"
+#include "raycast/io/tile.h"
 
 using namespace raycast;
 

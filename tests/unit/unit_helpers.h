@@ -4,7 +4,7 @@
 #include <type_traits>
 
 #include "check.h"
-#include "raycast/vec3.h"
+#include "raycast/core/vec3.h"
 
 namespace unit {
 

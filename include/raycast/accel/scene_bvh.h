@@ -1,0 +1,64 @@
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "raycast/accel/bvh.h"
+#include "raycast/accel/mesh_bvh.h"
+#include "raycast/scene/group.h"
+#include "raycast/scene/transform.h"
+
+namespace raycast {
+
+// The accelerated view of a scene's Group, two levels deep: nested Groups are
+// flattened into a list of instances (a primitive and the Transforms above
+// it), a top-level BVH over the instances' world boxes, and one BVH per
+// distinct mesh geometry, shared by the Meshes that use it (each instance
+// with its own Transforms and material).
+// Planes, being unbounded, are tested outside the tree. Hits equal those of
+// Group::intersect, the brute-force reference, byte for byte: the same
+// arithmetic per primitive and per Transform, and among equal t the instance
+// that comes first in the file.
+class SceneBvh final : public Object3D {
+public:
+    SceneBvh(const Group& root, int threads);
+    bool intersect(const Ray& ray, Hit& hit) const override;
+    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
+    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
+    // The view hands over what it views.
+    void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }
+    const char* kind() const override { return root_.kind(); }
+
+    std::size_t objectCount() const { return instances_.size() + planes_.size(); }
+    std::size_t triangleCount() const { return triangles_; }
+    std::size_t nodeCount() const;
+
+private:
+    struct Instance {
+        const Object3D* object;                 // a bounded primitive, a MeshInstance or an unbounded one
+        std::vector<const Transform*> chain;    // outermost first
+        int fileOrder;                          // position in a depth-first walk of the Group
+        Bounds3 box;                            // in the object's space; unused for unbounded ones
+    };
+    // Collects the instances from the objects' hand-over (scene_bvh.cpp).
+    class Flattener;
+
+    static Bounds3 worldBounds(const Instance& instance);
+    // The scene's one object when it has no other and no Transform above it:
+    // its hits are then the scene's; else null.
+    const Object3D* loneObject() const;
+    // Tries one instance against the best hit so far (with its file order).
+    void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
+    // The same for the rays of `lanes`, through the object's packet test.
+    void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
+                    int* bestOrder) const;
+
+    std::vector<std::unique_ptr<MeshBvh>> meshes_;  // one per distinct geometry
+    std::vector<std::unique_ptr<MeshInstance>> meshInstances_;
+    std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order
+    std::vector<Instance> planes_;
+    Bvh top_;
+    std::size_t triangles_ = 0;
+    const Group& root_;
+};
+
+}  // namespace raycast

@@ -1,0 +1,156 @@
+#pragma once
+// The robust ray/primitive numerics, in one place. Each routine reports the
+// nearest parameter t with 0 < t < tMax, or false. Rays need not be unit length.
+
+#include <cmath>
+#include <algorithm>
+#include <utility>
+
+#include "raycast/core/lanes.h"
+#include "raycast/core/ray.h"
+#include "raycast/core/robust.h"
+
+namespace raycast {
+
+// Sphere: the quadratic solved as in "Precision Improvements for Ray/Sphere
+// Intersection" (Haines et al., Ray Tracing Gems, 2019, ch. 7): the discriminant
+// from the distance of the centre to the ray (no cancellation of two large
+// squares), and the roots from the cancellation-free pair q/a, c/q.
+// A tangent ray (discriminant exactly zero) counts as a hit.
+inline bool intersectSphere(const Ray& ray, const Vec3& center, Real radius, Real tMax, Real& t) {
+    const Vec3 f = ray.origin - center;
+    const Real a = dot(ray.direction, ray.direction);
+    const Real b = dot(f, ray.direction);  // half the textbook b
+    const Vec3 closest = f - ray.direction * (b / a);
+    const Real discriminant = a * (radius * radius - dot(closest, closest));
+    if (discriminant < 0) return false;
+    const Real q = -(b + std::copysign(std::sqrt(discriminant), b));
+    const Real c = dot(f, f) - radius * radius;
+    Real t0 = q / a;
+    Real t1 = q != 0 ? c / q : t0;
+    if (t0 > t1) std::swap(t0, t1);
+    const Real nearest = t0 > 0 ? t0 : t1;
+    if (!(nearest > 0 && nearest < tMax)) return false;
+    t = nearest;
+    return true;
+}
+
+// Watertight ray/triangle test of Woop, Benthin and Wald, "Watertight
+// Ray/Triangle Intersection", JCGT 2(1), 2013: the vertices are sheared into a
+// frame where the ray is the +z axis, so the edge functions of two triangles
+// sharing an edge are computed from the same numbers and a ray through the edge
+// hits at least one of them. Edge functions of exactly zero count as inside.
+// Degenerate (zero projected area) triangles are never hit.
+//
+// The shear depends on the ray only, so it is set up once per ray (the
+// paper's split): WatertightRay, then intersectTriangle per triangle. The
+// axis permutation is a template parameter, so the per-triangle code reads
+// fixed components; `permutation()` selects it, and every way of calling gives
+// the same bits.
+struct WatertightRay {
+    int kx = 0, ky = 1, kz = 2;  // the axes that become x, y and z (z: the largest |d|)
+    Real sx = 0, sy = 0, sz = 0;
+
+    WatertightRay() = default;
+    explicit WatertightRay(const Vec3& d) {
+        const Real ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+        kz = ax > ay ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (d[kz] < 0) std::swap(kx, ky);  // keep the winding, hence the sign of det
+        sz = 1 / d[kz];
+        sx = d[kx] * sz;
+        sy = d[ky] * sz;
+    }
+    // 0..5: kz times 2, plus 1 when x and y were swapped.
+    int permutation() const { return 2 * kz + (kx != (kz == 2 ? 0 : kz + 1)); }
+};
+
+// Triangles side by side, a register's worth: lane j holds triangle j's vertex.
+struct VertexLanes {
+    RealLanes axis[3];
+    const RealLanes& operator[](int a) const { return axis[a]; }
+};
+
+// The test itself, for one ray and one triangle (R = Real, a bool result), for
+// the rays of a packet that share one permutation against one triangle (R =
+// RealLanes, V = Vec3, a lane mask), or for one ray against triangles side by
+// side (R = RealLanes holding the ray's values in every lane, V =
+// VertexLanes): the same expressions, so every lane gets the bits the ray and
+// the triangle would get alone. `origin` and the shear (sx, sy, sz) are the
+// rays'; `t` is set where the result is.
+template <int Kx, int Ky, int Kz, typename R, typename V>
+inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, const V& v0, const V& v1, const V& v2,
+                                     R tMax, R& t) {
+    const R az = v0[Kz] - origin[Kz], bz = v1[Kz] - origin[Kz], cz = v2[Kz] - origin[Kz];
+    const R axs = (v0[Kx] - origin[Kx]) - sx * az, ays = (v0[Ky] - origin[Ky]) - sy * az;
+    const R bxs = (v1[Kx] - origin[Kx]) - sx * bz, bys = (v1[Ky] - origin[Ky]) - sy * bz;
+    const R cxs = (v2[Kx] - origin[Kx]) - sx * cz, cys = (v2[Ky] - origin[Ky]) - sy * cz;
+
+    const R u = cxs * bys - cys * bxs;
+    const R v = axs * cys - ays * cxs;
+    const R w = bxs * ays - bys * axs;
+    // (| and &: one mask per lane; a single ray returns as early as ever.)
+    auto hit = !(((u < 0) | (v < 0) | (w < 0)) & ((u > 0) | (v > 0) | (w > 0)));
+    if (noLane(hit)) return hit;
+    const R det = u + v + w;
+    hit = hit & (det != 0);
+    if (noLane(hit)) return hit;
+
+    const R tScaled = (u * az + v * bz + w * cz) * sz;
+    const R hitT = tScaled / det;
+    hit = hit & (hitT > 0) & (hitT < tMax);
+    if (noLane(hit)) return hit;
+    // Only a t that is certainly positive counts: pbrt-v4's conservative bound
+    // on the rounding error of t (Pharr, Jakob and Humphreys, "Physically Based
+    // Rendering", 4th ed., section 6.8.7). It also rejects rays lying in the
+    // triangle's plane: their u, v, w and det are rounding noise, and so is t
+    // (which could otherwise land anywhere on the ray, outside the triangle).
+    // (pbrt bounds the error of the sheared x and y with the scaled z, which
+    // is close to the vertex z only for unit directions; rays here keep their
+    // length in object space, so the vertex z stands there, |sx|, |sy| <= 1.)
+    const auto largest = [](R x, R y, R z) { return larger(larger(magnitudeOf(x), magnitudeOf(y)), magnitudeOf(z)); };
+    const R maxVertexZ = largest(az, bz, cz);
+    const R maxZ = maxVertexZ * magnitudeOf(sz);
+    const R maxX = largest(axs, bxs, cxs);
+    const R maxY = largest(ays, bys, cys);
+    const R deltaZ = gamma(3) * maxZ;
+    const R deltaX = gamma(5) * (maxX + maxVertexZ), deltaY = gamma(5) * (maxY + maxVertexZ);
+    const R deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
+    const R maxE = largest(u, v, w);
+    const R deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / magnitudeOf(det);
+    hit = hit & (hitT > deltaT);
+    t = select(hit, hitT, t);
+    return hit;
+}
+
+template <int Kx, int Ky, int Kz>
+inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const Vec3& v0, const Vec3& v1,
+                              const Vec3& v2, Real tMax, Real& t) {
+    const Real origin[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
+    return intersectTriangleSheared<Kx, Ky, Kz>(origin, shear.sx, shear.sy, shear.sz, v0, v1, v2, tMax, t);
+}
+
+// Calls body.template operator()<Kx, Ky, Kz>() for the ray's permutation: one
+// switch per call, so that loops inside `body` run with fixed axes.
+template <typename Body>
+inline decltype(auto) withPermutation(const WatertightRay& shear, Body&& body) {
+    switch (shear.permutation()) {
+        case 0: return body.template operator()<1, 2, 0>();
+        case 1: return body.template operator()<2, 1, 0>();
+        case 2: return body.template operator()<2, 0, 1>();
+        case 3: return body.template operator()<0, 2, 1>();
+        case 4: return body.template operator()<0, 1, 2>();
+        default: return body.template operator()<1, 0, 2>();
+    }
+}
+
+// The single-triangle form, shear and all.
+inline bool intersectTriangle(const Ray& ray, const Vec3& v0, const Vec3& v1, const Vec3& v2, Real tMax, Real& t) {
+    const WatertightRay shear(ray.direction);
+    return withPermutation(shear, [&]<int Kx, int Ky, int Kz>() {
+        return intersectTriangle<Kx, Ky, Kz>(ray, shear, v0, v1, v2, tMax, t);
+    });
+}
+
+}  // namespace raycast

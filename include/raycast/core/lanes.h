@@ -1,0 +1,76 @@
+#pragma once
+// Reals of a packet's rays side by side, a native vector register's worth
+// (GCC/Clang vector extension, no intrinsics): code written once for a Real
+// (one ray) and for a RealLanes (several) computes the very same bits lane by
+// lane. Wider vectors would be split by the compiler into scalar code.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "raycast/core/ray_packet.h"
+#include "raycast/core/real.h"
+
+namespace raycast {
+
+constexpr int kRealLanes = 4 * kPacketSize / sizeof(Real);
+using RealLanes = Real __attribute__((vector_size(sizeof(Real) * kRealLanes)));
+using FloatLanes = float __attribute__((vector_size(4 * kRealLanes)));
+// A comparison's result: all ones or zero per lane (bool for one Real).
+using MaskLanes = decltype(RealLanes{} < RealLanes{});
+
+inline float toFloat(Real x) { return static_cast<float>(x); }
+inline FloatLanes toFloat(RealLanes x) { return __builtin_convertvector(x, FloatLanes); }
+inline Real toReal(float x) { return x; }
+inline RealLanes toReal(FloatLanes x) { return __builtin_convertvector(x, RealLanes); }
+// |x|, by clearing the sign bit as std::abs does.
+inline Real magnitudeOf(Real x) { return std::abs(x); }
+inline RealLanes magnitudeOf(RealLanes x) {
+    constexpr auto kSign = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
+    return reinterpret_cast<RealLanes>(reinterpret_cast<MaskLanes>(x) & ~kSign);
+}
+// The larger, as std::max: `a` unless a < b.
+inline Real larger(Real a, Real b) { return a < b ? b : a; }
+inline RealLanes larger(RealLanes a, RealLanes b) { return a < b ? b : a; }
+// Lane selection: `yes` where the flag is set.
+inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
+inline RealLanes select(MaskLanes flag, RealLanes yes, RealLanes no) { return flag ? yes : no; }
+// Bit l set when lane l of `flag` (a comparison's result, lanes all ones or
+// zero) is set, for any mask vector: one instruction where the target has it
+// (vpmovq2m / vpmovd2m, folded into the compare that made the flag;
+// vmovmskpd / vmovmskps / movmskps), else lane by lane. (A template, so that
+// the builtins for other widths are never instantiated.)
+template <typename Mask>
+inline unsigned laneBitsOf(const Mask& flag) {
+    constexpr std::size_t kBytes = sizeof(Mask), kLane = sizeof(flag[0]);
+#if defined(__AVX512DQ__)
+    if constexpr (kBytes == 64 && kLane == 8) {
+        using Int64s = long long __attribute__((vector_size(64)));
+        return __builtin_ia32_cvtq2mask512(reinterpret_cast<Int64s>(flag));
+    } else if constexpr (kBytes == 64 && kLane == 4) {
+        using Int32s = int __attribute__((vector_size(64)));
+        return __builtin_ia32_cvtd2mask512(reinterpret_cast<Int32s>(flag));
+    }
+#endif
+#if defined(__AVX__)
+    if constexpr (kBytes == 32 && kLane == 8) {
+        using Doubles = double __attribute__((vector_size(32)));
+        return __builtin_ia32_movmskpd256(reinterpret_cast<Doubles>(flag));
+    } else if constexpr (kBytes == 32 && kLane == 4) {
+        using Floats = float __attribute__((vector_size(32)));
+        return __builtin_ia32_movmskps256(reinterpret_cast<Floats>(flag));
+    }
+#endif
+#if defined(__SSE__)
+    if constexpr (kBytes == 16 && kLane == 4) {
+        using Floats = float __attribute__((vector_size(16)));
+        return static_cast<unsigned>(__builtin_ia32_movmskps(reinterpret_cast<Floats>(flag)));
+    }
+#endif
+    unsigned bits = 0;
+    for (std::size_t l = 0; l < kBytes / kLane; ++l) bits |= (flag[l] ? 1u : 0u) << l;
+    return bits;
+}
+inline bool noLane(bool flag) { return !flag; }
+inline bool noLane(MaskLanes flag) { return laneBitsOf(flag) == 0; }
+
+}  // namespace raycast

@@ -1,0 +1,35 @@
+#pragma once
+#include <cstdint>
+
+#include "raycast/core/ray.h"
+
+namespace raycast {
+
+// Primary rays of neighbouring pixels run nearly parallel through the same
+// BVH nodes, so a packet of them walks a tree together (bvh_packet.h). Each
+// ray still gets exactly the answer it would get alone.
+// A rectangle of pixels, a ray per float of the target's vectors: 4 x 4 with
+// AVX-512, 4 x 2 with AVX2, 2 x 2 with 128-bit vectors (SSE, NEON). The size
+// changes the speed only, never an image byte.
+#if defined(__AVX512F__)
+constexpr int kPacketWidth = 4, kPacketHeight = 4;
+#elif defined(__AVX2__)
+constexpr int kPacketWidth = 4, kPacketHeight = 2;
+#else
+constexpr int kPacketWidth = 2, kPacketHeight = 2;
+#endif
+constexpr int kPacketSize = kPacketWidth * kPacketHeight;
+using LaneMask = std::uint32_t;  // bit k: lane k
+static_assert(kPacketSize <= 32, "a LaneMask holds a bit per lane");
+
+struct RayPacket {
+    Ray rays[kPacketSize];
+};
+
+// Two packets traced together, each with its lanes.
+struct PacketPair {
+    RayPacket packets[2];
+    LaneMask lanes[2];
+};
+
+}  // namespace raycast

@@ -1,0 +1,17 @@
+#pragma once
+#include <string>
+#include <string_view>
+
+#include "raycast/core/image.h"
+
+namespace raycast {
+
+// A 24-bit uncompressed BMP (BITMAPINFOHEADER): BGR, rows bottom-up, each row
+// padded to a multiple of 4 bytes.
+LargeString encodeBmp(const RgbImage& image);
+
+// Reads uncompressed 24- and 32-bit BMPs, bottom-up or top-down, as other
+// tools write them; IoError naming `name` for anything else.
+RgbImage decodeBmp(std::string_view bytes, const std::string& name);
+
+}  // namespace raycast

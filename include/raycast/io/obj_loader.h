@@ -1,0 +1,37 @@
+#pragma once
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "raycast/core/file_reader.h"
+#include "raycast/scene/mesh.h"
+
+namespace raycast {
+
+struct ObjResult {
+    MeshData mesh;
+    long long degenerateFaces = 0;  // zero-area triangles, dropped
+    // Statements exporters write that a ray caster has no use for (vt, vn,
+    // vp, o, g, s, usemtl, mtllib, l, p), skipped: how many of each kind, in
+    // the order first met.
+    std::vector<std::pair<std::string, long long>> skipped;
+};
+
+// Reads the `v` and `f` statements of a Wavefront OBJ text (faces `i`, `i/j`,
+// `i/j/k`, `i//k`, negative indices relative to the vertices so far, polygons
+// fan-triangulated); skips vt, vn, vp, o, g, s, usemtl, mtllib, l, p (counted
+// in ObjResult::skipped) and comments.
+// Throws InputError at `fileName:line:col` for anything else or out of range,
+// and for lines of more than a MiB. LF, CR and CRLF end lines; a UTF-8
+// byte-order mark at the start is skipped.
+// With `faceLines`, also the line of the statement each face came from
+// (`raycast explain`; a render passes none and keeps no such list).
+ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines = nullptr);
+
+// Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
+// IoError when it cannot be read, OutOfMemoryError naming it when the mesh
+// does not fit.
+ObjResult loadObj(const std::string& path);
+
+}  // namespace raycast

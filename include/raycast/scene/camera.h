@@ -1,0 +1,45 @@
+#pragma once
+#include "raycast/core/ray_packet.h"
+
+namespace raycast {
+
+// The course's pinhole camera. `angle` is the full vertical field of view.
+// Basis: w = normalize(direction), h = normalize(cross(w, up)), u = cross(h, w);
+// the image plane sits at distance f = height / (2 tan(angle / 2)) in pixels.
+class PerspectiveCamera {
+public:
+    PerspectiveCamera(const Vec3& center, const Vec3& direction, const Vec3& up, Real angleRadians, int width,
+                      int height);
+
+    // The ray through image-plane point (x, y) in pixels, y = 0 the bottom row;
+    // the course samples pixel (i, j) at exactly (i, j). Unit direction.
+    Ray generateRay(Real x, Real y) const;
+    // generateRay for every lane (x[k], y[k]): the same operations in the same
+    // order, lane by lane in the vector unit, so the very same bits.
+    void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
+
+    // The basis and focal length the rays are made of (camera.h's header).
+    const Vec3& center() const { return center_; }
+    const Vec3& w() const { return w_; }
+    const Vec3& h() const { return h_; }
+    const Vec3& u() const { return u_; }
+    Real focal() const { return focal_; }
+
+    int width() const { return width_; }
+    int height() const { return height_; }
+
+    // The same camera at another resolution, keeping its vertical field of
+    // view: exactly the camera a scene file with that width and height makes.
+    PerspectiveCamera withResolution(int width, int height) const {
+        return PerspectiveCamera(center_, direction_, up_, angle_, width, height);
+    }
+
+private:
+    Vec3 center_, direction_, up_;
+    Real angle_;
+    Vec3 w_, h_, u_;
+    Real focal_;
+    int width_, height_;
+};
+
+}  // namespace raycast

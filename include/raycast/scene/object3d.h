@@ -1,0 +1,38 @@
+#pragma once
+#include <array>
+
+#include "raycast/core/hit.h"
+#include "raycast/core/ray.h"
+#include "raycast/core/ray_packet.h"
+#include "raycast/scene/primitive_sink.h"
+
+namespace raycast {
+
+// For a PacketPair: hits[p][k] belongs to lane k of packet p; found[p] has
+// the lanes of packet p whose hit was replaced.
+using PacketPairHits = Hit[2][kPacketSize];
+using PacketPairFound = std::array<LaneMask, 2>;
+
+// Anything a ray can hit. Immutable after construction, so intersect() may be
+// called from any thread.
+class Object3D {
+public:
+    virtual ~Object3D() = default;
+    // Replaces `hit` and returns true when the ray meets this object at
+    // 0 < t < hit.t; leaves it untouched otherwise.
+    virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+    // The same for the rays of `lanes`, hits[k] for rays[k]: returns the lanes
+    // whose hit was replaced. Exactly what intersect() gives each ray alone;
+    // acceleration structures override it to walk their trees once per packet.
+    virtual LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const;
+    // Two packets (neighbouring pixels) at once: what two intersectPacket
+    // calls give; trees override it to walk both in turn (bvh.h).
+    virtual PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const;
+    // Hands this object's primitives over to `sink` (primitive_sink.h): all
+    // that walks of the scene need to know of an object's type.
+    virtual void handOver(PrimitiveSink& sink) const = 0;
+    // The scene file's keyword for it ("Sphere", "TriangleMesh", ...).
+    virtual const char* kind() const = 0;
+};
+
+}  // namespace raycast

@@ -1,0 +1,23 @@
+#pragma once
+#include "raycast/scene/object3d.h"
+
+namespace raycast {
+
+// The points x with dot(normal, x) = offset, normal as the scene writes it;
+// shaded with the unit normal, never flipped toward the viewer.
+class Plane final : public Object3D {
+public:
+    Plane(const Vec3& normal, Real offset, int material)
+        : normal_(normal), unitNormal_(normalize(normal)), offset_(offset), material_(material) {}
+    bool intersect(const Ray& ray, Hit& hit) const override;
+    void handOver(PrimitiveSink& sink) const override { sink.unbounded(*this); }
+    const char* kind() const override { return "Plane"; }
+
+private:
+    Vec3 normal_;
+    Vec3 unitNormal_;
+    Real offset_;
+    int material_;
+};
+
+}  // namespace raycast

@@ -1,0 +1,41 @@
+#pragma once
+#include <memory>
+
+#include "raycast/core/mat4.h"
+#include "raycast/scene/object3d.h"
+
+namespace raycast {
+
+// A child object placed in the world by a matrix M. The ray is carried into the
+// child's space as (M^-1 o, M^-1 d) without renormalizing the direction, so the
+// child's t is the world t; normals go back by (M^-1)^T.
+class Transform final : public Object3D {
+public:
+    // `worldToObject` is M^-1; the parser refuses singular M before we get here.
+    Transform(const Mat4& objectToWorld, const Mat4& worldToObject, std::unique_ptr<Object3D> child)
+        : objectToWorld_(objectToWorld),
+          worldToObject_(worldToObject),
+          normalToWorld_(worldToObject.transposed()),
+          child_(std::move(child)) {}
+    bool intersect(const Ray& ray, Hit& hit) const override;
+    void handOver(PrimitiveSink& sink) const override;
+    const char* kind() const override { return "Transform"; }
+
+    // The two halves of intersect(), for acceleration structures that must
+    // reproduce its arithmetic exactly.
+    Ray toObject(const Ray& ray) const {
+        return {worldToObject_.transformPoint(ray.origin), worldToObject_.transformDirection(ray.direction)};
+    }
+    Vec3 normalToWorld(const Vec3& normal) const { return normalize(normalToWorld_.transformDirection(normal)); }
+
+    const Mat4& objectToWorld() const { return objectToWorld_; }
+    const Object3D& child() const { return *child_; }
+
+private:
+    Mat4 objectToWorld_;
+    Mat4 worldToObject_;
+    Mat4 normalToWorld_;
+    std::unique_ptr<Object3D> child_;
+};
+
+}  // namespace raycast

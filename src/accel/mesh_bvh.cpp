@@ -1,0 +1,306 @@
+#include "raycast/accel/mesh_bvh.h"
+
+#include <algorithm>
+#include <bit>
+#include <optional>
+
+#include "accel/bvh_packet.h"
+#include "raycast/core/intersect.h"
+#include "raycast/core/memory.h"
+
+namespace raycast {
+
+MeshBvh::MeshBvh(const MeshData& data, int threads)
+    : data_(data),
+      vertices_(data.vertices),
+      bvh_(data.faces.size(),
+           [&](std::size_t i) {
+               const auto& f = data.faces[i];
+               Bounds3 b;
+               for (const int v : f) b.extend(data.vertices[v]);
+               return b;
+           },
+           threads) {
+    const auto& faces = data.faces;
+    triangles_.reserve(faces.size());
+    for (const std::uint32_t face : bvh_.order()) {
+        const auto& f = faces[face];
+        triangles_.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
+                              static_cast<std::uint32_t>(f[2]), face});
+    }
+}
+
+Bounds3 MeshBvh::bounds() const {
+    Bounds3 b = bvh_.bounds();
+    if (!b.empty()) return b;
+    // Beyond float's range: the exact box, from the vertices.
+    for (const SlotTriangle& t : triangles_) {
+        b.extend(vertices_[t.v0]);
+        b.extend(vertices_[t.v1]);
+        b.extend(vertices_[t.v2]);
+    }
+    return b;
+}
+
+void MeshBvh::testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
+                        Nearest& nearest) const {
+    withPermutation(shear, [&]<int Kx, int Ky, int Kz>() __attribute__((always_inline)) {
+        for (std::uint32_t slot = first; slot < first + count; ++slot) {
+            const SlotTriangle& tri = triangles_[slot];
+            // Once a face is found, an equal t may still win with a lower face index.
+            const Real bound = nearest.triangle ? nextUp(nearest.t) : nearest.t;
+            Real t = 0;
+            if (!intersectTriangle<Kx, Ky, Kz>(ray, shear, vertices_[tri.v0], vertices_[tri.v1], vertices_[tri.v2],
+                                               bound, t))
+                continue;
+            if (!nearest.triangle || t < nearest.t || tri.face < nearest.triangle->face) nearest = {t, &tri};
+        }
+    });
+}
+
+Hit MeshBvh::hitOf(const Nearest& nearest, int material) const {
+    const SlotTriangle& tri = *nearest.triangle;
+    const Vec3& v0 = vertices_[tri.v0];
+    return {nearest.t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
+}
+
+bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
+    Nearest nearest{hit.t};
+    const WatertightRay shear(ray.direction);
+    bvh_.traverse(ray, nearest.t, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
+        testSlots(ray, shear, first, count, nearest);
+    });
+    if (!nearest.triangle) return false;
+    hit = hitOf(nearest, material);
+    return true;
+}
+
+MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const WatertightRay* shears) {
+    for (int k = 0; k < kPacketSize; ++k) {
+        const int from = (lanes >> k) & 1u ? k : std::countr_zero(lanes);
+        const int g = k / kRealLanes, l = k % kRealLanes;
+        for (int a = 0; a < 3; ++a) origin[g][a][l] = packet.rays[from].origin[a];
+        sx[g][l] = shears[from].sx;
+        sy[g][l] = shears[from].sy;
+        sz[g][l] = shears[from].sz;
+    }
+}
+
+namespace {
+// Fewer rays of a group than this never test a triangle together.
+constexpr int kLanesWorthIt = 2;
+// Below this many triangles in a leaf, they are tested ray by ray.
+constexpr std::uint32_t kTrianglesWorthIt = 2;
+}  // namespace
+
+MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
+    for (int l = 0; l < kRealLanes; ++l) t[l] = bound[l] = tMax[l];
+}
+
+// testSlots for the lanes `inGroup` of a group at once: the same per-ray
+// arithmetic and the same tie-break, lane by lane.
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, std::uint32_t first,
+                             std::uint32_t count, LaneNearest& nearest, Real* tMax) const {
+    MaskLanes active;
+    for (int l = 0; l < kRealLanes; ++l) active[l] = (inGroup >> l) & 1u ? -1 : 0;
+    for (std::uint32_t slot = first; slot < first + count; ++slot) {
+        const SlotTriangle& tri = triangles_[slot];
+        RealLanes t = nearest.t;
+        const MaskLanes hit = active & intersectTriangleSheared<Kx, Ky, Kz>(
+                                           shear.origin[g], shear.sx[g], shear.sy[g], shear.sz[g], vertices_[tri.v0],
+                                           vertices_[tri.v1], vertices_[tri.v2], nearest.bound, t);
+        for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
+            const int l = std::countr_zero(lanes);
+            if (!nearest.beatenBy(l, t[l], tri.face)) continue;
+            nearest.take(l, t[l], slot, tri.face);
+            tMax[g * kRealLanes + l] = t[l];
+        }
+    }
+}
+
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testTrianglesLanes(const RayPacket& packet, const WatertightRay* shears, LaneMask rays,
+                                 std::uint32_t first, std::uint32_t count, LaneNearest* groups, Real* tMax) const {
+    for (std::uint32_t chunk = first; chunk < first + count; chunk += kRealLanes) {
+        const int inChunk = static_cast<int>(std::min<std::uint32_t>(kRealLanes, first + count - chunk));
+        VertexLanes v0, v1, v2;
+        std::uint32_t face[kRealLanes];
+        MaskLanes valid;
+        for (int j = 0; j < kRealLanes; ++j) {
+            // Lanes past the leaf repeat its last triangle, masked off.
+            const SlotTriangle& tri = triangles_[chunk + std::min(j, inChunk - 1)];
+            for (int a = 0; a < 3; ++a) {
+                v0.axis[a][j] = vertices_[tri.v0][a];
+                v1.axis[a][j] = vertices_[tri.v1][a];
+                v2.axis[a][j] = vertices_[tri.v2][a];
+            }
+            face[j] = tri.face;
+            valid[j] = j < inChunk ? -1 : 0;
+        }
+        for (LaneMask rest = rays; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest), l = k % kRealLanes;
+            LaneNearest& nearest = groups[k / kRealLanes];
+            const Ray& ray = packet.rays[k];
+            const RealLanes origin[3] = {RealLanes{} + ray.origin.x, RealLanes{} + ray.origin.y,
+                                         RealLanes{} + ray.origin.z};
+            RealLanes t = RealLanes{} + nearest.t[l];
+            const MaskLanes hit =
+                valid & intersectTriangleSheared<Kx, Ky, Kz>(origin, RealLanes{} + shears[k].sx,
+                                                             RealLanes{} + shears[k].sy, RealLanes{} + shears[k].sz,
+                                                             v0, v1, v2, RealLanes{} + nearest.bound[l], t);
+            // The chunk shares one bound: the nearest of its hits wins, and
+            // among equal t the lowest face, as ray by ray.
+            for (unsigned lanes = laneBitsOf(hit); lanes != 0; lanes &= lanes - 1) {
+                const int j = std::countr_zero(lanes);
+                if (!nearest.beatenBy(l, t[j], face[j])) continue;
+                nearest.take(l, t[j], chunk + j, face[j]);
+                tMax[k] = t[j];
+            }
+        }
+    }
+}
+
+// What a packet's walk through the mesh keeps: its rays' bounds, nearest
+// hits and shears.
+struct MeshBvh::PacketQuery {
+    const RayPacket& packet;
+    LaneMask lanes;
+    Real tMax[kPacketSize] = {};
+    LaneNearest groups[PacketShear::kGroups];
+    int firstLane;
+    // The shears are set up at the first leaf (setUp): packets that miss the
+    // mesh (most of a frame, on a small one) never need them.
+    WatertightRay shears[kPacketSize];
+    std::optional<PacketShear> shear;
+    bool onePermutation = true;
+
+    PacketQuery(const RayPacket& rays, LaneMask inPacket, const Hit* hits)
+        : packet(rays), lanes(inPacket), firstLane(std::countr_zero(inPacket)) {
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            tMax[k] = hits[k].t;
+        }
+        for (int g = 0; g < PacketShear::kGroups; ++g) groups[g] = LaneNearest(tMax + g * kRealLanes);
+        shears[firstLane] = WatertightRay(packet.rays[firstLane].direction);
+    }
+    int permutation() const { return shears[firstLane].permutation(); }
+    void setUp() {
+        for (LaneMask rest = lanes & (lanes - 1); rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            shears[k] = WatertightRay(packet.rays[k].direction);
+            onePermutation = onePermutation && shears[k].permutation() == permutation();
+        }
+        shear.emplace(packet, lanes, shears);
+    }
+};
+
+// Kx, Ky, Kz: the permutation of the query's first lane.
+template <int Kx, int Ky, int Kz>
+void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const {
+    if (!query.shear) query.setUp();
+    LaneMask fewInGroup = 0;
+    for (int g = 0; g < PacketShear::kGroups; ++g) {
+        LaneNearest& group = query.groups[g];
+        const LaneMask inGroup = (active >> (g * kRealLanes)) & ((LaneMask{1} << kRealLanes) - 1);
+        // Rays sharing one axis permutation (the usual case for neighbouring
+        // pixels) test a triangle together when they are at least as many as
+        // the leaf's triangles, else each tests the triangles side by side:
+        // whichever takes fewer vector tests. (The leaf's triangles are
+        // gathered once for all.)
+        const int raysInGroup = std::popcount(inGroup);
+        if (query.onePermutation && raysInGroup >= kLanesWorthIt && std::uint32_t(raysInGroup) >= count) {
+            testSlotsLanes<Kx, Ky, Kz>(*query.shear, g, inGroup, first, count, group, query.tMax);
+            continue;
+        }
+        if (query.onePermutation && count >= kTrianglesWorthIt) {
+            fewInGroup |= inGroup << (g * kRealLanes);
+            continue;
+        }
+        for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
+            const int l = std::countr_zero(rest), k = g * kRealLanes + l;
+            Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
+            const SlotTriangle* const before = one.triangle;
+            testSlots(query.packet.rays[k], query.shears[k], first, count, one);
+            if (one.triangle == before) continue;
+            group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()), one.triangle->face);
+            query.tMax[k] = one.t;
+        }
+    }
+    if (fewInGroup != 0)
+        testTrianglesLanes<Kx, Ky, Kz>(query.packet, query.shears, fewInGroup, first, count, query.groups,
+                                       query.tMax);
+}
+
+LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits, int material) const {
+    LaneMask found = 0;
+    for (LaneMask rest = query.lanes; rest != 0; rest &= rest - 1) {
+        const int k = std::countr_zero(rest);
+        const LaneNearest& group = query.groups[k / kRealLanes];
+        const int l = k % kRealLanes;
+        if (!group.found[l]) continue;
+        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]}, material);
+        found |= 1u << k;
+    }
+    return found;
+}
+
+void MeshBvh::prefetchSlots(std::uint32_t first, std::uint32_t count) const {
+    // A leaf's triangles span up to three cache lines.
+    __builtin_prefetch(&triangles_[first]);
+    __builtin_prefetch(&triangles_[first + count - 1]);
+}
+
+void MeshBvh::walk(PacketQuery& query) const {
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacket(query.packet, query.lanes, query.tMax,
+                            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+                                testLeaf<Kx, Ky, Kz>(query, first, count, active);
+                            },
+                            prefetch);
+    });
+}
+
+LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
+    if (lanes == 0) return 0;
+    PacketQuery query(packet, lanes, hits);
+    walk(query);
+    return foundHits(query, hits, material);
+}
+
+PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const {
+    if (pair.lanes[0] == 0 || pair.lanes[1] == 0)
+        return {intersectPacket(pair.packets[0], pair.lanes[0], hits[0], material),
+                intersectPacket(pair.packets[1], pair.lanes[1], hits[1], material)};
+    PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
+    // The leaf tests are compiled per permutation: two packets whose first
+    // rays differ in it (rare for neighbours) go one after the other.
+    if (a.permutation() != b.permutation()) {
+        walk(a);
+        walk(b);
+        return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
+    }
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePacketPair(
+            a.packet, a.lanes, a.tMax,
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
+            b.packet, b.lanes, b.tMax,
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+            prefetch);
+    });
+    return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
+}
+
+bool MeshInstance::intersect(const Ray& ray, Hit& hit) const { return tree_.intersect(ray, hit, material_); }
+
+LaneMask MeshInstance::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
+    return tree_.intersectPacket(packet, lanes, hits, material_);
+}
+
+PacketPairFound MeshInstance::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
+    return tree_.intersectPacketPair(pair, hits, material_);
+}
+
+}  // namespace raycast

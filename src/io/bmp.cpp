@@ -1,0 +1,104 @@
+#include "raycast/io/bmp.h"
+
+#include <cstdint>
+#include <cstdlib>
+
+#include "raycast/core/error.h"
+#include "raycast/core/memory.h"
+
+namespace raycast {
+
+namespace {
+
+constexpr std::size_t kFileHeaderSize = 14;
+constexpr std::size_t kInfoHeaderSize = 40;
+
+void put16(LargeString& out, std::uint32_t v) {
+    out.push_back(static_cast<char>(v & 0xff));
+    out.push_back(static_cast<char>((v >> 8) & 0xff));
+}
+void put32(LargeString& out, std::uint32_t v) {
+    put16(out, v & 0xffff);
+    put16(out, v >> 16);
+}
+
+std::uint32_t get(std::string_view bytes, std::size_t offset, int size) {
+    std::uint32_t v = 0;
+    for (int i = size - 1; i >= 0; --i) v = (v << 8) | static_cast<std::uint8_t>(bytes[offset + i]);
+    return v;
+}
+
+}  // namespace
+
+LargeString encodeBmp(const RgbImage& image) {
+    const std::size_t rowBytes = (3 * static_cast<std::size_t>(image.width) + 3) / 4 * 4;
+    const std::size_t dataSize = rowBytes * image.height;
+    LargeString out;
+    out.reserve(kFileHeaderSize + kInfoHeaderSize + dataSize);
+    out += "BM";
+    put32(out, static_cast<std::uint32_t>(kFileHeaderSize + kInfoHeaderSize + dataSize));
+    put32(out, 0);
+    put32(out, kFileHeaderSize + kInfoHeaderSize);
+    put32(out, kInfoHeaderSize);
+    put32(out, static_cast<std::uint32_t>(image.width));
+    put32(out, static_cast<std::uint32_t>(image.height));  // positive: bottom-up
+    put16(out, 1);                                         // planes
+    put16(out, 24);                                        // bits per pixel
+    put32(out, 0);                                         // BI_RGB, uncompressed
+    put32(out, static_cast<std::uint32_t>(dataSize));
+    put32(out, 2835);  // 72 dpi, in pixels per metre
+    put32(out, 2835);
+    put32(out, 0);
+    put32(out, 0);
+    // The rows in place (zeros for their padding), RGB turned into BGR.
+    const std::size_t headers = out.size();
+    out.resize(headers + dataSize, '\0');
+    for (int y = 0; y < image.height; ++y) {
+        char* row = out.data() + headers + rowBytes * y;
+        const std::uint8_t* p = image.rgb.data() + 3 * static_cast<std::size_t>(image.width) * y;
+        for (int x = 0; x < image.width; ++x, p += 3, row += 3) {
+            row[0] = static_cast<char>(p[2]);
+            row[1] = static_cast<char>(p[1]);
+            row[2] = static_cast<char>(p[0]);
+        }
+    }
+    return out;
+}
+
+RgbImage decodeBmp(std::string_view bytes, const std::string& name) {
+    auto fail = [&](const std::string& why) -> IoError { return IoError("'" + name + "' is not a readable BMP: " + why); };
+    if (bytes.size() < kFileHeaderSize + kInfoHeaderSize || bytes.substr(0, 2) != "BM") throw fail("no BMP header");
+    const std::uint32_t dataOffset = get(bytes, 10, 4);
+    const std::uint32_t headerSize = get(bytes, 14, 4);
+    const auto width = static_cast<std::int32_t>(get(bytes, 18, 4));
+    const auto rawHeight = static_cast<std::int32_t>(get(bytes, 22, 4));
+    const std::uint32_t bitsPerPixel = get(bytes, 28, 2);
+    const std::uint32_t compression = get(bytes, 30, 4);
+    if (headerSize < kInfoHeaderSize) throw fail("unsupported header");
+    if (bitsPerPixel != 24 && bitsPerPixel != 32) throw fail(std::to_string(bitsPerPixel) + "-bit pixels unsupported");
+    // BI_BITFIELDS (3) with 32 bits is the usual BGRA layout.
+    if (compression != 0 && !(compression == 3 && bitsPerPixel == 32)) throw fail("compressed pixels unsupported");
+    if (width <= 0 || rawHeight == 0 || rawHeight == INT32_MIN) throw fail("bad dimensions");
+    const bool topDown = rawHeight < 0;
+    const std::int64_t height = std::llabs(rawHeight);
+    const std::size_t bytesPerPixel = bitsPerPixel / 8;
+    const std::uint64_t rowBytes = (bytesPerPixel * static_cast<std::uint64_t>(width) + 3) / 4 * 4;
+    if (dataOffset > bytes.size() || rowBytes * static_cast<std::uint64_t>(height) > bytes.size() - dataOffset)
+        throw fail("truncated pixel data");
+    RgbImage image{width, static_cast<int>(height), {}};
+    image.rgb.resize(3 * static_cast<std::size_t>(width) * height);
+    for (std::int64_t row = 0; row < height; ++row) {
+        const std::int64_t y = topDown ? height - 1 - row : row;
+        const std::size_t rowStart = dataOffset + row * rowBytes;
+        for (std::int32_t x = 0; x < width; ++x) {
+            const std::size_t p = rowStart + x * bytesPerPixel;
+            std::uint8_t* out = &image.rgb[3 * (static_cast<std::size_t>(y) * width + x)];
+            out[0] = static_cast<std::uint8_t>(bytes[p + 2]);
+            out[1] = static_cast<std::uint8_t>(bytes[p + 1]);
+            out[2] = static_cast<std::uint8_t>(bytes[p]);
+        }
+    }
+    return image;
+}
+
+}  // namespace raycast

@@ -1,0 +1,71 @@
+#include "raycast/io/image_format.h"
+
+#include "raycast/io/bmp.h"
+#include "raycast/core/error.h"
+#include "raycast/io/png.h"
+#include "raycast/io/ppm.h"
+
+namespace raycast {
+
+namespace {
+
+char lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
+
+std::string lowered(std::string_view s) {
+    std::string out(s);
+    for (char& c : out) c = lower(c);
+    return out;
+}
+
+}  // namespace
+
+std::optional<ImageFormat> parseImageFormat(std::string_view name) {
+    const std::string n = lowered(name);
+    if (n == "bmp") return ImageFormat::Bmp;
+    if (n == "png") return ImageFormat::Png;
+    if (n == "ppm") return ImageFormat::Ppm;
+    return std::nullopt;
+}
+
+std::optional<ImageFormat> imageFormatFromPath(std::string_view path) {
+    const std::size_t slash = path.find_last_of('/');
+    const std::string_view file = slash == std::string_view::npos ? path : path.substr(slash + 1);
+    const std::size_t dot = file.find_last_of('.');
+    // ".png" alone is a hidden file's name, not an extension.
+    if (dot == std::string_view::npos || dot == 0) return std::nullopt;
+    return parseImageFormat(file.substr(dot + 1));
+}
+
+ImageFormat requireImageFormat(const std::string& path) {
+    const std::optional<ImageFormat> format = imageFormatFromPath(path);
+    if (!format) throw UsageError("cannot tell the image format of '" + path + "': name it .bmp, .png or .ppm");
+    return *format;
+}
+
+ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream) {
+    if (path == "-" || (stream && !imageFormatFromPath(path))) return given.value_or(ImageFormat::Bmp);
+    const ImageFormat format = requireImageFormat(path);
+    // Chosen first and compared after, so that no branch reads the value of
+    // an empty optional (compilers may load it ahead; valgrind then objects).
+    const ImageFormat wanted = given.value_or(format);
+    if (wanted != format) throw UsageError("--format contradicts the extension of '" + path + "'");
+    return format;
+}
+
+LargeString encodeImage(const RgbImage& image, ImageFormat format) {
+    switch (format) {
+        case ImageFormat::Bmp: return encodeBmp(image);
+        case ImageFormat::Png: return encodePng(image);
+        case ImageFormat::Ppm: return encodePpm(image);
+    }
+    throw IoError("unknown image format");
+}
+
+RgbImage decodeImage(std::string_view bytes, const std::string& name) {
+    if (bytes.substr(0, 2) == "BM") return decodeBmp(bytes, name);
+    if (bytes.substr(0, 4) == "\x89PNG") return decodePng(bytes, name);
+    if (bytes.substr(0, 2) == "P6") return decodePpm(bytes, name);
+    throw IoError("'" + name + "' is not a BMP, PNG or PPM image");
+}
+
+}  // namespace raycast

@@ -1,0 +1,249 @@
+#include "raycast/render/renderer.h"
+
+#include "raycast/core/memory.h"
+#include "raycast/render/sampler.h"
+#include "raycast/core/threads.h"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace raycast {
+
+namespace {
+
+constexpr int kBlockSize = 32;
+
+// The camera pixels a render covers: options.crop, options.rows, or all of them.
+PixelRect renderedRect(const Scene& scene, const RenderOptions& options) {
+    if (options.crop) return *options.crop;
+    const RowRange rows = options.rows.value_or(RowRange{0, scene.camera.height()});
+    return {0, rows.begin, scene.camera.width(), rows.end};
+}
+
+}  // namespace
+
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
+    Hit hit;
+    return traceRay(scene, objects, ray, hit);
+}
+
+namespace {
+
+// The course's Phong sum over all lights at a found hit (no shadows).
+Vec3 shade(const Scene& scene, const Ray& ray, const Hit& hit) {
+    const PhongMaterial& material = scene.materials[hit.material];
+    const Vec3 point = ray.at(hit.t);
+    const Vec3 toViewer = -normalize(ray.direction);
+    Vec3 color;
+    for (const auto& light : scene.lights)
+        color += material.shade(hit.normal, light->directionFrom(point), toViewer, light->color());
+    return color;
+}
+
+}  // namespace
+
+Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit) {
+    if (!objects.intersect(ray, hit)) return scene.background;
+    return shade(scene, ray, hit);
+}
+
+// Calls store(i, j, colour, hit of the first sample) once for every pixel of
+// renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
+// Within a block, rectangles of pixels are traced as packets (ray_packet.h),
+// two side by side at a time (Object3D::intersectPacketPair), sample by
+// sample; each pixel's samples are averaged in sample order, as a pixel
+// traced alone would average them.
+template <typename Store>
+void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
+    const PixelRect rect = renderedRect(scene, options);
+    const int width = rect.width(), height = rect.height();
+    const int blocksX = (width + kBlockSize - 1) / kBlockSize;
+    const int blocksY = (height + kBlockSize - 1) / kBlockSize;
+    const int blocks = blocksX * blocksY;
+    // Every thread writes these, once a block: each on a cache line of its own.
+    struct alignas(64) BlockCount {
+        std::atomic<int> value{0};
+    };
+    BlockCount nextBlock, doneBlocks;
+    const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
+    // A thread's share of the render. The calling thread renders too, so the
+    // helpers read nothing of this frame while they work (only a copy of this
+    // closure, in their own std::thread state): the calling thread's busiest
+    // stack slots lie just below it, and a line it keeps writing, read by the
+    // other core for every packet, cost a paired-packet renderer +20% on two
+    // threads here.
+    const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rect, width, height, blocksX, blocks,
+                       sampler](auto&& afterBlock) {
+        const PerspectiveCamera& camera = scene.camera;
+        // The pixels of N (1 or 2) packets side by side from (x0, y0): lane k
+        // of packet p is (x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth).
+        // Two go through the scene together (Object3D::intersectPacketPair).
+        const auto packetsAt = [&]<int N>(int x0, int y0, int x1, int y1) {
+            const auto column = [x0](int p, int k) { return x0 + p * kPacketWidth + k % kPacketWidth; };
+            PacketPair pair{};
+            for (int p = 0; p < N; ++p)
+                for (int k = 0; k < kPacketSize; ++k)
+                    if (column(p, k) < x1 && y0 + k / kPacketWidth < y1)
+                        pair.lanes[p] |= 1u << k;
+            // The first sample's hits stay for `store`; later samples' go to
+            // `later`, cleared for each (a hit only replaces a nearer one).
+            PacketPairHits first, later;
+            Vec3 mean[2][kPacketSize];
+            const int samples = sampler.count();
+            for (int s = 0; s < samples; ++s) {
+                for (int p = 0; p < N; ++p) {
+                    Real x[kPacketSize], y[kPacketSize];
+                    for (int k = 0; k < kPacketSize; ++k) {
+                        const int i = rect.x0 + column(p, k), j = rect.y0 + y0 + k / kPacketWidth;
+                        // One sample is the course's ray through (i, j) itself; lanes
+                        // outside the block trace (i, j) too and are not stored. (The
+                        // test of `samples` first lets the compiler drop the branch
+                        // from the loop of the default --spp 1.)
+                        if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) {
+                            sampler.position(i, j, s, x[k], y[k]);
+                        } else {
+                            x[k] = i;
+                            y[k] = j;
+                        }
+                    }
+                    camera.generatePacket(x, y, pair.packets[p]);
+                }
+                if (s > 0)
+                    for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
+                PacketPairHits& hits = s == 0 ? first : later;
+                PacketPairFound found{};
+                if constexpr (N == 2)
+                    found = objects.intersectPacketPair(pair, hits);
+                else
+                    found[0] = objects.intersectPacket(pair.packets[0], pair.lanes[0], hits[0]);
+                for (int p = 0; p < N; ++p)
+                    for (LaneMask rest = pair.lanes[p]; rest != 0; rest &= rest - 1) {
+                        const int k = std::countr_zero(rest);
+                        const Vec3 sample = (found[p] >> k) & 1u ? shade(scene, pair.packets[p].rays[k], hits[p][k])
+                                                                 : scene.background;
+                        const Vec3 sofar = runningMean(mean[p][k], sample, s);
+                        if (s + 1 < samples)
+                            mean[p][k] = sofar;
+                        else
+                            store(column(p, k), y0 + k / kPacketWidth, sofar, first[p][k]);
+                    }
+            }
+        };
+        for (int block = nextBlock.value++; block < blocks; block = nextBlock.value++) {
+            const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
+            const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
+            for (int y = y0; y < y1; y += kPacketHeight)
+                for (int x = x0; x < x1; x += 2 * kPacketWidth) {
+                    if (x + kPacketWidth < x1)
+                        packetsAt.template operator()<2>(x, y, x1, y1);
+                    else
+                        packetsAt.template operator()<1>(x, y, x1, y1);
+                }
+            ++doneBlocks.value;
+            afterBlock();
+        }
+    };
+    // The calling thread reports progress between its blocks: a thread fewer
+    // to start (each takes 0.1-0.5 ms here, more when the other core has to
+    // be woken), and none of the cores waits idle.
+    using Clock = std::chrono::steady_clock;
+    constexpr auto kReportEvery = std::chrono::milliseconds(100);
+    auto nextReport = Clock::now();
+    const auto report = [&] {
+        if (!options.progress || Clock::now() < nextReport) return;
+        options.progress(double(doneBlocks.value) / blocks);
+        nextReport = Clock::now() + kReportEvery;
+    };
+    const int threads = std::clamp(options.threads, 1, blocks);
+    // `work` by value: each helper reads its own copy (see above).
+    runOnThreads(threads, [work, &report](int t) {
+        if (t == 0) {
+            work(report);
+        } else {
+            work([] {});
+        }
+    });
+    if (options.progress) options.progress(1.0);
+}
+
+Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
+    const PixelRect rect = renderedRect(scene, options);
+    Image image(rect.width(), rect.height());
+    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
+    return image;
+}
+
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
+    const PixelRect rect = renderedRect(scene, options);
+    RgbImage image{rect.width(), rect.height(), {}};
+    const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
+    image.rgb.resize(bytes);
+    if (hits) {
+        const std::size_t pixels = bytes / 3;
+        hits->distance.assign(pixels, std::numeric_limits<Real>::infinity());
+        hits->normal.assign(pixels, Vec3{});
+        hits->unbounded.assign(pixels, 0);
+    }
+    // By value, like renderPixels' own state: the helper threads read it for every pixel.
+    std::uint8_t* const rgb = image.rgb.data();
+    const std::size_t rowLength = image.width;
+    renderPixels(scene, objects, options, [rgb, rowLength, hits](int i, int j, const Vec3& c, const Hit& hit) {
+        const std::size_t index = static_cast<std::size_t>(j) * rowLength + i;
+        if (hits && hit.found()) {
+            hits->distance[index] = hit.t;
+            hits->normal[index] = hit.normal;
+            hits->unbounded[index] = hit.unbounded;
+        }
+        std::uint8_t* p = &rgb[3 * index];
+        p[0] = quantize(c.x);
+        p[1] = quantize(c.y);
+        p[2] = quantize(c.z);
+    });
+    return image;
+}
+
+RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far) {
+    RgbImage image{width, height, LargeVector<std::uint8_t>(3 * hits.distance.size())};
+    for (std::size_t p = 0; p < hits.distance.size(); ++p) {
+        const Real t = hits.distance[p];
+        if (!std::isfinite(t)) continue;
+        // With near == far every hit is white, as the nearest one would be.
+        const Real grey = far != near ? (far - t) / (far - near) : Real(1);
+        image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = quantize(grey);
+    }
+    return image;
+}
+
+std::pair<Real, Real> defaultDepthRange(const PixelHits& hits) {
+    const auto rangeOf = [&](bool bounded) {
+        Real nearest = std::numeric_limits<Real>::infinity(), farthest = -nearest;
+        for (std::size_t p = 0; p < hits.distance.size(); ++p) {
+            const Real t = hits.distance[p];
+            if (!std::isfinite(t) || (bounded && hits.unbounded[p])) continue;
+            nearest = std::min(nearest, t);
+            farthest = std::max(farthest, t);
+        }
+        return std::pair{nearest, farthest};
+    };
+    const auto bounded = rangeOf(true);
+    return std::isfinite(bounded.first) ? bounded : rangeOf(false);
+}
+
+RgbImage normalImage(const PixelHits& hits, int width, int height) {
+    RgbImage image{width, height, LargeVector<std::uint8_t>(3 * hits.normal.size())};
+    for (std::size_t p = 0; p < hits.normal.size(); ++p) {
+        if (!std::isfinite(hits.distance[p])) continue;
+        const Vec3& n = hits.normal[p];
+        image.rgb[3 * p] = quantize(std::abs(n.x));
+        image.rgb[3 * p + 1] = quantize(std::abs(n.y));
+        image.rgb[3 * p + 2] = quantize(std::abs(n.z));
+    }
+    return image;
+}
+
+}  // namespace raycast
