@@ -61,3 +61,9 @@ endforeach()
 # Command-line mistakes get a message that names the fix (tests/cli).
 add_test(NAME cli.messages
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/messages.sh $<TARGET_FILE:raycast> ${PROJECT_SOURCE_DIR}/testcases)
+
+# The benchmark's report (tests/bench/report.py): medians and per-run ratios of a hand-made raw file.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME bench.report COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_report.py)
+endif()
