@@ -2,8 +2,7 @@
 # tests/bench/parallel.sh - renders a bench scene as N tiles, each its own
 # process, run by GNU parallel; merges them and checks the merged image
 # against the whole render, byte for byte. Prints the times. A measuring
-# script, not part of CTest; it installs GNU parallel (Debian's `parallel`)
-# when missing.
+# script, not part of CTest; needs GNU parallel (apt-get install parallel).
 #
 #   tests/bench/parallel.sh [SCENE] [N] [JOBS]
 #
@@ -26,12 +25,7 @@ die() { echo "parallel.sh: error: $*" >&2; exit 2; }
 [[ $jobs =~ ^[1-9][0-9]*$ ]] || die "JOBS must be a positive count, not '$jobs'"
 [[ -r $scene ]] || die "cannot read the scene '$scene'"
 
-if ! command -v parallel >/dev/null; then
-    echo "== GNU parallel missing: apt-get install -y parallel" >&2
-    command -v apt-get >/dev/null || die "no apt-get: install GNU parallel by hand"
-    apt-get install -y parallel >&2 || { apt-get update >&2 && apt-get install -y parallel >&2; } ||
-        die "could not install GNU parallel"
-fi
+command -v parallel >/dev/null || die "GNU parallel is missing: apt-get install parallel"
 parallel --version | head -1 | grep -q "GNU parallel" || die "'parallel' is not GNU parallel (moreutils has one too)"
 
 echo "== build (Release)" >&2
