@@ -69,3 +69,6 @@ add_test(NAME layers.include_directions
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layers.checker
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/test_check_layers.py)
+
+# The benchmark's report (tests/bench/report.py): medians and per-run ratios of a hand-made raw file.
+add_test(NAME bench.report COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_report.py)
