@@ -57,6 +57,9 @@ struct PrimRef {
     Float4 centroid() const { return xyz(lo) * 0.5f + hi * 0.5f; }
 };
 
+// The surface area of a box of extents dx, dy, dz: the SAH's cost measure.
+float surfaceArea(float dx, float dy, float dz) { return 2 * (dx * dy + dy * dz + dz * dx); }
+
 Float4 min4(Float4 a, Float4 b) { return a < b ? a : b; }
 Float4 max4(Float4 a, Float4 b) { return a > b ? a : b; }
 
@@ -73,7 +76,7 @@ struct Box {
     float area() const {
         if (lo[0] > hi[0]) return 0;
         const Float4 d = xyz(hi) - xyz(lo);
-        return 2 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]);
+        return surfaceArea(d[0], d[1], d[2]);
     }
 };
 
@@ -143,6 +146,27 @@ private:
         return r;
     }
 
+    // kBins equal slices of a range's centroid box along one axis.
+    struct Binning {
+        int axis;
+        float origin, scale;
+        int binOf(Float4 centroid) const {
+            const int b = static_cast<int>((centroid[axis] - origin) * scale);
+            return std::clamp(b, 0, kBins - 1);
+        }
+    };
+    struct Bins {
+        std::array<Box, kBins> bounds;
+        std::array<std::uint32_t, kBins> counts{};
+    };
+    // The cheapest split by the SAH: before bin `bin` (-1: none), its cost
+    // (A(left) N(left) + A(right) N(right)) and the two sides' boxes.
+    struct Choice {
+        int bin = -1;
+        float cost = INFINITY;
+        Box left, right;
+    };
+
     // Splits `range` into two (reordering its PrimRefs), or returns false for a leaf.
     bool split(const Range& range, int depth, Range& first, Range& second) {
         const std::uint32_t count = range.size();
@@ -157,89 +181,97 @@ private:
             return medianSplit(range, axis, first, second);
         }
         if (depth >= kMedianDepth) return medianSplit(range, axis, first, second);
-
-        const float origin = centroids.lo[axis];
-        const float scale = kBins / extent;
+        const Binning binning{axis, centroids.lo[axis], kBins / extent};
         // A denormal extent makes the scale infinite (and 0 * infinity a NaN
         // bin), an infinite one (centroids near both ends of float) makes it 0:
         // such ranges are halved at the median instead.
-        if (!(scale > 0 && scale < std::numeric_limits<float>::infinity()))
+        if (!(binning.scale > 0 && binning.scale < std::numeric_limits<float>::infinity()))
             return count <= kMaxLeaf ? false : medianSplit(range, axis, first, second);
-        auto binOf = [&](Float4 centroid) {
-            const int b = static_cast<int>((centroid[axis] - origin) * scale);
-            return std::clamp(b, 0, kBins - 1);
-        };
-        // Two sets of bins, for even and odd PrimRefs, merged after: neighbours
-        // in a mesh mostly fall into the same bin, and one set would make each
-        // box update wait for the previous one's store (as Embree's binner does).
-        std::array<Box, kBins> binBounds, oddBounds;
-        std::array<std::uint32_t, kBins> binCounts{}, oddCounts{};
+        const Choice choice = cheapestSplit(fill(range, binning), count);
+        // SAH with intersection cost 1 per triangle and kTraversalCost per box pair.
+        const float leafCost = static_cast<float>(count);
+        const float splitCost = kTraversalCost + choice.cost / range.bounds.area();
+        if (count <= kMaxLeaf && (choice.bin < 0 || leafCost <= splitCost)) return false;
+        if (choice.bin < 0) return medianSplit(range, axis, first, second);
+        partition(range, binning, choice, first, second);
+        return true;
+    }
+
+    // Two sets of bins, for even and odd PrimRefs, merged after: neighbours
+    // in a mesh mostly fall into the same bin, and one set would make each
+    // box update wait for the previous one's store (as Embree's binner does).
+    Bins fill(const Range& range, const Binning& binning) const {
+        Bins even, odd;
         std::uint32_t i = range.begin;
         for (; i + 1 < range.end; i += 2) {
             const PrimRef& p = prims_[i];
             const PrimRef& q = prims_[i + 1];
-            const int b = binOf(p.centroid()), c = binOf(q.centroid());
-            binBounds[b].extend(p.lo, p.hi);
-            ++binCounts[b];
-            oddBounds[c].extend(q.lo, q.hi);
-            ++oddCounts[c];
+            const int b = binning.binOf(p.centroid()), c = binning.binOf(q.centroid());
+            even.bounds[b].extend(p.lo, p.hi);
+            ++even.counts[b];
+            odd.bounds[c].extend(q.lo, q.hi);
+            ++odd.counts[c];
         }
         if (i < range.end) {
             const PrimRef& p = prims_[i];
-            const int b = binOf(p.centroid());
-            binBounds[b].extend(p.lo, p.hi);
-            ++binCounts[b];
+            const int b = binning.binOf(p.centroid());
+            even.bounds[b].extend(p.lo, p.hi);
+            ++even.counts[b];
         }
         for (int b = 0; b < kBins; ++b) {
-            binBounds[b].extend(oddBounds[b]);
-            binCounts[b] += oddCounts[b];
+            even.bounds[b].extend(odd.bounds[b]);
+            even.counts[b] += odd.counts[b];
         }
-        // Sweep: cost of splitting before bin k = A(left) N(left) + A(right) N(right).
+        return even;
+    }
+
+    // Sweeps the bins from the left (boxes and costs of every prefix), then
+    // from the right, keeping the cheapest split that leaves both sides some.
+    static Choice cheapestSplit(const Bins& bins, std::uint32_t count) {
         std::array<Box, kBins - 1> leftBoxes;
         std::array<float, kBins - 1> leftCost{};
         Box left;
         std::uint32_t leftCount = 0;
         for (int k = 0; k < kBins - 1; ++k) {
-            left.extend(binBounds[k]);
-            leftCount += binCounts[k];
+            left.extend(bins.bounds[k]);
+            leftCount += bins.counts[k];
             leftBoxes[k] = left;
             leftCost[k] = left.area() * leftCount;
         }
-        Box right, bestRight;
+        Choice best;
+        Box right;
         std::uint32_t rightCount = 0;
-        float bestCost = INFINITY;
-        int bestBin = -1;
         for (int k = kBins - 1; k > 0; --k) {
-            right.extend(binBounds[k]);
-            rightCount += binCounts[k];
+            right.extend(bins.bounds[k]);
+            rightCount += bins.counts[k];
             const float cost = leftCost[k - 1] + right.area() * rightCount;
-            if (rightCount > 0 && rightCount < count && cost < bestCost) {
-                bestCost = cost;
-                bestBin = k;
-                bestRight = right;
+            if (rightCount > 0 && rightCount < count && cost < best.cost) {
+                best.cost = cost;
+                best.bin = k;
+                best.right = right;
             }
         }
-        // SAH with intersection cost 1 per triangle and kTraversalCost per box pair.
-        const float leafCost = static_cast<float>(count);
-        const float splitCost = kTraversalCost + bestCost / range.bounds.area();
-        if (count <= kMaxLeaf && (bestBin < 0 || leafCost <= splitCost)) return false;
-        if (bestBin < 0) return medianSplit(range, axis, first, second);
+        if (best.bin > 0) best.left = leftBoxes[best.bin - 1];
+        return best;
+    }
 
-        // Partition in place, gathering each side's centroid box on the way;
-        // the bins are computed again rather than stored (a write to every
-        // PrimRef would cost more than the arithmetic). Without branches
-        // (Lomuto's scheme, every PrimRef swapped, the boundary advanced by
-        // the side): which side a PrimRef goes to is a coin toss near the
-        // root, and mispredicted branches cost more than the extra stores.
-        // The two sides hold the same PrimRefs as any partition would, so
-        // the tree does not depend on the scheme.
+    // Partitions in place, gathering each side's centroid box on the way;
+    // the bins are computed again rather than stored (a write to every
+    // PrimRef would cost more than the arithmetic). Without branches
+    // (Lomuto's scheme, every PrimRef swapped, the boundary advanced by
+    // the side): which side a PrimRef goes to is a coin toss near the
+    // root, and mispredicted branches cost more than the extra stores.
+    // The two sides hold the same PrimRefs as any partition would, so
+    // the tree does not depend on the scheme.
+    void partition(const Range& range, const Binning& binning, const Choice& choice, Range& first,
+                   Range& second) {
         const Float4 none = Float4{} + INFINITY;
         Float4 leftLo = none, leftHi = -none, rightLo = none, rightHi = -none;
-        i = range.begin;
+        std::uint32_t i = range.begin;
         for (std::uint32_t k = range.begin; k < range.end; ++k) {
             const PrimRef p = prims_[k];
             const Float4 c = p.centroid();
-            const bool left = binOf(c) < bestBin;
+            const bool left = binning.binOf(c) < choice.bin;
             prims_[k] = prims_[i];
             prims_[i] = p;
             i += left;
@@ -252,9 +284,8 @@ private:
         Box leftCentroids, rightCentroids;
         leftCentroids.extend(leftLo, leftHi);
         rightCentroids.extend(rightLo, rightHi);
-        first = {range.begin, i, leftBoxes[bestBin - 1], leftCentroids};
-        second = {i, range.end, bestRight, rightCentroids};
-        return true;
+        first = {range.begin, i, choice.left, leftCentroids};
+        second = {i, range.end, choice.right, rightCentroids};
     }
 
     bool medianSplit(const Range& range, int axis, Range& first, Range& second) {
@@ -275,10 +306,7 @@ private:
     int spawnDepth_;
 };
 
-float area(const BinaryNode& n) {
-    const float dx = n.hi[0] - n.lo[0], dy = n.hi[1] - n.lo[1], dz = n.hi[2] - n.lo[2];
-    return 2 * (dx * dy + dy * dz + dz * dx);
-}
+float area(const BinaryNode& n) { return surfaceArea(n.hi[0] - n.lo[0], n.hi[1] - n.lo[1], n.hi[2] - n.lo[2]); }
 
 // Makes the wide node for binary node `b` (an inner one) and, depth first,
 // those below it: the children of `b` are opened, largest box first, until

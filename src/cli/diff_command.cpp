@@ -31,7 +31,7 @@ Command makeDiffCommand(DiffRequest& d) {
             {"--out", "DIFF", 1, {}, "write a picture of the difference: A in dim grey,\noffending pixels in red",
              [&d](const Args& v) { d.out = std::string(v[0]); }},
             {"--list", "N", 1, {}, "print the N pixels that differ most (largest channel difference\nfirst, ties top row first, then left to right), as X Y from the\nbottom row, ready for `raycast explain SCENE X Y`",
-             [&d](const Args& v) { d.list = intValue("--list", v[0], 1, 1 << 28, "a count of at least 1"); }},
+             [&d](const Args& v) { d.list = intValue("--list", v[0], 1, int{kMaxPixels}, "a count of at least 1"); }},
         },
         "A and B are BMP, PNG or PPM images. Prints the largest and mean channel difference and the share of pixels off by more\n"
         "than LEVELS; exits 0 when that share is at most F, 1 when not (or the sizes differ),\n"

@@ -269,7 +269,7 @@ std::uint64_t parseSeed(std::string_view v) {
 std::pair<int, int> parseSize(const Args& v) {
     int w = 0, h = 0;
     if (!parseInt(v[0], w) || !parseInt(v[1], h) || w < 1 || h < 1 ||
-        static_cast<long long>(w) * h > SceneParser::kMaxPixels)
+        static_cast<long long>(w) * h > kMaxPixels)
         throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
                            std::string(v[0]) + " " + std::string(v[1]) + "'"};
     return {w, h};

@@ -7,7 +7,6 @@
 #include "raycast/core/error.h"
 #include "io/inflate.h"
 #include "io/png_filter.h"
-#include "raycast/io/scene_parser.h"
 
 namespace raycast {
 
@@ -78,7 +77,7 @@ void PngReader::readHeader(std::string_view data) {
     const int depth = static_cast<std::uint8_t>(data[8]), colour = static_cast<std::uint8_t>(data[9]);
     if (header_.width == 0 || header_.height == 0 || header_.width > kMaxChunkLength || header_.height > kMaxChunkLength)
         throw fail("bad dimensions");
-    if (static_cast<long long>(header_.width) * header_.height > SceneParser::kMaxPixels)
+    if (static_cast<long long>(header_.width) * header_.height > kMaxPixels)
         throw fail(std::to_string(header_.width) + "x" + std::to_string(header_.height) +
                    " pixels are more than the limit of 2^28");
     if (depth != 8) throw fail(std::to_string(depth) + "-bit samples unsupported (only 8-bit)");

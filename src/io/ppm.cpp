@@ -4,7 +4,6 @@
 #include <cstdint>
 
 #include "raycast/core/error.h"
-#include "raycast/io/scene_parser.h"
 
 namespace raycast {
 
@@ -67,7 +66,7 @@ RgbImage decodePpm(std::string_view bytes, const std::string& name) {
     const long long width = header.number("width"), height = header.number("height");
     const long long maxval = header.number("maximum value");
     if (width < 1 || height < 1) throw header.fail("bad dimensions");
-    if (width * height > SceneParser::kMaxPixels)
+    if (width * height > kMaxPixels)
         throw header.fail(std::to_string(width) + "x" + std::to_string(height) + " pixels are more than the limit of 2^28");
     if (maxval != 255) throw header.fail("maximum value " + std::to_string(maxval) + " unsupported (only 255)");
     const std::size_t start = header.endOfHeader();

@@ -1,5 +1,7 @@
 #include "raycast/io/scene_parser.h"
 
+#include "raycast/core/image.h"
+
 #include <sys/stat.h>
 
 #include <algorithm>

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "raycast/core/error.h"
+#include "raycast/core/hash.h"
 #include "raycast/io/parse_number.h"
 
 namespace raycast {
@@ -13,7 +14,6 @@ namespace {
 constexpr std::string_view kMagic = "raycast-tile 1";
 // Longer header lines are not ours; the bound keeps hostile files cheap.
 constexpr std::size_t kMaxHeaderLine = 1024;
-constexpr long long kMaxPixels = 1LL << 28;
 
 // Reads the header line by line, each error at the line it concerns.
 class HeaderReader {
@@ -69,13 +69,6 @@ bool splitAt(std::string_view text, char separator, std::string_view& first, std
     return true;
 }
 
-std::uint64_t mix(std::uint64_t h) {
-    // SplitMix64's finalizer (Steele, Lea and Flood 2014).
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-    return h ^ (h >> 31);
-}
-
 }  // namespace
 
 RowRange tileRows(int height, TileSpec tile) {
@@ -119,8 +112,8 @@ DecodedTileHeader decodeTileHeader(std::string_view bytes, const std::string& fi
     std::string_view a, b;
     const std::string_view size = reader.field("size");
     if (!splitAt(size, ' ', a, b)) reader.fail(6, "expected 'size WIDTH HEIGHT'");
-    tile.width = reader.integer(a, 6, 1, 1 << 28, "the width");
-    tile.height = reader.integer(b, 7 + static_cast<int>(a.size()), 1, 1 << 28, "the height");
+    tile.width = reader.integer(a, 6, 1, int{kMaxPixels}, "the width");
+    tile.height = reader.integer(b, 7 + static_cast<int>(a.size()), 1, int{kMaxPixels}, "the height");
     if (static_cast<long long>(tile.width) * tile.height > kMaxPixels)
         reader.fail(6, "the image is larger than 2^28 pixels");
 
@@ -213,16 +206,16 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
 }
 
 void Fingerprint::add(std::string_view content) {
-    std::uint64_t h = mix(hash_ ^ content.size());
+    std::uint64_t h = splitMix64(hash_ ^ content.size());
     std::size_t i = 0;
     for (; i + 8 <= content.size(); i += 8) {
         std::uint64_t word;
         std::memcpy(&word, content.data() + i, 8);
-        h = mix(h ^ word);
+        h = splitMix64(h ^ word);
     }
     std::uint64_t tail = 0;
     std::memcpy(&tail, content.data() + i, content.size() - i);
-    hash_ = mix(h ^ tail);
+    hash_ = splitMix64(h ^ tail);
 }
 
 std::string Fingerprint::hex() const {

@@ -2,17 +2,11 @@
 
 #include <numeric>
 
+#include "raycast/core/hash.h"
+
 namespace raycast {
 
 namespace {
-
-// SplitMix64's finalizer (Steele, Lea, Flood, "Fast splittable pseudorandom
-// number generators", 2014): a bijective mix of all 64 bits.
-std::uint64_t mix(std::uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
 
 // A uniform value in [0, 1) from the top 24 bits, exact in float and double.
 Real unit(std::uint64_t bits) { return static_cast<Real>(bits >> 40) * Real(1.0 / 16777216.0); }
@@ -37,11 +31,11 @@ void PixelSampler::offset(int i, int j, int s, Real& dx, Real& dy) const {
         dy = (Real(s / gridSide_) + Real(0.5)) / gridSide_ - Real(0.5);
         return;
     }
-    const std::uint64_t key = mix(seed_ ^ mix((std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j)));
-    const std::uint64_t h = mix(key + std::uint64_t(s) * 0x9e3779b97f4a7c15ULL);
+    const std::uint64_t key = splitMix64(seed_ ^ splitMix64((std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j)));
+    const std::uint64_t h = splitMix64(key + std::uint64_t(s) * 0x9e3779b97f4a7c15ULL);
     const int row = static_cast<int>((static_cast<long long>(s) * rowStride_) % count_);
     dx = (Real(s) + unit(h)) / count_ - Real(0.5);
-    dy = (Real(row) + unit(mix(h))) / count_ - Real(0.5);
+    dy = (Real(row) + unit(splitMix64(h))) / count_ - Real(0.5);
 }
 
 }  // namespace raycast

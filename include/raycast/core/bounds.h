@@ -23,11 +23,6 @@ struct Bounds3 {
     }
     bool empty() const { return lo.x > hi.x; }
     Vec3 center() const { return (lo + hi) * Real(0.5); }
-    Real surfaceArea() const {
-        if (empty()) return 0;
-        const Vec3 d = hi - lo;
-        return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
-    }
     // The box around the eight transformed corners.
     Bounds3 transformed(const Mat4& m) const {
         Bounds3 out;

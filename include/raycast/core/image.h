@@ -8,6 +8,10 @@
 
 namespace raycast {
 
+// The largest image, in pixels, that any command makes or reads: 2^28 (a
+// 16384 x 16384 image, 768 MiB of bytes), checked before anything is allocated.
+constexpr long long kMaxPixels = 1LL << 28;
+
 // Unclamped linear colours as the renderer computes them; row 0 is the bottom.
 struct Image {
     int width = 0;

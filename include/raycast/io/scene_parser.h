@@ -24,7 +24,6 @@ class SceneParser {
 public:
     // Deeper nesting of Groups and Transforms is refused rather than recursed into.
     static constexpr int kMaxNesting = 1000;
-    static constexpr long long kMaxPixels = 1LL << 28;
 
     // `sceneDir` is where relative obj_file paths are looked up first.
     SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn = {});
