@@ -363,77 +363,102 @@ Bounds3 Bvh::bounds() const {
     return b;
 }
 
+namespace {
+
+// The root's range over all PrimRefs, and what Bvh keeps of their extremes.
+struct RootRange {
+    Range whole;
+    bool exceedsFloat = false;
+    double reach = 0;
+};
+
+// The PrimRef of primitive i: its box rounded outward to float, clamped to
+// float's range (keeping the build's arithmetic finite: centroids, areas,
+// bins), its index in the spare lane. Sets `exceedsFloat` when it clamped.
+PrimRef primRefOf(std::size_t i, const Bounds3& b, bool& exceedsFloat) {
+    constexpr float kMax = std::numeric_limits<float>::max();
+    Float4 lo{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z), 0};
+    Float4 hi{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
+    for (int a = 0; a < 3; ++a)
+        if (!(lo[a] >= -kMax && hi[a] <= kMax)) {
+            exceedsFloat = true;
+            lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
+            hi[a] = std::clamp(hi[a], -kMax, kMax);
+        }
+    lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
+    return {lo, hi};
+}
+
+// Writes every PrimRef, in chunks on all threads (so their pages fault in on
+// all cores), and gathers the root's two boxes on the way.
+RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
+    const std::size_t count = prims.size();
+    const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
+    std::vector<RootRange> results(chunks);
+    runOnThreads(chunks, [&](int c) {
+        RootRange& out = results[c];
+        for (std::size_t i = count * c / chunks, end = count * (c + 1) / chunks; i < end; ++i) {
+            prims[i] = primRefOf(i, boundsOf(i), out.exceedsFloat);
+            out.whole.bounds.extend(prims[i].lo, prims[i].hi);
+            out.whole.centroids.extend(prims[i].centroid());
+        }
+        for (int a = 0; a < 3; ++a)
+            out.reach = std::max(
+                {out.reach, std::abs(double(out.whole.bounds.lo[a])), std::abs(double(out.whole.bounds.hi[a]))});
+    });
+    RootRange root{{0, static_cast<std::uint32_t>(count), {}, {}}};
+    for (const RootRange& c : results) {
+        root.whole.bounds.extend(c.whole.bounds);
+        root.whole.centroids.extend(c.whole.centroids);
+        root.exceedsFloat = root.exceedsFloat || c.exceedsFloat;
+        root.reach = std::max(root.reach, c.reach);
+    }
+    return root;
+}
+
+// How deep the build hands subtrees to new threads: a few subtrees per
+// thread, so that uneven splits still keep every core busy.
+int spawnDepthFor(int threads) {
+    int depth = 0;
+    while ((1 << depth) < threads) ++depth;
+    return threads > 1 ? depth + 2 : depth;
+}
+
+// A tree that is a single leaf: a wide root with one child.
+BvhNode singleLeafRoot(const BinaryNode& leaf) {
+    BvhNode root{};
+    for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < BvhNode::kWidth; ++k) {
+            root.bounds[0][a][k] = k == 0 ? leaf.lo[a] : INFINITY;
+            root.bounds[1][a][k] = k == 0 ? leaf.hi[a] : -INFINITY;
+        }
+    root.child[0] = leaf.first;
+    root.count[0] = leaf.count;
+    return root;
+}
+
+}  // namespace
+
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     if (count == 0) return;
-    // Not value-initialized: the threads below write every PrimRef first, and
-    // so fault its pages in on all cores rather than in one memset.
+    // Not value-initialized: makePrimRefs writes every PrimRef first.
     const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
     const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
         static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
     const std::span<PrimRef> prims(primStorage.get(), count);
-    // The PrimRefs, and the root's two boxes, in chunks on all threads.
-    struct Chunk {
-        Box bounds, centroids;
-        bool exceedsFloat = false;
-        double reach = 0;
-    };
-    const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
-    std::vector<Chunk> results(chunks);
-    auto fill = [&](int c) {
-        Chunk& out = results[c];
-        const std::size_t begin = count * c / chunks, end = count * (c + 1) / chunks;
-        constexpr float kMax = std::numeric_limits<float>::max();
-        for (std::size_t i = begin; i < end; ++i) {
-            const Bounds3 b = boundsOf(i);
-            Float4 lo{floatBelow(b.lo.x), floatBelow(b.lo.y), floatBelow(b.lo.z), 0};
-            Float4 hi{floatAbove(b.hi.x), floatAbove(b.hi.y), floatAbove(b.hi.z), 0};
-            // Keep the build's arithmetic finite (centroids, areas, bins).
-            for (int a = 0; a < 3; ++a)
-                if (!(lo[a] >= -kMax && hi[a] <= kMax)) {
-                    out.exceedsFloat = true;
-                    lo[a] = std::clamp(lo[a], -kMax, kMax);  // NaN cannot arise: b is finite
-                    hi[a] = std::clamp(hi[a], -kMax, kMax);
-                }
-            lo[3] = std::bit_cast<float>(static_cast<std::uint32_t>(i));
-            prims[i] = {lo, hi};
-            out.bounds.extend(lo, hi);
-            out.centroids.extend(prims[i].centroid());
-        }
-        for (int a = 0; a < 3; ++a)
-            out.reach = std::max({out.reach, std::abs(double(out.bounds.lo[a])), std::abs(double(out.bounds.hi[a]))});
-    };
-    runOnThreads(chunks, fill);
-    Range whole{0, static_cast<std::uint32_t>(count), {}, {}};
-    for (const Chunk& c : results) {
-        whole.bounds.extend(c.bounds);
-        whole.centroids.extend(c.centroids);
-        exceedsFloat_ = exceedsFloat_ || c.exceedsFloat;
-        reach_ = std::max(reach_, c.reach);
-    }
+    const RootRange root = makePrimRefs(prims, boundsOf, threads);
+    exceedsFloat_ = root.exceedsFloat;
+    reach_ = root.reach;
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
     LargeVector<BinaryNode> binary;
     binary.reserve(2 * count);
     binary.resize(1);
-    // A few subtrees per thread, so that uneven splits still keep every core busy.
-    int spawnDepth = 0;
-    while ((1 << spawnDepth) < threads) ++spawnDepth;
-    if (threads > 1) spawnDepth += 2;
-    Builder builder(prims, spawnDepth);
-    builder.build(binary, 0, whole, 0);
+    Builder(prims, spawnDepthFor(threads)).build(binary, 0, root.whole, 0);
     order_.reserve(count);
     for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
     if (binary[0].count > 0) {
-        // A single leaf: a wide root with one child.
-        BvhNode root{};
-        for (int a = 0; a < 3; ++a)
-            for (int k = 0; k < BvhNode::kWidth; ++k) {
-                root.bounds[0][a][k] = k == 0 ? binary[0].lo[a] : INFINITY;
-                root.bounds[1][a][k] = k == 0 ? binary[0].hi[a] : -INFINITY;
-            }
-        root.child[0] = binary[0].first;
-        root.count[0] = binary[0].count;
-        nodes_.push_back(root);
+        nodes_.push_back(singleLeafRoot(binary[0]));
         return;
     }
     nodes_.reserve(binary.size() / 3 + 1);
