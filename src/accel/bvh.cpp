@@ -17,9 +17,8 @@ constexpr int kBins = 16;
 constexpr std::uint32_t kMaxLeaf = 8;
 // What a split costs, in triangle tests: packets test each child box for all
 // their rays, while a leaf's triangles are tested only for the ray or two that
-// reach it. Measured (2 threads, 1920x1080): against a cost of 1, 4 renders
-// synth4m 8-9% faster (bunny to synth1m unchanged), builds 25-45% faster and
-// leaves 3.3 times fewer nodes (peak RSS at 4M triangles 502 -> 318 MiB).
+// reach it. Against a cost of 1, 4 renders the largest meshes faster, builds
+// faster and leaves a third of the nodes (docs/PERFORMANCE.md has the figures).
 constexpr float kTraversalCost = 4;
 // Ranges this small become leaves without an SAH evaluation: as a leaf they
 // cost at most kTraversalCost, less than any split, so the SAH would make them

@@ -8,8 +8,7 @@
 namespace raycast {
 
 // Memory for large buffers (meshes, trees, images), in whole 2 MiB huge pages.
-// On a virtual machine the first touch of a 4 KiB page costs some 10 us (here:
-// 4 MiB touched in 11 ms by 4 KiB pages, in 0.2-1 ms by huge pages), so a
+// On a virtual machine the first touch of a 4 KiB page costs some 10 us, so a
 // mesh of millions of triangles, or one frame's image, would spend more time
 // faulting pages in than computing. Blocks of 1 MiB and more are therefore
 // 2 MiB-aligned, rounded up to whole huge pages and advised as such (Linux's
