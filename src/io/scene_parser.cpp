@@ -26,9 +26,28 @@ namespace {
 
 std::string inQuotes(std::string_view text) { return quoteForMessage(text); }
 
+const SceneParser::ShapeRow* shapeNamed(std::string_view word) {
+    for (const auto& row : SceneParser::shapes())
+        if (row.keyword == word) return &row;
+    return nullptr;
+}
+
+// Where an object should be: names what may stand there, and the nearest.
+[[noreturn]] void refuseUnknownObject(const Token& word) {
+    std::vector<std::string_view> objects = {"Group", "Transform"};
+    for (const auto& row : SceneParser::shapes()) objects.push_back(row.keyword);
+    std::string expected;
+    for (std::size_t k = 0; k < objects.size(); ++k)
+        expected += (k == 0 ? "" : k + 1 == objects.size() ? " or " : ", ") + std::string(objects[k]);
+    objects.push_back("MaterialIndex");
+    throw InputError(word.loc, "unknown object " + inQuotes(word.text) + " (expected " + expected + ")" +
+                                   didYouMean(word.text, objects));
+}
+
 // The fields each block may hold, for "did you mean" (the readers below
 // decide what each one means).
 const std::vector<std::string_view>& fieldNames(std::string_view block) {
+    if (const auto* shape = shapeNamed(block)) return shape->fields;
     static const std::vector<std::string_view> material = {"diffuseColor", "specularColor", "shininess", "texture"};
     static const std::map<std::string_view, std::vector<std::string_view>> table = {
         {"PerspectiveCamera", {"center", "direction", "up", "angle", "width", "height"}},
@@ -37,10 +56,6 @@ const std::vector<std::string_view>& fieldNames(std::string_view block) {
         {"Background", {"color"}},
         {"Material", material},
         {"PhongMaterial", material},
-        {"Sphere", {"center", "radius"}},
-        {"Plane", {"normal", "offset"}},
-        {"Triangle", {"vertex0", "vertex1", "vertex2"}},
-        {"TriangleMesh", {"obj_file"}},
     };
     static const std::vector<std::string_view> none;
     const auto found = table.find(block);
@@ -52,14 +67,13 @@ const std::vector<std::string_view>& fieldNames(std::string_view block) {
 bool beginsBlock(std::string_view word) {
     static const std::vector<std::string_view> words = {
         "PerspectiveCamera", "Lights", "Background", "Materials", "Material", "PhongMaterial", "DirectionalLight",
-        "PointLight", "Group", "Transform", "Sphere", "Plane", "Triangle", "TriangleMesh", "MaterialIndex"};
-    return std::find(words.begin(), words.end(), word) != words.end();
+        "PointLight", "Group", "Transform", "MaterialIndex"};
+    return std::find(words.begin(), words.end(), word) != words.end() || shapeNamed(word);
 }
 
 // What a Group may hold.
 bool isObjectWord(std::string_view word) {
-    return word == "Group" || word == "Transform" || word == "Sphere" || word == "Plane" || word == "Triangle" ||
-           word == "TriangleMesh" || word == "MaterialIndex";
+    return word == "Group" || word == "Transform" || word == "MaterialIndex" || shapeNamed(word);
 }
 
 // At a word where a block's field or '}' should be: refuses it when it shows
@@ -106,7 +120,7 @@ void requireNoControlBytes(const Token& path) {
     }
 }
 
-void requireFields(const std::vector<std::string>& seen, std::initializer_list<std::string_view> required,
+void requireFields(const std::vector<std::string>& seen, const std::vector<std::string_view>& required,
                    std::string_view block, const FileLoc& loc) {
     for (const auto name : required) {
         bool found = false;
@@ -362,15 +376,20 @@ std::unique_ptr<Object3D> SceneParser::parseObject(const Token& keyword, int dep
                                           ": Groups and Transforms nested deeper than " + std::to_string(kMaxNesting));
     if (kind == "Group") return located(parseGroup(depth + 1), keyword);
     if (kind == "Transform") return located(parseTransform(keyword, depth + 1), keyword);
-    if (kind == "TriangleMesh") return parseTriangleMesh(keyword);
-    if (kind == "Sphere") return parseSphere(keyword);
-    if (kind == "Plane") return parsePlane(keyword);
-    if (kind == "Triangle") return parseTriangle(keyword);
-    throw InputError(keyword.loc, "unknown object " + inQuotes(kind) +
-                                      " (expected Group, Transform, Sphere, Plane, Triangle or TriangleMesh)" +
-                                      didYouMean(kind, {"Group", "Transform", "Sphere", "Plane", "Triangle",
-                                                        "TriangleMesh", "MaterialIndex"}));
+    if (const auto* shape = shapeNamed(kind)) return (this->*shape->read)(keyword);
+    refuseUnknownObject(keyword);
 }
+
+const std::vector<SceneParser::ShapeRow>& SceneParser::shapes() {
+    static const std::vector<ShapeRow> rows = {
+        {"Sphere", {"center", "radius"}, &SceneParser::parseSphere},
+        {"Plane", {"normal", "offset"}, &SceneParser::parsePlane},
+        {"Triangle", {"vertex0", "vertex1", "vertex2"}, &SceneParser::parseTriangle},
+        {"TriangleMesh", {"obj_file"}, &SceneParser::parseTriangleMesh},
+    };
+    return rows;
+}
+
 
 std::unique_ptr<Object3D> SceneParser::parseTriangleMesh(const Token& keyword) {
     const int material = materialFor(keyword);
@@ -395,7 +414,7 @@ std::unique_ptr<Object3D> SceneParser::parseSphere(const Token& keyword) {
         }
         return true;
     });
-    requireFields(seen, {"center", "radius"}, keyword.text, keyword.loc);
+    requireFields(seen, fieldNames(keyword.text), keyword.text, keyword.loc);
     if (!(radius > 0)) throw InputError(radiusLoc, "sphere radius must be positive");
     return located(std::make_unique<Sphere>(center, radius, material), keyword);
 }
@@ -416,7 +435,7 @@ std::unique_ptr<Object3D> SceneParser::parsePlane(const Token& keyword) {
         }
         return true;
     });
-    requireFields(seen, {"normal", "offset"}, keyword.text, keyword.loc);
+    requireFields(seen, fieldNames(keyword.text), keyword.text, keyword.loc);
     if (normal == Vec3{}) throw InputError(normalLoc, "plane normal is zero");
     return located(std::make_unique<Plane>(normal, offset, material), keyword);
 }
@@ -432,7 +451,7 @@ std::unique_ptr<Object3D> SceneParser::parseTriangle(const Token& keyword) {
             }
         return false;
     });
-    requireFields(seen, {"vertex0", "vertex1", "vertex2"}, keyword.text, keyword.loc);
+    requireFields(seen, fieldNames(keyword.text), keyword.text, keyword.loc);
     if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{}) throw InputError(keyword.loc, "triangle has zero area");
     return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
 }
@@ -526,7 +545,7 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, Obj
         file = std::filesystem::path(std::string(path.text));
         return true;
     });
-    requireFields(seen, {"obj_file"}, "TriangleMesh", keyword.loc);
+    requireFields(seen, fieldNames("TriangleMesh"), "TriangleMesh", keyword.loc);
     origin.meshName = file.string();
     // Next to the scene file first, then the working directory, so the course's
     // `obj_file mesh/cube.obj` works from its own folder and from anywhere else.

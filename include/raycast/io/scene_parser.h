@@ -32,6 +32,17 @@ public:
 
     Scene parse();
 
+    // The format's primitives, a row each: the keyword, its fields (all
+    // required) and the member that reads its block. A new shape is a row
+    // and its reader; the field hints, the object words and the messages
+    // come from here.
+    struct ShapeRow {
+        std::string_view keyword;
+        std::vector<std::string_view> fields;
+        std::unique_ptr<Object3D> (SceneParser::*read)(const Token& keyword);
+    };
+    static const std::vector<ShapeRow>& shapes();
+
 private:
     PerspectiveCamera parseCamera();
     void parseLights();
