@@ -45,6 +45,17 @@ void refuseLegacyFlags(const Args& args) {
                            "the same render is:\n    " + equivalent};
 }
 
+// What follows an error: "usage: " and the command's usage line; for the
+// render, also the other commands' lines.
+std::string usageText(const Command& command) {
+    std::string text = "usage: " + usageLine(command);
+    if (!command.name.empty()) return text;
+    for (const Command* other : {&mergeCommand(), &diffCommand(), &explainCommand()}) {
+        text += "       " + usageLine(*other);
+    }
+    return text + "       raycast --help | --version\n";
+}
+
 int run(const Args& args) {
     if (asks(args, "--version")) {
         std::cout << "raycast " << RAYCAST_VERSION << '\n';
@@ -52,7 +63,7 @@ int run(const Args& args) {
     }
     const Command& command = commandFor(args);
     if (asks(args, "--help", "-h")) {
-        std::cout << helpText(command);
+        std::cout << usageText(command) << '\n' << optionsHelp(command);
         return 0;
     }
     const Args rest(args.begin() + (command.name.empty() ? 0 : 1), args.end());
@@ -67,15 +78,6 @@ int run(const Args& args) {
 }  // namespace
 
 namespace raycast::cli {
-
-std::string usageText(const Command& command) {
-    std::string text = "usage: " + usageLine(command);
-    if (!command.name.empty()) return text;
-    for (const Command* other : {&mergeCommand(), &diffCommand(), &explainCommand()}) {
-        text += "       " + usageLine(*other);
-    }
-    return text + "       raycast --help | --version\n";
-}
 
 void setStage(std::string_view stage) { stageNow = stage; }
 std::string_view currentStage() { return stageNow; }

@@ -89,9 +89,9 @@ std::string usageLine(const Command& command) {
     return out + "\n";
 }
 
-std::string helpText(const Command& command) {
+std::string optionsHelp(const Command& command) {
     constexpr std::size_t kColumn = 23;
-    std::string out = usageText(command) + "\n";
+    std::string out;
     for (const Option& option : command.options) {
         std::string left = "  " + std::string(option.name);
         if (!option.values.empty()) left.append(" ").append(option.values);

@@ -44,11 +44,9 @@ Args parseOptions(const Command& command, const Args& args);
 // "raycast [--threads N] ... SCENE.txt OUT.bmp", wrapped at 80 columns
 // after a leading "usage: ".
 std::string usageLine(const Command& command);
-// What follows an error: "usage: " and the command's usage line; for the
-// render, also the other commands' lines.
-std::string usageText(const Command& command);
-// The usage line, then a line per option, then `about`.
-std::string helpText(const Command& command);
+// A line per option, --help (and the render's --version), then `about`:
+// what --help prints below the usage.
+std::string optionsHelp(const Command& command);
 
 // The value of `option` as an integer in [low, high], or a usage error
 // "OPTION takes WHAT, not 'VALUE'".

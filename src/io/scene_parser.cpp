@@ -108,6 +108,46 @@ std::vector<std::string> parseFields(Tokenizer& tokens, std::string_view block, 
     return seen;
 }
 
+// A block that lists a counted number of entries, `{ numX N Kind {...} ... }`:
+// Lights and Materials.
+struct ListBlock {
+    std::string_view block, countField, noun;  // "Lights", "numLights", "light"
+    std::vector<std::string_view> kinds;       // the keywords an entry may begin with
+};
+
+// Reads a ListBlock: readEntry(keyword) reads each entry's own block. The
+// count must match the entries, and a word that is no entry's keyword is an
+// unclosed block or an unknown kind.
+template <typename ReadEntry>
+void parseList(Tokenizer& tokens, const ListBlock& list, ReadEntry readEntry) {
+    const FileLoc opened = tokens.peek().loc;
+    tokens.expect("{");
+    tokens.expect(list.countField);
+    const int expected = tokens.readCount(list.countField);
+    const auto isKind = [&](std::string_view word) {
+        return std::find(list.kinds.begin(), list.kinds.end(), word) != list.kinds.end();
+    };
+    std::string choices;
+    for (const auto kind : list.kinds) choices += std::string(kind) + ", ";
+    choices.replace(choices.size() - 2, 2, " or '}'");
+    int given = 0;
+    const std::string noun(list.noun), count(list.countField);
+    while (tokens.peek().text != "}") {
+        if (!isKind(tokens.peek().text)) refuseUnclosed(tokens, list.block, opened);
+        const Token kind = tokens.readWord(choices);
+        if (!isKind(kind.text))
+            throw InputError(kind.loc, "unknown " + noun + " " + inQuotes(kind.text) + didYouMean(kind.text, list.kinds));
+        if (given == expected)
+            throw InputError(kind.loc, "more " + noun + "s than " + count + " " + std::to_string(expected));
+        readEntry(kind);
+        ++given;
+    }
+    if (given != expected)
+        throw InputError(tokens.peek().loc, count + " is " + std::to_string(expected) + " but " +
+                                                std::to_string(given) + " " + noun + "s are given");
+    tokens.next();
+}
+
 // No control byte belongs in a file name, and a NUL would even cut it short,
 // so that another file than the one written would be opened.
 void requireNoControlBytes(const Token& path) {
@@ -234,47 +274,34 @@ PerspectiveCamera SceneParser::parseCamera() {
 }
 
 void SceneParser::parseLights() {
-    const FileLoc opened = tokens_.peek().loc;
-    tokens_.expect("{");
-    tokens_.expect("numLights");
-    const int expected = tokens_.readCount("numLights");
-    while (tokens_.peek().text != "}") {
-        if (tokens_.peek().text != "DirectionalLight" && tokens_.peek().text != "PointLight")
-            refuseUnclosed(tokens_, "Lights", opened);
-        const Token kind = tokens_.readWord("DirectionalLight, PointLight or '}'");
-        if (kind.text != "DirectionalLight" && kind.text != "PointLight")
-            throw InputError(kind.loc, "unknown light " + inQuotes(kind.text) +
-                                           didYouMean(kind.text, {"DirectionalLight", "PointLight"}));
-        if (static_cast<int>(lights_.size()) == expected)
-            throw InputError(kind.loc, "more lights than numLights " + std::to_string(expected));
-        const bool directional = kind.text == "DirectionalLight";
-        const std::string_view where = directional ? "direction" : "position";
-        Vec3 vector, color;
-        FileLoc vectorLoc;
-        const auto seen = parseFields(tokens_, kind.text, [&](std::string_view name) {
-            if (name == where) {
-                vectorLoc = tokens_.peek().loc;
-                vector = tokens_.readVec3(where);
-            } else if (name == "color") {
-                color = tokens_.readVec3("color");
-            } else {
-                return false;
-            }
-            return true;
-        });
-        requireFields(seen, {where, "color"}, kind.text, kind.loc);
-        provenance_.lights.push_back({kind.loc.line, kind.loc.column});
-        if (directional) {
-            if (vector == Vec3{}) throw InputError(vectorLoc, "light direction is zero");
-            lights_.push_back(std::make_unique<DirectionalLight>(vector, color));
+    parseList(tokens_, {"Lights", "numLights", "light", {"DirectionalLight", "PointLight"}},
+              [&](const Token& kind) { parseLight(kind); });
+}
+
+void SceneParser::parseLight(const Token& kind) {
+    const bool directional = kind.text == "DirectionalLight";
+    const std::string_view where = directional ? "direction" : "position";
+    Vec3 vector, color;
+    FileLoc vectorLoc;
+    const auto seen = parseFields(tokens_, kind.text, [&](std::string_view name) {
+        if (name == where) {
+            vectorLoc = tokens_.peek().loc;
+            vector = tokens_.readVec3(where);
+        } else if (name == "color") {
+            color = tokens_.readVec3("color");
         } else {
-            lights_.push_back(std::make_unique<PointLight>(vector, color));
+            return false;
         }
+        return true;
+    });
+    requireFields(seen, {where, "color"}, kind.text, kind.loc);
+    provenance_.lights.push_back({kind.loc.line, kind.loc.column});
+    if (directional) {
+        if (vector == Vec3{}) throw InputError(vectorLoc, "light direction is zero");
+        lights_.push_back(std::make_unique<DirectionalLight>(vector, color));
+    } else {
+        lights_.push_back(std::make_unique<PointLight>(vector, color));
     }
-    if (static_cast<int>(lights_.size()) != expected)
-        throw InputError(tokens_.peek().loc, "numLights is " + std::to_string(expected) + " but " +
-                                                 std::to_string(lights_.size()) + " lights are given");
-    tokens_.next();
 }
 
 void SceneParser::parseBackground() {
@@ -286,44 +313,31 @@ void SceneParser::parseBackground() {
 }
 
 void SceneParser::parseMaterials() {
-    const FileLoc opened = tokens_.peek().loc;
-    tokens_.expect("{");
-    tokens_.expect("numMaterials");
-    const int expected = tokens_.readCount("numMaterials");
-    while (tokens_.peek().text != "}") {
-        if (tokens_.peek().text != "Material" && tokens_.peek().text != "PhongMaterial")
-            refuseUnclosed(tokens_, "Materials", opened);
-        const Token kind = tokens_.readWord("Material, PhongMaterial or '}'");
-        if (kind.text != "Material" && kind.text != "PhongMaterial")
-            throw InputError(kind.loc, "unknown material " + inQuotes(kind.text) +
-                                           didYouMean(kind.text, {"Material", "PhongMaterial"}));
-        if (static_cast<int>(materials_.size()) == expected)
-            throw InputError(kind.loc, "more materials than numMaterials " + std::to_string(expected));
-        PhongMaterial material;
-        parseFields(tokens_, kind.text, [&](std::string_view name) {
-            if (name == "diffuseColor") {
-                material.diffuseColor = tokens_.readVec3("diffuseColor");
-            } else if (name == "specularColor") {
-                material.specularColor = tokens_.readVec3("specularColor");
-            } else if (name == "shininess") {
-                const FileLoc loc = tokens_.peek().loc;
-                material.shininess = tokens_.readReal("shininess");
-                if (material.shininess < 0) throw InputError(loc, "shininess must not be negative");
-            } else if (name == "texture") {
-                const Token file = tokens_.readWord("a texture file name");
-                warn(file.loc, "texture " + inQuotes(file.text) + " ignored: the ray caster does not texture");
-            } else {
-                return false;
-            }
-            return true;
-        });
-        materials_.push_back(material);
-        provenance_.materials.push_back({kind.loc.line, kind.loc.column});
-    }
-    if (static_cast<int>(materials_.size()) != expected)
-        throw InputError(tokens_.peek().loc, "numMaterials is " + std::to_string(expected) + " but " +
-                                                 std::to_string(materials_.size()) + " materials are given");
-    tokens_.next();
+    parseList(tokens_, {"Materials", "numMaterials", "material", {"Material", "PhongMaterial"}},
+              [&](const Token& kind) { parseMaterial(kind); });
+}
+
+void SceneParser::parseMaterial(const Token& kind) {
+    PhongMaterial material;
+    parseFields(tokens_, kind.text, [&](std::string_view name) {
+        if (name == "diffuseColor") {
+            material.diffuseColor = tokens_.readVec3("diffuseColor");
+        } else if (name == "specularColor") {
+            material.specularColor = tokens_.readVec3("specularColor");
+        } else if (name == "shininess") {
+            const FileLoc loc = tokens_.peek().loc;
+            material.shininess = tokens_.readReal("shininess");
+            if (material.shininess < 0) throw InputError(loc, "shininess must not be negative");
+        } else if (name == "texture") {
+            const Token file = tokens_.readWord("a texture file name");
+            warn(file.loc, "texture " + inQuotes(file.text) + " ignored: the ray caster does not texture");
+        } else {
+            return false;
+        }
+        return true;
+    });
+    materials_.push_back(material);
+    provenance_.materials.push_back({kind.loc.line, kind.loc.column});
 }
 
 std::unique_ptr<Group> SceneParser::parseGroup(int depth) {

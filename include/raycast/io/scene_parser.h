@@ -46,8 +46,10 @@ public:
 private:
     PerspectiveCamera parseCamera();
     void parseLights();
+    void parseLight(const Token& kind);
     void parseBackground();
     void parseMaterials();
+    void parseMaterial(const Token& kind);
     std::unique_ptr<Group> parseGroup(int depth);
     std::unique_ptr<Object3D> parseObject(const Token& keyword, int depth);
     std::unique_ptr<Object3D> parseTriangleMesh(const Token& keyword);
