@@ -101,6 +101,27 @@ add_executable(raycast
   src/cli/render_command.cpp
 )
 target_link_libraries(raycast PRIVATE raycast_lib)
+# A course testcase renders in a few milliseconds, and a dynamically linked
+# binary spends about a third of its process on loading and relocating the
+# C++ runtime (docs/PERFORMANCE.md): the program is linked statically where
+# the toolchain can. Sanitizers, and valgrind's interception of malloc, need
+# the dynamic runtime, so sanitizer builds default to OFF.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  set(raycast_static_default OFF)
+else()
+  set(raycast_static_default ON)
+endif()
+option(RAYCAST_STATIC "Link the raycast program statically (when the toolchain can)" ${raycast_static_default})
+if(RAYCAST_STATIC)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static -pthread)
+  check_cxx_source_compiles("#include <thread>
+int main() { std::thread t([] {}); t.join(); }" RAYCAST_CAN_LINK_STATIC)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(RAYCAST_CAN_LINK_STATIC)
+    target_link_options(raycast PRIVATE -static)
+  endif()
+endif()
 target_compile_definitions(raycast PRIVATE RAYCAST_VERSION="${PROJECT_VERSION}")
 
 include(CTest)
