@@ -18,17 +18,12 @@ PerspectiveCamera::PerspectiveCamera(const Vec3& center, const Vec3& direction, 
       width_(width),
       height_(height) {}
 
-Ray PerspectiveCamera::generateRay(Real x, Real y) const {
-    const Real px = (x - Real(width_) / 2) / focal_;
-    const Real py = (y - Real(height_) / 2) / focal_;
-    return {center_, normalize(h_ * px + u_ * py + w_)};
-}
-
-void PerspectiveCamera::generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize],
-                                       RayPacket& packet) const {
-    // Separate arrays, so that each loop is one vector operation per step.
-    Real dx[kPacketSize], dy[kPacketSize], dz[kPacketSize], squared[kPacketSize];
-    for (int k = 0; k < kPacketSize; ++k) {
+template <int N>
+void PerspectiveCamera::generateRays(const Real (&x)[N], const Real (&y)[N], Ray (&rays)[N]) const {
+    // Separate arrays, so that each loop is one vector operation per step
+    // for a packet; one ray is the same code with N = 1.
+    Real dx[N], dy[N], dz[N], squared[N];
+    for (int k = 0; k < N; ++k) {
         const Real px = (x[k] - Real(width_) / 2) / focal_;
         const Real py = (y[k] - Real(height_) / 2) / focal_;
         dx[k] = h_.x * px + u_.x * py + w_.x;
@@ -36,19 +31,33 @@ void PerspectiveCamera::generatePacket(const Real (&x)[kPacketSize], const Real 
         dz[k] = h_.z * px + u_.z * py + w_.z;
         squared[k] = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
     }
-    for (int k = 0; k < kPacketSize; ++k) {
+    Real ux[N], uy[N], uz[N];
+    for (int k = 0; k < N; ++k) {
         const Real norm = std::sqrt(squared[k]);
-        dx[k] /= norm;
-        dy[k] /= norm;
-        dz[k] /= norm;
+        ux[k] = dx[k] / norm;
+        uy[k] = dy[k] / norm;
+        uz[k] = dz[k] / norm;
     }
-    for (int k = 0; k < kPacketSize; ++k) {
-        // normalize() rescales where |d|^2 leaves the normal range: that lane as generateRay makes it.
+    for (int k = 0; k < N; ++k) {
+        // normalize()'s own division where |d|^2 is in the normal range (the
+        // same operations); it rescales elsewhere.
         if (squared[k] >= std::numeric_limits<Real>::min() && squared[k] <= std::numeric_limits<Real>::max())
-            packet.rays[k] = {center_, {dx[k], dy[k], dz[k]}};
+            rays[k] = {center_, {ux[k], uy[k], uz[k]}};
         else
-            packet.rays[k] = generateRay(x[k], y[k]);
+            rays[k] = {center_, normalize(Vec3{dx[k], dy[k], dz[k]})};
     }
+}
+
+Ray PerspectiveCamera::generateRay(Real x, Real y) const {
+    const Real xs[1] = {x}, ys[1] = {y};
+    Ray rays[1];
+    generateRays(xs, ys, rays);
+    return rays[0];
+}
+
+void PerspectiveCamera::generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize],
+                                       RayPacket& packet) const {
+    generateRays(x, y, packet.rays);
 }
 
 }  // namespace raycast

@@ -253,53 +253,45 @@ void MeshBvh::prefetchSlots(std::uint32_t first, std::uint32_t count) const {
 void MeshBvh::walk(PacketQuery& query) const {
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
     withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacket(query.packet, query.lanes, query.tMax,
-                            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-                                testLeaf<Kx, Ky, Kz>(query, first, count, active);
-                            },
-                            prefetch);
-    });
-}
-
-LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
-    if (lanes == 0) return 0;
-    PacketQuery query(packet, lanes, hits);
-    walk(query);
-    return foundHits(query, hits, material);
-}
-
-PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const {
-    if (pair.lanes[0] == 0 || pair.lanes[1] == 0)
-        return {intersectPacket(pair.packets[0], pair.lanes[0], hits[0], material),
-                intersectPacket(pair.packets[1], pair.lanes[1], hits[1], material)};
-    PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
-    // The leaf tests are compiled per permutation: two packets whose first
-    // rays differ in it (rare for neighbours) go one after the other.
-    if (a.permutation() != b.permutation()) {
-        walk(a);
-        walk(b);
-        return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
-    }
-    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
-    withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacketPair(
-            a.packet, a.lanes, a.tMax,
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
-            b.packet, b.lanes, b.tMax,
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+        bvh_.traverse<kPacketSize>(
+            [&](int k) -> const Ray& { return query.packet.rays[k]; }, query.lanes, query.tMax,
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+                testLeaf<Kx, Ky, Kz>(query, first, count, active);
+            },
             prefetch);
     });
-    return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
+}
+
+PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits,
+                                   int material) const {
+    std::optional<PacketQuery> a, b;
+    if (lanes[0] != 0) a.emplace(pair.packets[0], lanes[0], hits[0]);
+    if (lanes[1] != 0) b.emplace(pair.packets[1], lanes[1], hits[1]);
+    // The leaf tests are compiled per permutation: two packets whose first
+    // rays differ in it (rare for neighbours), or a lone one, go one after
+    // the other.
+    if (!a || !b || a->permutation() != b->permutation()) {
+        if (a) walk(*a);
+        if (b) walk(*b);
+    } else {
+        const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+        const auto raysOf = [](const PacketQuery& q) { return [&q](int k) -> const Ray& { return q.packet.rays[k]; }; };
+        withPermutation(a->shears[a->firstLane], [&]<int Kx, int Ky, int Kz>() {
+            bvh_.traversePair<kPacketSize>(
+                raysOf(*a), a->lanes, a->tMax,
+                [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*a, first, count, active); },
+                raysOf(*b), b->lanes, b->tMax,
+                [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*b, first, count, active); },
+                prefetch);
+        });
+    }
+    return {a ? foundHits(*a, hits[0], material) : 0u, b ? foundHits(*b, hits[1], material) : 0u};
 }
 
 bool MeshInstance::intersect(const Ray& ray, Hit& hit) const { return tree_.intersect(ray, hit, material_); }
 
-LaneMask MeshInstance::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
-    return tree_.intersectPacket(packet, lanes, hits, material_);
-}
-
-PacketPairFound MeshInstance::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
-    return tree_.intersectPacketPair(pair, hits, material_);
+PairLanes MeshInstance::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
+    return tree_.intersectPacket(pair, lanes, hits, material_);
 }
 
 }  // namespace raycast

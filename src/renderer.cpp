@@ -55,7 +55,7 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 // Calls store(i, j, colour, hit of the first sample) once for every pixel of
 // renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
 // Within a block, rectangles of pixels are traced as packets (ray_packet.h),
-// two side by side at a time (Object3D::intersectPacketPair), sample by
+// two side by side at a time (Object3D::intersectPacket), sample by
 // sample; each pixel's samples are averaged in sample order, as a pixel
 // traced alone would average them.
 template <typename Store>
@@ -82,14 +82,15 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
         const PerspectiveCamera& camera = scene.camera;
         // The pixels of N (1 or 2) packets side by side from (x0, y0): lane k
         // of packet p is (x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth).
-        // Two go through the scene together (Object3D::intersectPacketPair).
+        // Both go through the scene together (Object3D::intersectPacket).
         const auto packetsAt = [&]<int N>(int x0, int y0, int x1, int y1) {
             const auto column = [x0](int p, int k) { return x0 + p * kPacketWidth + k % kPacketWidth; };
             PacketPair pair{};
+            PairLanes lanes{};
             for (int p = 0; p < N; ++p)
                 for (int k = 0; k < kPacketSize; ++k)
                     if (column(p, k) < x1 && y0 + k / kPacketWidth < y1)
-                        pair.lanes[p] |= 1u << k;
+                        lanes[p] |= 1u << k;
             // The first sample's hits stay for `store`; later samples' go to
             // `later`, cleared for each (a hit only replaces a nearer one).
             PacketPairHits first, later;
@@ -104,7 +105,7 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                         // outside the block trace (i, j) too and are not stored. (The
                         // test of `samples` first lets the compiler drop the branch
                         // from the loop of the default --spp 1.)
-                        if (samples > 1 && ((pair.lanes[p] >> k) & 1u)) {
+                        if (samples > 1 && ((lanes[p] >> k) & 1u)) {
                             sampler.position(i, j, s, x[k], y[k]);
                         } else {
                             x[k] = i;
@@ -116,13 +117,9 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
                 if (s > 0)
                     for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
                 PacketPairHits& hits = s == 0 ? first : later;
-                PacketPairFound found{};
-                if constexpr (N == 2)
-                    found = objects.intersectPacketPair(pair, hits);
-                else
-                    found[0] = objects.intersectPacket(pair.packets[0], pair.lanes[0], hits[0]);
+                const PairLanes found = objects.intersectPacket(pair, lanes, hits);
                 for (int p = 0; p < N; ++p)
-                    for (LaneMask rest = pair.lanes[p]; rest != 0; rest &= rest - 1) {
+                    for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                         const int k = std::countr_zero(rest);
                         const Vec3 sample = (found[p] >> k) & 1u ? shade(scene, pair.packets[p].rays[k], hits[p][k])
                                                                  : scene.background;

@@ -91,85 +91,80 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
     bestOrder = instance.fileOrder;
 }
 
-void SceneBvh::testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
-                          int* bestOrder) const {
-    Hit candidates[kPacketSize];
-    for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-        const int k = std::countr_zero(rest);
-        candidates[k].t = searchBound(best[k], bestOrder[k], instance.fileOrder);
-    }
-    LaneMask found;
+void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
+                          PairOrders& bestOrder) const {
+    PacketPairHits candidates;
+    for (int p = 0; p < 2; ++p)
+        for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            candidates[p][k].t = searchBound(best[p][k], bestOrder[p][k], instance.fileOrder);
+        }
+    PairLanes found;
     // Rays go into the object's space only under a Transform; else as they are.
     if (instance.chain.empty()) {
-        found = instance.object->intersectPacket(packet, lanes, candidates);
+        found = instance.object->intersectPacket(pair, lanes, candidates);
     } else {
-        RayPacket local;
-        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1) {
-            const int k = std::countr_zero(rest);
-            local.rays[k] = packet.rays[k];
-            for (const Transform* t : instance.chain) local.rays[k] = t->toObject(local.rays[k]);
-        }
+        PacketPair local;
+        for (int p = 0; p < 2; ++p)
+            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                local.packets[p].rays[k] = pair.packets[p].rays[k];
+                for (const Transform* t : instance.chain) local.packets[p].rays[k] = t->toObject(local.packets[p].rays[k]);
+            }
         found = instance.object->intersectPacket(local, lanes, candidates);
     }
-    for (; found != 0; found &= found - 1) {
-        const int k = std::countr_zero(found);
-        for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
-            candidates[k].normal = (*t)->normalToWorld(candidates[k].normal);
-        best[k] = candidates[k];
-        bestOrder[k] = instance.fileOrder;
-    }
-}
-
-const Object3D* SceneBvh::loneObject() const {
-    const bool alone = planes_.empty() && instances_.size() == 1 && instances_[0].chain.empty();
-    return alone ? instances_[0].object : nullptr;
+    for (int p = 0; p < 2; ++p)
+        for (; found[p] != 0; found[p] &= found[p] - 1) {
+            const int k = std::countr_zero(found[p]);
+            for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
+                candidates[p][k].normal = (*t)->normalToWorld(candidates[p][k].normal);
+            best[p][k] = candidates[p][k];
+            bestOrder[p][k] = instance.fileOrder;
+        }
 }
 
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
     int bestOrder = -1;
     for (const Instance& plane : planes_) test(plane, ray, hit, bestOrder);
-    // A lone instance culls rays with its own tree (a mesh) or test (the rest).
-    if (instances_.size() == 1) {
-        test(instances_[0], ray, hit, bestOrder);
-        return bestOrder >= 0;
-    }
     top_.traverse(ray, hit.t, [&](std::uint32_t first, std::uint32_t count) {
         for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
     });
     return bestOrder >= 0;
 }
 
-PacketPairFound SceneBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
-    // A lone object walks its tree with both packets in turn; anything else
-    // takes the packets one after the other.
-    if (const Object3D* object = loneObject()) return object->intersectPacketPair(pair, hits);
-    return Object3D::intersectPacketPair(pair, hits);
-}
-
-LaneMask SceneBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
-    if (const Object3D* object = loneObject()) return object->intersectPacket(packet, lanes, hits);
-    int bestOrder[kPacketSize];
-    std::fill(bestOrder, bestOrder + kPacketSize, -1);
-    for (const Instance& plane : planes_) testPacket(plane, packet, lanes, hits, bestOrder);
-    if (instances_.size() == 1) {
-        testPacket(instances_[0], packet, lanes, hits, bestOrder);
-    } else {
-        // The walk's bounds: each lane's best t so far.
-        Real tMax[kPacketSize] = {};
-        const auto copyBounds = [&](LaneMask rest) {
-            for (; rest != 0; rest &= rest - 1) tMax[std::countr_zero(rest)] = hits[std::countr_zero(rest)].t;
-        };
-        copyBounds(lanes);
-        top_.traversePacket(packet, lanes, tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
+    PairOrders bestOrder;
+    for (auto& orders : bestOrder) std::fill(std::begin(orders), std::end(orders), -1);
+    for (const Instance& plane : planes_) testPacket(plane, pair, lanes, hits, bestOrder);
+    // The two packets walk the top tree as one of twice the lanes (lane
+    // p * kPacketSize + k: packet p's ray k), so that each instance meets
+    // both at once and a mesh walks its own tree with the two in turn.
+    constexpr int kLanes = 2 * kPacketSize;
+    static_assert(kLanes <= 32, "a LaneMask holds a bit per lane of the pair");
+    constexpr LaneMask kFirst = (LaneMask{1} << kPacketSize) - 1;
+    Real tMax[kLanes] = {};  // the walk's bounds: each lane's best t so far
+    const auto copyBounds = [&](LaneMask rest) {
+        for (; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            tMax[k] = hits[k / kPacketSize][k % kPacketSize].t;
+        }
+    };
+    const LaneMask all = lanes[0] | lanes[1] << kPacketSize;
+    copyBounds(all);
+    top_.traverse<kLanes>(
+        [&](int k) -> const Ray& { return pair.packets[k / kPacketSize].rays[k % kPacketSize]; }, all, tMax,
+        [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+            const PairLanes inLeaf{active & kFirst, active >> kPacketSize};
             for (std::uint32_t slot = first; slot < first + count; ++slot)
-                testPacket(instances_[slot], packet, active, hits, bestOrder);
+                testPacket(instances_[slot], pair, inLeaf, hits, bestOrder);
             copyBounds(active);
-        }, [](std::uint32_t, std::uint32_t) {});
-    }
-    LaneMask found = 0;
-    for (int k = 0; k < kPacketSize; ++k)
-        if (bestOrder[k] >= 0) found |= 1u << k;
-    return found & lanes;
+        },
+        [](std::uint32_t, std::uint32_t) {});
+    PairLanes found{};
+    for (int p = 0; p < 2; ++p)
+        for (int k = 0; k < kPacketSize; ++k)
+            if (bestOrder[p][k] >= 0) found[p] |= 1u << k;
+    return {found[0] & lanes[0], found[1] & lanes[1]};
 }
 
 }  // namespace raycast

@@ -1,10 +1,10 @@
 #pragma once
-// Bvh::traversePacket: a packet of rays walks the tree together, a ray per
-// SIMD lane of each box test. Every ray visits every leaf its own RayBoxTest
-// would accept (the lanes compute the very same distances), so each gets its
-// single-ray answer: nearest hit with a fixed tie-break does not depend on the
+// Bvh's walks: a packet of rays walks the tree together, a ray per SIMD lane
+// of each box test, and one ray is a packet of one lane. Every ray visits a
+// superset of the leaves its box meets, so each gets its exact answer from
+// the leaf tests: nearest hit with a fixed tie-break does not depend on the
 // order in which leaves come; so, too, when two packets' walks take turns
-// (Bvh::traversePacketPair).
+// (Bvh::traversePair).
 #include <bit>
 #include <cstring>
 #include <type_traits>
@@ -13,67 +13,78 @@
 
 namespace raycast {
 
-using FloatP = float __attribute__((vector_size(4 * kPacketSize)));
-using MaskP = std::int32_t __attribute__((vector_size(4 * kPacketSize)));
+// The lanes of a walk of N rays (N = 1: a single ray): a float and a mask per
+// ray, and the Reals the set-up computes in (a register's worth at a time,
+// or one Real for fewer rays).
+template <int N>
+struct WalkLanes {
+    typedef float Float __attribute__((vector_size(4 * N)));
+    typedef std::int32_t Mask __attribute__((vector_size(4 * N)));
+    using Reals = std::conditional_t<(N < kRealLanes), Real, RealLanes>;
+    static constexpr int kPerGroup = N < kRealLanes ? 1 : kRealLanes;
+    static constexpr int kGroups = N / kPerGroup;
+};
 
-// RayBoxTest, a ray per lane. A box's low face is always met with the origin
-// bracketed from above and its high face from below, whichever of the two is
-// the near one, so the lanes need no per-ray choice and compute RayBoxTest's
-// own distances. Rays RayBoxTest would send down its general path (a zero
-// direction component, values beyond float's range) are not `usable`: they
-// are traced alone.
-struct PacketBoxTest {
-    FloatP inv[3];
-    FloatP originAbove[3], originBelow[3];
-    LaneMask usable = 0;
-    // All usable rays point the same way along each axis (neighbouring
-    // primary rays nearly always do): each box is then entered through the
-    // same face by all of them, as RayBoxTest's nearSide says for one ray.
+// Bit l of a flag: a bool for one Real, a mask's lane bits for lanes.
+inline LaneMask flagBits(bool flag) { return flag ? 1u : 0u; }
+inline LaneMask flagBits(MaskLanes flag) { return laneBitsOf(flag); }
+inline double laneOf(Real x, int) { return double(x); }
+inline double laneOf(const RealLanes& x, int l) { return double(x[l]); }
+
+// The rays of a walk prepared for slab tests in float (after pbrt-v4's robust
+// ray/box test, section 6.8.2), a ray per lane, against one child box at a
+// time: every distance carries at most three roundings (the difference, the
+// product, the float inverse), so far distances are enlarged by
+// 1 + 2 gamma(3), and the search bound likewise (boxSearchBound); the Real
+// origin is bracketed by two floats, a box's low face met with the origin
+// bracketed from above and its high face from below, so that the near
+// distance comes from one and the far from the other. Lanes outside the
+// walk copy its first ray.
+//
+// `General` rays, rare, are handled lane by lane with masks: a zero
+// direction component has no slab distances (along it the ray is inside the
+// slab for all t or for none, which a containment test of the bracketed
+// origin decides: a huge finite inverse would not do, the origin may lie a
+// denormal away from a face, and huge times tiny is tiny); a ray whose
+// inverse or origin is beyond float's normal range, or whose distances in
+// this tree would be (Bvh::beyondReach), has no conservative float test, so
+// it meets every box at distance 0 and only the exact tests decide.
+template <int N>
+struct BoxTest {
+    using Float = typename WalkLanes<N>::Float;
+    using Mask = typename WalkLanes<N>::Mask;
+    Float inv[3];
+    Float originAbove[3], originBelow[3];
+    LaneMask lanes;
+    bool general = false;  // some lane is flat or out of range
+    Mask flat[3] = {};     // per axis, with `general`: the lanes whose component is zero
+    Mask outOfRange = {};  // with `general`: the lanes that meet every box
+    // All rays point the same way along each axis (neighbouring primary
+    // rays nearly always do): each box is then entered through the same
+    // face by all of them.
     bool sameSides = false;
-    int nearSide[3] = {};
-    FloatP nearOrigin[3], farOrigin[3];
+    int nearSide[3] = {};  // per axis: the BvhNode::bounds side the rays enter by (1: the high face)
+    Float nearOrigin[3], farOrigin[3];
 
-    // `beyondReach(largestOrigin, largestInverse)`: Bvh::prepare's test of a
-    // ray against the tree's reach. Lanes outside `lanes` copy the first lane.
-    // (Inlined by force: with two walks calling it, GCC kept it out of line.)
-    template <typename BeyondReach>
-    [[gnu::always_inline]] PacketBoxTest(const RayPacket& packet, LaneMask lanes, BeyondReach&& beyondReach) {
-        // In groups of kRealLanes lanes, one register each.
-        constexpr int kGroups = kPacketSize / kRealLanes;
-        RealLanes origin[kGroups][3], direction[kGroups][3];
-        for (int k = 0; k < kPacketSize; ++k) {
-            const Ray& ray = packet.rays[(lanes >> k) & 1u ? k : std::countr_zero(lanes)];
-            for (int a = 0; a < 3; ++a) {
-                origin[k / kRealLanes][a][k % kRealLanes] = ray.origin[a];
-                direction[k / kRealLanes][a][k % kRealLanes] = ray.direction[a];
+    // `beyondReach(largestOrigin, largestInverse)`: Bvh's test of a ray
+    // against the tree's reach. (Inlined by force: with two walks calling
+    // it, GCC kept it out of line.)
+    // `rayAt(k)` is lane k's ray.
+    template <typename RayAt, typename BeyondReach>
+    [[gnu::always_inline]] BoxTest(const RayAt& rayAt, LaneMask inWalk, BeyondReach&& beyondReach) : lanes(inWalk) {
+        LaneMask flatBits[3] = {}, outBits = 0;
+        setUp(rayAt, beyondReach, flatBits, outBits);
+        general = ((flatBits[0] | flatBits[1] | flatBits[2] | outBits) & lanes) != 0;
+        if (general) {
+            for (int k = 0; k < N; ++k) {
+                for (int a = 0; a < 3; ++a) flat[a][k] = (flatBits[a] >> k) & 1u ? -1 : 0;
+                outOfRange[k] = (outBits >> k) & 1u ? -1 : 0;
             }
         }
-        for (int g = 0; g < kGroups; ++g) {
-            RealLanes largestInverse{}, largestOrigin{};
-            decltype(RealLanes{} == RealLanes{}) general{};  // RayBoxTest's anyFlat || outOfRange
-            for (int a = 0; a < 3; ++a) {
-                const SlabAxis<RealLanes> axis(origin[g][a], direction[g][a]);
-                std::memcpy(reinterpret_cast<char*>(&inv[a]) + sizeof(FloatLanes) * g, &axis.inverse, sizeof(FloatLanes));
-                std::memcpy(reinterpret_cast<char*>(&originAbove[a]) + sizeof(FloatLanes) * g, &axis.above,
-                            sizeof(FloatLanes));
-                std::memcpy(reinterpret_cast<char*>(&originBelow[a]) + sizeof(FloatLanes) * g, &axis.below,
-                            sizeof(FloatLanes));
-                general |= axis.flat | axis.outOfRange;
-                const RealLanes inverse = magnitudeOf(toReal(axis.inverse)), at = magnitudeOf(origin[g][a]);
-                largestInverse = inverse > largestInverse ? inverse : largestInverse;
-                largestOrigin = at > largestOrigin ? at : largestOrigin;
-            }
-            for (int l = 0; l < kRealLanes; ++l) {
-                const int k = g * kRealLanes + l;
-                if ((lanes >> k) & 1u && !general[l] &&
-                    !beyondReach(double(largestOrigin[l]), double(largestInverse[l])))
-                    usable |= 1u << k;
-            }
-        }
-        sameSides = usable != 0;
+        sameSides = !general;
         for (int a = 0; a < 3; ++a) {
-            const bool negative = (laneBitsOf(inv[a] < 0) & usable) == usable;
-            sameSides = sameSides && (negative || (laneBitsOf(inv[a] > 0) & usable) == usable);
+            const bool negative = (laneBitsOf(inv[a] < 0) & lanes) == lanes;
+            sameSides = sameSides && (negative || (laneBitsOf(inv[a] > 0) & lanes) == lanes);
             nearSide[a] = negative ? 1 : 0;
             nearOrigin[a] = negative ? originBelow[a] : originAbove[a];
             farOrigin[a] = negative ? originAbove[a] : originBelow[a];
@@ -84,51 +95,94 @@ struct PacketBoxTest {
     // (Results by reference: a 64-byte vector by value has no stable ABI.)
     // With `SameSides`, the rays' shared near faces give the very distances
     // the lane-wise choice below would (and empty children, lo = +inf and
-    // hi = -inf, come out as misses by themselves).
-    template <bool SameSides>
-    void enter(const BvhNode& node, int c, const FloatP& bound, FloatP& entry) const {
+    // hi = -inf, come out as misses by themselves; the walk skips them
+    // otherwise).
+    template <bool SameSides, bool General>
+    [[gnu::always_inline]] void enter(const BvhNode& node, int c, const Float& bound, Float& entry) const {
         constexpr float grow = 1 + 2 * gammaFloat(3);
-        FloatP nearT{}, farT = bound;
-        if constexpr (SameSides) {
-            for (int a = 0; a < 3; ++a) {
-                const FloatP nearA = (node.bounds[nearSide[a]][a][c] - nearOrigin[a]) * inv[a];
-                const FloatP farA = (node.bounds[1 - nearSide[a]][a][c] - farOrigin[a]) * inv[a];
-                nearT = nearA > nearT ? nearA : nearT;
-                farT = farA < farT ? farA : farT;
-            }
-            const FloatP infinity = FloatP{} + std::numeric_limits<float>::infinity();
-            entry = nearT <= farT * grow ? nearT : infinity;
-            return;
-        }
+        const Float infinity = Float{} + std::numeric_limits<float>::infinity();
+        Float nearT{}, farT = bound;
         for (int a = 0; a < 3; ++a) {
-            const FloatP toLow = (node.bounds[0][a][c] - originAbove[a]) * inv[a];
-            const FloatP toHigh = (node.bounds[1][a][c] - originBelow[a]) * inv[a];
-            const MaskP lowIsNear = toLow < toHigh;
-            const FloatP nearA = lowIsNear ? toLow : toHigh, farA = lowIsNear ? toHigh : toLow;
+            Float nearA, farA;
+            if constexpr (SameSides) {
+                nearA = (node.bounds[nearSide[a]][a][c] - nearOrigin[a]) * inv[a];
+                farA = (node.bounds[1 - nearSide[a]][a][c] - farOrigin[a]) * inv[a];
+            } else {
+                const Float toLow = (node.bounds[0][a][c] - originAbove[a]) * inv[a];
+                const Float toHigh = (node.bounds[1][a][c] - originBelow[a]) * inv[a];
+                const Mask lowIsNear = toLow < toHigh;
+                nearA = lowIsNear ? toLow : toHigh;
+                farA = lowIsNear ? toHigh : toLow;
+            }
+            if constexpr (General) {
+                const Mask inside = (node.bounds[0][a][c] <= originAbove[a]) & (node.bounds[1][a][c] >= originBelow[a]);
+                nearA = flat[a] ? (inside ? -infinity : infinity) : nearA;
+                farA = flat[a] ? (inside ? infinity : -infinity) : farA;
+            }
             nearT = nearA > nearT ? nearA : nearT;
             farT = farA < farT ? farA : farT;
         }
-        const FloatP infinity = FloatP{} + std::numeric_limits<float>::infinity();
         entry = nearT <= farT * grow ? nearT : infinity;
+        if constexpr (General) entry = outOfRange ? Float{} : entry;
+    }
+
+private:
+    // The slab set-up of every lane, a group of Reals at a time; the lanes
+    // whose components are flat, and those out of range, as bits.
+    template <typename RayAt, typename BeyondReach>
+    [[gnu::always_inline]] void setUp(const RayAt& rayAt, BeyondReach& beyondReach, LaneMask (&flatBits)[3],
+                                      LaneMask& outBits) {
+        using Reals = typename WalkLanes<N>::Reals;
+        constexpr int kPerGroup = WalkLanes<N>::kPerGroup, kGroups = WalkLanes<N>::kGroups;
+        constexpr std::size_t kBytes = sizeof(float) * kPerGroup;
+        Reals origin[kGroups][3], direction[kGroups][3];
+        for (int k = 0; k < N; ++k) {
+            const Ray& ray = rayAt((lanes >> k) & 1u ? k : std::countr_zero(lanes));
+            for (int a = 0; a < 3; ++a) {
+                const Real o = ray.origin[a], d = ray.direction[a];
+                std::memcpy(reinterpret_cast<char*>(&origin[k / kPerGroup][a]) + sizeof(Real) * (k % kPerGroup), &o,
+                            sizeof(Real));
+                std::memcpy(reinterpret_cast<char*>(&direction[k / kPerGroup][a]) + sizeof(Real) * (k % kPerGroup),
+                            &d, sizeof(Real));
+            }
+        }
+        for (int g = 0; g < kGroups; ++g) {
+            Reals largestInverse{}, largestOrigin{};
+            for (int a = 0; a < 3; ++a) {
+                const SlabAxis<Reals> axis(origin[g][a], direction[g][a]);
+                std::memcpy(reinterpret_cast<char*>(&inv[a]) + kBytes * g, &axis.inverse, kBytes);
+                std::memcpy(reinterpret_cast<char*>(&originAbove[a]) + kBytes * g, &axis.above, kBytes);
+                std::memcpy(reinterpret_cast<char*>(&originBelow[a]) + kBytes * g, &axis.below, kBytes);
+                flatBits[a] |= flagBits(axis.flat) << (g * kPerGroup);
+                outBits |= flagBits(axis.outOfRange) << (g * kPerGroup);
+                const Reals inverse = magnitudeOf(toReal(axis.inverse)), at = magnitudeOf(origin[g][a]);
+                largestInverse = larger(largestInverse, inverse);
+                largestOrigin = larger(largestOrigin, at);
+            }
+            for (int l = 0; l < kPerGroup; ++l)
+                if (beyondReach(laneOf(largestOrigin, l), laneOf(largestInverse, l))) outBits |= 1u << (g * kPerGroup + l);
+        }
     }
 };
 
 // One packet's walk of a tree, a node or a leaf per step, so that two walks
-// can take turns (Bvh::traversePacketPair). Nearest child first, by the
-// first lane's distance; a pending entry is skipped once hits have put it
-// out of every lane's reach.
-template <bool SameSides, typename Leaf, typename Prefetch>
+// can take turns (Bvh::traversePair). Nearest child first, by the first
+// lane's distance; a pending entry is skipped once hits have put it out of
+// every lane's reach.
+template <int N, bool SameSides, bool General, typename Leaf, typename Prefetch>
 class PacketWalk {
+    using Float = typename WalkLanes<N>::Float;
+
 public:
-    PacketWalk(const LargeVector<BvhNode>& nodes, const PacketBoxTest& test, const Real* tMax, Leaf& leaf,
+    PacketWalk(const LargeVector<BvhNode>& nodes, const BoxTest<N>& test, const Real* tMax, Leaf& leaf,
                Prefetch& prefetchLeaf)
         : nodes_(nodes), test_(test), tMax_(tMax), leaf_(leaf), prefetchLeaf_(prefetchLeaf) {
-        refresh(test.usable);
+        refresh(test.lanes);
     }
 
     // Visits the current node or leaf and moves on; false when nothing is left.
     // (Inlined by force, as is enterNode: as calls, they would keep the walk's
-    // state in memory between steps; one packet's walk took 10% longer.)
+    // state in memory between steps.)
     [[gnu::always_inline]] bool step() {
         if (current_.count > 0) {
             const LaneMask active = laneBitsOf(current_.tNear <= bound_);
@@ -149,17 +203,17 @@ public:
 
 private:
     struct Pending {
-        FloatP tNear;
+        Float tNear;
         std::uint32_t index, count;  // a node (count 0) or a leaf's slots
         float key;                   // the distance that orders siblings
     };
 
-    // Per lane the bound of RayBoxTest::searchBound; -1 (below every entry
-    // distance) for lanes outside the walk.
+    // Per lane boxSearchBound(tMax); -1 (below every entry distance) for
+    // lanes outside the walk.
     void refresh(LaneMask changed) {
         for (; changed != 0; changed &= changed - 1) {
             const int k = std::countr_zero(changed);
-            bound_[k] = RayBoxTest::searchBound(tMax_[k]);
+            bound_[k] = boxSearchBound(tMax_[k]);
         }
     }
 
@@ -171,8 +225,8 @@ private:
         int metCount = 0;
         for (int c = 0; c < BvhNode::kWidth; ++c) {
             if (!SameSides && !(node.bounds[0][0][c] <= node.bounds[1][0][c])) continue;  // an empty child
-            FloatP tNear;
-            test_.template enter<SameSides>(node, c, bound_, tNear);
+            Float tNear;
+            test_.template enter<SameSides, General>(node, c, bound_, tNear);
             const LaneMask lanesIn = laneBitsOf(tNear <= bound_);
             if (lanesIn == 0) continue;
             // Siblings are ordered by one ray's distance, the first lane's in.
@@ -206,69 +260,77 @@ private:
     }
 
     const LargeVector<BvhNode>& nodes_;
-    const PacketBoxTest& test_;
+    const BoxTest<N>& test_;
     const Real* tMax_;
     Leaf& leaf_;
     Prefetch& prefetchLeaf_;
-    FloatP bound_ = FloatP{} - 1;
+    Float bound_ = Float{} - 1;
     Pending stack_[Bvh::kStackSize];
     int top_ = 0;
-    Pending current_{FloatP{}, 0, 0, 0.0f};
+    Pending current_{Float{}, 0, 0, 0.0f};
 };
 
-template <typename Leaf>
-void Bvh::traceUnusable(const PacketBoxTest& test, const RayPacket& packet, LaneMask lanes, const Real* tMax,
-                        Leaf& leaf) const {
-    for (LaneMask alone = lanes & ~test.usable; alone != 0; alone &= alone - 1) {
-        const int k = std::countr_zero(alone);
-        traverse(packet.rays[k], tMax[k], [&](std::uint32_t first, std::uint32_t count) { leaf(first, count, 1u << k); });
-    }
-}
-
-// Calls body.template operator()<SameSides>() for the packet's test.
-template <typename Body>
-inline void withSides(const PacketBoxTest& test, Body&& body) {
+// Calls body.template operator()<SameSides>() for the test (never General).
+template <typename Test, typename Body>
+inline void withSides(const Test& test, Body&& body) {
     if (test.sameSides)
         body.template operator()<true>();
     else
         body.template operator()<false>();
 }
 
-template <typename Leaf, typename Prefetch>
-void Bvh::traversePacket(const RayPacket& packet, LaneMask lanes, const Real* tMax, Leaf&& leaf,
-                         Prefetch&& prefetchLeaf) const {
-    if (nodes_.empty() || lanes == 0) return;
-    const PacketBoxTest test(packet, lanes, reachTest());
-    traceUnusable(test, packet, lanes, tMax, leaf);
-    if (test.usable == 0) return;
-    withSides(test, [&]<bool SameSides>() {
-        PacketWalk<SameSides, std::remove_reference_t<Leaf>, std::remove_reference_t<Prefetch>> walk(
-            nodes_, test, tMax, leaf, prefetchLeaf);
+template <int N, typename Test, typename Leaf, typename Prefetch>
+void Bvh::walkAlone(const Test& test, const Real* tMax, Leaf& leaf, Prefetch& prefetchLeaf) const {
+    const auto run = [&]<bool SameSides, bool General>() {
+        PacketWalk<N, SameSides, General, Leaf, Prefetch> walk(nodes_, test, tMax, leaf, prefetchLeaf);
         while (walk.step()) {
         }
-    });
+    };
+    if (test.general)
+        run.template operator()<false, true>();
+    else if (test.sameSides)
+        run.template operator()<true, false>();
+    else
+        run.template operator()<false, false>();
 }
 
-template <typename LeafA, typename LeafB, typename Prefetch>
-void Bvh::traversePacketPair(const RayPacket& packetA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA,
-                             const RayPacket& packetB, LaneMask lanesB, const Real* tMaxB, LeafB&& leafB,
-                             Prefetch&& prefetchLeaf) const {
+template <typename Leaf>
+void Bvh::traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
+    traverse<1>([&](int) -> const Ray& { return ray; }, 1u, &tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask) { leaf(first, count); },
+                [](std::uint32_t, std::uint32_t) {});
+}
+
+template <int N, typename RayAt, typename Leaf, typename Prefetch>
+void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const Real* tMax, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
+    if (nodes_.empty() || lanes == 0) return;
+    const BoxTest<N> test(rayAt, lanes, reachTest());
+    walkAlone<N>(test, tMax, leaf, prefetchLeaf);
+}
+
+template <int N, typename RayAt, typename LeafA, typename LeafB, typename Prefetch>
+void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA, const RayAt& raysB,
+                       LaneMask lanesB, const Real* tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty()) return;
     if (lanesA == 0 || lanesB == 0) {
-        traversePacket(packetA, lanesA, tMaxA, leafA, prefetchLeaf);
-        traversePacket(packetB, lanesB, tMaxB, leafB, prefetchLeaf);
+        traverse<N>(raysA, lanesA, tMaxA, leafA, prefetchLeaf);
+        traverse<N>(raysB, lanesB, tMaxB, leafB, prefetchLeaf);
         return;
     }
-    const PacketBoxTest testA(packetA, lanesA, reachTest()), testB(packetB, lanesB, reachTest());
-    traceUnusable(testA, packetA, lanesA, tMaxA, leafA);
-    traceUnusable(testB, packetB, lanesB, tMaxB, leafB);
+    const BoxTest<N> testA(raysA, lanesA, reachTest()), testB(raysB, lanesB, reachTest());
+    // A packet on the general path (rare) walks alone, the other after it.
+    if (testA.general || testB.general) {
+        walkAlone<N>(testA, tMaxA, leafA, prefetchLeaf);
+        walkAlone<N>(testB, tMaxB, leafB, prefetchLeaf);
+        return;
+    }
     using Fetch = std::remove_reference_t<Prefetch>;
     withSides(testA, [&]<bool SidesA>() {
         withSides(testB, [&]<bool SidesB>() {
-            PacketWalk<SidesA, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA, leafA, prefetchLeaf);
-            PacketWalk<SidesB, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB, leafB, prefetchLeaf);
-            // A packet without usable rays has nothing to walk.
-            bool aOn = testA.usable != 0, bOn = testB.usable != 0;
+            PacketWalk<N, SidesA, false, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA, leafA,
+                                                                                 prefetchLeaf);
+            PacketWalk<N, SidesB, false, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB, leafB,
+                                                                                 prefetchLeaf);
+            bool aOn = true, bOn = true;
             while (aOn && bOn) {
                 aOn = a.step();
                 bOn = b.step();

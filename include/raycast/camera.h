@@ -14,8 +14,8 @@ public:
     // The ray through image-plane point (x, y) in pixels, y = 0 the bottom row;
     // the course samples pixel (i, j) at exactly (i, j). Unit direction.
     Ray generateRay(Real x, Real y) const;
-    // generateRay for every lane (x[k], y[k]): the same operations in the same
-    // order, lane by lane in the vector unit, so the very same bits.
+    // generateRay for every lane (x[k], y[k]): the same code (generateRays),
+    // lane by lane in the vector unit, so the very same bits.
     void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
 
     // The basis and focal length the rays are made of (camera.h's header).
@@ -35,6 +35,10 @@ public:
     }
 
 private:
+    // The rays through (x[k], y[k]), written once for one ray and for a packet.
+    template <int N>
+    void generateRays(const Real (&x)[N], const Real (&y)[N], Ray (&rays)[N]) const;
+
     Vec3 center_, direction_, up_;
     Real angle_;
     Vec3 w_, h_, u_;

@@ -19,10 +19,9 @@ struct WatertightRay;
 class MeshBvh {
 public:
     MeshBvh(const MeshData& data, int threads);
-    // Object3D's three queries (object3d.h), hits given `material`.
+    // Object3D's two queries (object3d.h), hits given `material`.
     bool intersect(const Ray& ray, Hit& hit, int material) const;
-    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const;
-    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const;
+    PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, int material) const;
 
     Bounds3 bounds() const;
     std::size_t nodeCount() const { return bvh_.nodes().size(); }
@@ -104,8 +103,7 @@ class MeshInstance final : public Object3D {
 public:
     MeshInstance(const MeshBvh& tree, int material) : tree_(tree), material_(material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
-    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
-    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
+    PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
 
     const MeshBvh& tree() const { return tree_; }
 

@@ -1,5 +1,4 @@
 #pragma once
-#include <array>
 
 #include "raycast/hit.h"
 #include "raycast/ray.h"
@@ -7,10 +6,8 @@
 
 namespace raycast {
 
-// For a PacketPair: hits[p][k] belongs to lane k of packet p; found[p] has
-// the lanes of packet p whose hit was replaced.
+// For a PacketPair: hits[p][k] belongs to lane k of packet p.
 using PacketPairHits = Hit[2][kPacketSize];
-using PacketPairFound = std::array<LaneMask, 2>;
 
 // Anything a ray can hit. Immutable after construction, so intersect() may be
 // called from any thread.
@@ -20,13 +17,11 @@ public:
     // Replaces `hit` and returns true when the ray meets this object at
     // 0 < t < hit.t; leaves it untouched otherwise.
     virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
-    // The same for the rays of `lanes`, hits[k] for rays[k]: returns the lanes
-    // whose hit was replaced. Exactly what intersect() gives each ray alone;
-    // acceleration structures override it to walk their trees once per packet.
-    virtual LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const;
-    // Two packets (neighbouring pixels) at once: what two intersectPacket
-    // calls give; trees override it to walk both in turn (bvh.h).
-    virtual PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const;
+    // The same for the rays of a packet pair, hits[p][k] for packet p's ray
+    // k of lanes[p]: returns the lanes whose hit was replaced. Exactly what
+    // intersect() gives each ray alone; acceleration structures override it
+    // to walk their trees once per packet.
+    virtual PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const;
 };
 
 }  // namespace raycast

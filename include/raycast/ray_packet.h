@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include "raycast/ray.h"
@@ -26,10 +27,12 @@ struct RayPacket {
     Ray rays[kPacketSize];
 };
 
-// Two packets traced together, each with its lanes.
+// The packet the renderer traces: two rectangles side by side, each of
+// kPacketSize rays, with a LaneMask each (PairLanes) for the rays in use.
+// How an object walks them (two walks in turn, or one) is its own affair.
 struct PacketPair {
     RayPacket packets[2];
-    LaneMask lanes[2];
 };
+using PairLanes = std::array<LaneMask, 2>;
 
 }  // namespace raycast

@@ -23,8 +23,7 @@ class SceneBvh final : public Object3D {
 public:
     SceneBvh(const Group& root, int threads);
     bool intersect(const Ray& ray, Hit& hit) const override;
-    LaneMask intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const override;
-    PacketPairFound intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const override;
+    PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
 
     std::size_t objectCount() const { return instances_.size() + planes_.size(); }
     std::size_t triangleCount() const { return triangles_; }
@@ -42,14 +41,13 @@ private:
     void flatten(const Object3D& object, std::vector<const Transform*>& chain, TreeIndex& trees, int threads);
     const MeshBvh& treeOf(const Mesh& mesh, TreeIndex& trees, int threads);
     Bounds3 worldBounds(const Instance& instance) const;
-    // The scene's one object when it has no other and no Transform above it:
-    // its hits are then the scene's; else null.
-    const Object3D* loneObject() const;
     // Tries one instance against the best hit so far (with its file order).
     void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
-    // The same for the rays of `lanes`, through the object's packet test.
-    void testPacket(const Instance& instance, const RayPacket& packet, LaneMask lanes, Hit* best,
-                    int* bestOrder) const;
+    // The same for the rays of `lanes`, through the object's packet test,
+    // in the object's space.
+    using PairOrders = int[2][kPacketSize];
+    void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
+                    PairOrders& bestOrder) const;
 
     std::vector<std::unique_ptr<MeshBvh>> meshes_;  // one per distinct geometry
     std::vector<std::unique_ptr<MeshInstance>> meshInstances_;

@@ -38,10 +38,11 @@ inline void checkLanes(const raycast::Object3D& object, const raycast::RayPacket
     }
 }
 
-inline void checkPair(const raycast::Object3D& object, const raycast::PacketPair& pair, const char* what) {
+inline void checkPair(const raycast::Object3D& object, const raycast::PacketPair& pair, raycast::PairLanes lanes,
+                      const char* what) {
     raycast::PacketPairHits hits;
-    const raycast::PacketPairFound found = object.intersectPacketPair(pair, hits);
-    for (int p = 0; p < 2; ++p) checkLanes(object, pair.packets[p], pair.lanes[p], found[p], hits[p], what);
+    const raycast::PairLanes found = object.intersectPacket(pair, lanes, hits);
+    for (int p = 0; p < 2; ++p) checkLanes(object, pair.packets[p], lanes[p], found[p], hits[p], what);
 }
 
 // Casts `rays` in packets of raycast::kPacketSize (the last one partial), and
@@ -59,11 +60,10 @@ inline void checkPackets(const raycast::Object3D& object, const std::vector<rayc
             packet.rays[k] = rays[first + k];
             lanes |= 1u << k;
         }
-        Hit hits[kPacketSize];
-        checkLanes(object, packet, lanes, object.intersectPacket(packet, lanes, hits), hits, "a packet");
-        if (previousLanes != 0) checkPair(object, {{previous, packet}, {previousLanes, lanes}}, "a pair");
+        checkPair(object, {{packet}}, {lanes, 0}, "a packet");
+        if (previousLanes != 0) checkPair(object, {{previous, packet}}, {previousLanes, lanes}, "a pair");
         const LaneMask lessLast = lanes & ~(1u << (31 - std::countl_zero(lanes)));
-        if (lessLast != 0) checkPair(object, {{packet, packet}, {lanes, lessLast}}, "a pair with itself");
+        if (lessLast != 0) checkPair(object, {{packet, packet}}, {lanes, lessLast}, "a pair with itself");
         previous = packet;
         previousLanes = lanes;
     }

@@ -83,7 +83,7 @@ struct PacketRing {
     RayPacket packet;
     LaneMask filled = 0;
     int next = 0;
-    // The packet cast before, for pairs (Object3D::intersectPacketPair).
+    // The packet cast before, for pairs (Object3D::intersectPacket).
     RayPacket previous;
     LaneMask previousLanes = 0;
 };
@@ -139,11 +139,12 @@ void checkLanes(const Object3D& accelerated, const RayPacket& packet, LaneMask l
     }
 }
 
-void checkPair(const Object3D& accelerated, const PacketPair& pair, Tally& tally, const std::string& what) {
+void checkPair(const Object3D& accelerated, const PacketPair& pair, PairLanes lanes, Tally& tally,
+               const std::string& what) {
     PacketPairHits hits;
-    const PacketPairFound found = accelerated.intersectPacketPair(pair, hits);
+    const PairLanes found = accelerated.intersectPacket(pair, lanes, hits);
     for (int p = 0; p < 2; ++p)
-        checkLanes(accelerated, pair.packets[p], pair.lanes[p], found[p], hits[p], tally,
+        checkLanes(accelerated, pair.packets[p], lanes[p], found[p], hits[p], tally,
                    what + " (packet " + std::to_string(p) + ")");
 }
 
@@ -162,13 +163,11 @@ void comparePacket(const Object3D& accelerated, const Ray& ray, Tally& tally) {
     if (tally.rays % 4 != 0) return;  // each ray still rides in four packets
     LaneMask lanes = ring.filled;
     if (tally.rays % 3 == 0) lanes &= ~(1u << ((lane + 1 + tally.rays / 3) % kPacketSize));
-    Hit hits[kPacketSize];
-    const LaneMask found = accelerated.intersectPacket(ring.packet, lanes, hits);
-    checkLanes(accelerated, ring.packet, lanes, found, hits, tally, "a packet");
+    checkPair(accelerated, {{ring.packet}}, {lanes, 0}, tally, "a packet");
     if (ring.previousLanes != 0)
-        checkPair(accelerated, {{ring.previous, ring.packet}, {ring.previousLanes, lanes}}, tally, "a pair");
+        checkPair(accelerated, {{ring.previous, ring.packet}}, {ring.previousLanes, lanes}, tally, "a pair");
     const LaneMask lessLast = lanes & ~(1u << (31 - std::countl_zero(lanes)));
-    if (lessLast != 0) checkPair(accelerated, {{ring.packet, ring.packet}, {lanes, lessLast}}, tally, "a pair with itself");
+    if (lessLast != 0) checkPair(accelerated, {{ring.packet, ring.packet}}, {lanes, lessLast}, tally, "a pair with itself");
     ring.previous = ring.packet;
     ring.previousLanes = lanes;
 }
