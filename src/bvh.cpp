@@ -406,6 +406,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
         root.child[0] = binary[0].first;
         root.count[0] = binary[0].count;
         nodes_.push_back(root);
+        oneLeaf_ = true;
         return;
     }
     nodes_.reserve(binary.size() / 3 + 1);

@@ -18,33 +18,37 @@ PerspectiveCamera::PerspectiveCamera(const Vec3& center, const Vec3& direction, 
       width_(width),
       height_(height) {}
 
+Vec3 PerspectiveCamera::through(Real x, Real y) const {
+    const Real px = (x - Real(width_) / 2) / focal_;
+    const Real py = (y - Real(height_) / 2) / focal_;
+    return h_ * px + u_ * py + w_;
+}
+
 template <int N>
 void PerspectiveCamera::generateRays(const Real (&x)[N], const Real (&y)[N], Ray (&rays)[N]) const {
     // Separate arrays, so that each loop is one vector operation per step
     // for a packet; one ray is the same code with N = 1.
     Real dx[N], dy[N], dz[N], squared[N];
     for (int k = 0; k < N; ++k) {
-        const Real px = (x[k] - Real(width_) / 2) / focal_;
-        const Real py = (y[k] - Real(height_) / 2) / focal_;
-        dx[k] = h_.x * px + u_.x * py + w_.x;
-        dy[k] = h_.y * px + u_.y * py + w_.y;
-        dz[k] = h_.z * px + u_.z * py + w_.z;
+        const Vec3 d = through(x[k], y[k]);
+        dx[k] = d.x;
+        dy[k] = d.y;
+        dz[k] = d.z;
         squared[k] = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
     }
-    Real ux[N], uy[N], uz[N];
     for (int k = 0; k < N; ++k) {
         const Real norm = std::sqrt(squared[k]);
-        ux[k] = dx[k] / norm;
-        uy[k] = dy[k] / norm;
-        uz[k] = dz[k] / norm;
+        dx[k] /= norm;
+        dy[k] /= norm;
+        dz[k] /= norm;
     }
     for (int k = 0; k < N; ++k) {
         // normalize()'s own division where |d|^2 is in the normal range (the
         // same operations); it rescales elsewhere.
         if (squared[k] >= std::numeric_limits<Real>::min() && squared[k] <= std::numeric_limits<Real>::max())
-            rays[k] = {center_, {ux[k], uy[k], uz[k]}};
+            rays[k] = {center_, {dx[k], dy[k], dz[k]}};
         else
-            rays[k] = {center_, normalize(Vec3{dx[k], dy[k], dz[k]})};
+            rays[k] = {center_, normalize(through(x[k], y[k]))};
     }
 }
 

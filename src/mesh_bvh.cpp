@@ -41,37 +41,10 @@ Bounds3 MeshBvh::bounds() const {
     return b;
 }
 
-void MeshBvh::testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
-                        Nearest& nearest) const {
-    withPermutation(shear, [&]<int Kx, int Ky, int Kz>() __attribute__((always_inline)) {
-        for (std::uint32_t slot = first; slot < first + count; ++slot) {
-            const SlotTriangle& tri = triangles_[slot];
-            // Once a face is found, an equal t may still win with a lower face index.
-            const Real bound = nearest.triangle ? nextUp(nearest.t) : nearest.t;
-            Real t = 0;
-            if (!intersectTriangle<Kx, Ky, Kz>(ray, shear, vertices_[tri.v0], vertices_[tri.v1], vertices_[tri.v2],
-                                               bound, t))
-                continue;
-            if (!nearest.triangle || t < nearest.t || tri.face < nearest.triangle->face) nearest = {t, &tri};
-        }
-    });
-}
-
-Hit MeshBvh::hitOf(const Nearest& nearest, int material) const {
-    const SlotTriangle& tri = *nearest.triangle;
+Hit MeshBvh::hitOf(Real t, std::uint32_t slot, int material) const {
+    const SlotTriangle& tri = triangles_[slot];
     const Vec3& v0 = vertices_[tri.v0];
-    return {nearest.t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
-}
-
-bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
-    Nearest nearest{hit.t};
-    const WatertightRay shear(ray.direction);
-    bvh_.traverse(ray, nearest.t, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
-        testSlots(ray, shear, first, count, nearest);
-    });
-    if (!nearest.triangle) return false;
-    hit = hitOf(nearest, material);
-    return true;
+    return {t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
 }
 
 MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const WatertightRay* shears) {
@@ -96,8 +69,8 @@ MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
     for (int l = 0; l < kRealLanes; ++l) t[l] = bound[l] = tMax[l];
 }
 
-// testSlots for the lanes `inGroup` of a group at once: the same per-ray
-// arithmetic and the same tie-break, lane by lane.
+// The leaf's triangles one at a time against the lanes `inGroup` of a group
+// at once (their rays share the permutation Kx, Ky, Kz).
 template <int Kx, int Ky, int Kz>
 void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, std::uint32_t first,
                              std::uint32_t count, LaneNearest& nearest, Real* tMax) const {
@@ -194,6 +167,22 @@ struct MeshBvh::PacketQuery {
     }
 };
 
+// Rays of several permutations: each permutation's lanes together.
+void MeshBvh::testByPermutation(PacketQuery& query, int g, LaneMask inGroup, std::uint32_t first,
+                                std::uint32_t count) const {
+    const WatertightRay* shears = query.shears + g * kRealLanes;
+    for (LaneMask rest = inGroup; rest != 0;) {
+        const int permutation = shears[std::countr_zero(rest)].permutation();
+        LaneMask same = 0;
+        for (LaneMask r = rest; r != 0; r &= r - 1)
+            if (shears[std::countr_zero(r)].permutation() == permutation) same |= 1u << std::countr_zero(r);
+        withPermutation(shears[std::countr_zero(rest)], [&]<int Kx, int Ky, int Kz>() {
+            testSlotsLanes<Kx, Ky, Kz>(*query.shear, g, same, first, count, query.groups[g], query.tMax);
+        });
+        rest &= ~same;
+    }
+}
+
 // Kx, Ky, Kz: the permutation of the query's first lane.
 template <int Kx, int Ky, int Kz>
 void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const {
@@ -216,15 +205,7 @@ void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t co
             fewInGroup |= inGroup << (g * kRealLanes);
             continue;
         }
-        for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
-            const int l = std::countr_zero(rest), k = g * kRealLanes + l;
-            Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
-            const SlotTriangle* const before = one.triangle;
-            testSlots(query.packet.rays[k], query.shears[k], first, count, one);
-            if (one.triangle == before) continue;
-            group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()), one.triangle->face);
-            query.tMax[k] = one.t;
-        }
+        testByPermutation(query, g, inGroup, first, count);
     }
     if (fewInGroup != 0)
         testTrianglesLanes<Kx, Ky, Kz>(query.packet, query.shears, fewInGroup, first, count, query.groups,
@@ -238,7 +219,7 @@ LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits, int material) c
         const LaneNearest& group = query.groups[k / kRealLanes];
         const int l = k % kRealLanes;
         if (!group.found[l]) continue;
-        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]}, material);
+        hits[k] = hitOf(group.t[l], group.slot[l], material);
         found |= 1u << k;
     }
     return found;
@@ -260,6 +241,15 @@ void MeshBvh::walk(PacketQuery& query) const {
             },
             prefetch);
     });
+}
+
+bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
+    // One ray is a packet of one lane: the same walk and leaf tests.
+    RayPacket packet;
+    packet.rays[0] = ray;
+    PacketQuery query(packet, 1u, &hit);
+    walk(query);
+    return foundHits(query, &hit, material) != 0;
 }
 
 PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits,

@@ -141,6 +141,9 @@ private:
     // box counts as met and only the exact tests decide.
     bool exceedsFloat_ = false;
     double reach_ = 0;  // the largest |coordinate| of any box
+    // The tree is one leaf (a few primitives): the walks visit it with every
+    // lane, without a box test, as the primitives' own tests cull.
+    bool oneLeaf_ = false;
 };
 
 }  // namespace raycast

@@ -303,6 +303,10 @@ void Bvh::traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
 template <int N, typename RayAt, typename Leaf, typename Prefetch>
 void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const Real* tMax, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty() || lanes == 0) return;
+    if (oneLeaf_) {
+        leaf(nodes_[0].child[0], nodes_[0].count[0], lanes);
+        return;
+    }
     const BoxTest<N> test(rayAt, lanes, reachTest());
     walkAlone<N>(test, tMax, leaf, prefetchLeaf);
 }

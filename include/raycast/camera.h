@@ -38,6 +38,8 @@ private:
     // The rays through (x[k], y[k]), written once for one ray and for a packet.
     template <int N>
     void generateRays(const Real (&x)[N], const Real (&y)[N], Ray (&rays)[N]) const;
+    // The unnormalized direction through (x, y).
+    Vec3 through(Real x, Real y) const;
 
     Vec3 center_, direction_, up_;
     Real angle_;

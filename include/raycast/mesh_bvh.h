@@ -34,15 +34,7 @@ private:
         std::uint32_t v0, v1, v2, face;
     };
 
-    // The nearest hit so far of one ray: its t and triangle (null: none yet).
-    struct Nearest {
-        Real t;
-        const SlotTriangle* triangle = nullptr;
-    };
-    // Tests the triangles of slots [first, first + count) against the ray.
-    void testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
-                   Nearest& nearest) const;
-    Hit hitOf(const Nearest& nearest, int material) const;
+    Hit hitOf(Real t, std::uint32_t slot, int material) const;
 
     // The origins and shears of a packet's rays, kRealLanes to a group.
     struct PacketShear {
@@ -59,7 +51,8 @@ private:
         LaneNearest() = default;
         explicit LaneNearest(const Real* tMax);
         // A hit at t on `face` is nearer than lane l's so far, or as near on a
-        // lower face (the brute-force loop's order).
+        // lower face (the brute-force loop's order): the one tie-break rule of
+        // every leaf test.
         bool beatenBy(int l, Real hitT, std::uint32_t hitFace) const {
             return !found[l] || hitT < t[l] || (hitT == t[l] && hitFace < face[l]);
         }
@@ -86,6 +79,10 @@ private:
     // permutation of its first ray.
     template <int Kx, int Ky, int Kz>
     void testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const;
+    // The leaf's slots against the lanes `inGroup` of group g, whatever
+    // their permutations.
+    void testByPermutation(PacketQuery& query, int g, LaneMask inGroup, std::uint32_t first,
+                           std::uint32_t count) const;
     // The query's packet alone through the tree.
     void walk(PacketQuery& query) const;
     // Writes the query's hits into hits[k]; returns their lanes.
