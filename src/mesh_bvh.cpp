@@ -235,7 +235,8 @@ void MeshBvh::walk(PacketQuery& query) const {
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
     withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traverse<kPacketSize>(
-            [&](int k) -> const Ray& { return query.packet.rays[k]; }, query.lanes, query.tMax,
+            [&](int k) -> const Ray& { return query.packet.rays[k]; }, query.lanes,
+            [&](int k) { return query.tMax[k]; },
             [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
                 testLeaf<Kx, Ky, Kz>(query, first, count, active);
             },
@@ -266,11 +267,12 @@ PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pack
     } else {
         const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
         const auto raysOf = [](const PacketQuery& q) { return [&q](int k) -> const Ray& { return q.packet.rays[k]; }; };
+        const auto boundsOf = [](const PacketQuery& q) { return [&q](int k) { return q.tMax[k]; }; };
         withPermutation(a->shears[a->firstLane], [&]<int Kx, int Ky, int Kz>() {
             bvh_.traversePair<kPacketSize>(
-                raysOf(*a), a->lanes, a->tMax,
+                raysOf(*a), a->lanes, boundsOf(*a),
                 [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*a, first, count, active); },
-                raysOf(*b), b->lanes, b->tMax,
+                raysOf(*b), b->lanes, boundsOf(*b),
                 [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*b, first, count, active); },
                 prefetch);
         });

@@ -93,34 +93,42 @@ void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& be
 
 void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                           PairOrders& bestOrder) const {
-    PacketPairHits candidates;
+    // The best hits are the object's bounds, in place: an object replaces a
+    // hit whole where it finds one. Where a later instance holds the best
+    // hit, the bound is raised (searchBound) and, unless replaced, restored.
+    PairLanes raised{};
+    for (int p = 0; p < 2; ++p)
+        for (int k = 0; k < kPacketSize; ++k) raised[p] |= LaneMask{bestOrder[p][k] > instance.fileOrder} << k;
+    Real before[2][kPacketSize];
+    for (int p = 0; p < 2; ++p)
+        for (LaneMask rest = raised[p] & lanes[p]; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            before[p][k] = best[p][k].t;
+            best[p][k].t = searchBound(best[p][k], bestOrder[p][k], instance.fileOrder);
+        }
+    const PairLanes found = instance.chain.empty() ? instance.object->intersectPacket(pair, lanes, best)
+                                                   : instance.object->intersectPacket(inObjectSpace(instance, pair, lanes), lanes, best);
+    for (int p = 0; p < 2; ++p) {
+        for (LaneMask rest = raised[p] & lanes[p] & ~found[p]; rest != 0; rest &= rest - 1)
+            best[p][std::countr_zero(rest)].t = before[p][std::countr_zero(rest)];
+        for (LaneMask rest = found[p]; rest != 0; rest &= rest - 1) {
+            const int k = std::countr_zero(rest);
+            for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
+                best[p][k].normal = (*t)->normalToWorld(best[p][k].normal);
+            bestOrder[p][k] = instance.fileOrder;
+        }
+    }
+}
+
+PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& pair, PairLanes lanes) {
+    PacketPair local;
     for (int p = 0; p < 2; ++p)
         for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
             const int k = std::countr_zero(rest);
-            candidates[p][k].t = searchBound(best[p][k], bestOrder[p][k], instance.fileOrder);
+            local.packets[p].rays[k] = pair.packets[p].rays[k];
+            for (const Transform* t : instance.chain) local.packets[p].rays[k] = t->toObject(local.packets[p].rays[k]);
         }
-    PairLanes found;
-    // Rays go into the object's space only under a Transform; else as they are.
-    if (instance.chain.empty()) {
-        found = instance.object->intersectPacket(pair, lanes, candidates);
-    } else {
-        PacketPair local;
-        for (int p = 0; p < 2; ++p)
-            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-                const int k = std::countr_zero(rest);
-                local.packets[p].rays[k] = pair.packets[p].rays[k];
-                for (const Transform* t : instance.chain) local.packets[p].rays[k] = t->toObject(local.packets[p].rays[k]);
-            }
-        found = instance.object->intersectPacket(local, lanes, candidates);
-    }
-    for (int p = 0; p < 2; ++p)
-        for (; found[p] != 0; found[p] &= found[p] - 1) {
-            const int k = std::countr_zero(found[p]);
-            for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
-                candidates[p][k].normal = (*t)->normalToWorld(candidates[p][k].normal);
-            best[p][k] = candidates[p][k];
-            bestOrder[p][k] = instance.fileOrder;
-        }
+    return local;
 }
 
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
@@ -142,22 +150,14 @@ PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pac
     constexpr int kLanes = 2 * kPacketSize;
     static_assert(kLanes <= 32, "a LaneMask holds a bit per lane of the pair");
     constexpr LaneMask kFirst = (LaneMask{1} << kPacketSize) - 1;
-    Real tMax[kLanes] = {};  // the walk's bounds: each lane's best t so far
-    const auto copyBounds = [&](LaneMask rest) {
-        for (; rest != 0; rest &= rest - 1) {
-            const int k = std::countr_zero(rest);
-            tMax[k] = hits[k / kPacketSize][k % kPacketSize].t;
-        }
-    };
     const LaneMask all = lanes[0] | lanes[1] << kPacketSize;
-    copyBounds(all);
     top_.traverse<kLanes>(
-        [&](int k) -> const Ray& { return pair.packets[k / kPacketSize].rays[k % kPacketSize]; }, all, tMax,
+        [&](int k) -> const Ray& { return pair.packets[k / kPacketSize].rays[k % kPacketSize]; }, all,
+        [&](int k) { return hits[k / kPacketSize][k % kPacketSize].t; },
         [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
             const PairLanes inLeaf{active & kFirst, active >> kPacketSize};
             for (std::uint32_t slot = first; slot < first + count; ++slot)
                 testPacket(instances_[slot], pair, inLeaf, hits, bestOrder);
-            copyBounds(active);
         },
         [](std::uint32_t, std::uint32_t) {});
     PairLanes found{};

@@ -105,23 +105,23 @@ public:
 
     // The same for the rays of a packet, N lanes (`rayAt(k)`: lane k's ray):
     // visits each leaf once, with the lanes whose rays meet its box at
-    // t <= tMax[k]; `leaf(firstSlot, count, lanes)` may lower tMax[k] of those
-    // lanes. `prefetchLeaf(firstSlot, count)` hears of a leaf as soon as some
+    // t <= tMaxAt(k); `leaf(firstSlot, count, lanes)` may lower tMaxAt(k) of
+    // those lanes. `prefetchLeaf(firstSlot, count)` hears of a leaf as soon as some
     // lane meets its box, so that its primitives can be on their way.
-    template <int N, typename RayAt, typename Leaf, typename Prefetch>
-    void traverse(const RayAt& rayAt, LaneMask lanes, const Real* tMax, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
+    template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
+    void traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
     // Two packets' walks at once, a step of one and then of the other: each
     // packet's arithmetic fills the time the other waits for memory or for
     // its own long chains of dependent operations. Each leaf call is that of
     // traverse() for its own packet.
-    template <int N, typename RayAt, typename LeafA, typename LeafB, typename Prefetch>
-    void traversePair(const RayAt& raysA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA, const RayAt& raysB,
-                      LaneMask lanesB, const Real* tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const;
+    template <int N, typename RayAt, typename TMaxAt, typename LeafA, typename LeafB, typename Prefetch>
+    void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, LeafA&& leafA, const RayAt& raysB,
+                      LaneMask lanesB, const TMaxAt& tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const;
 
 private:
     // The walk of one packet, in whichever form its box test needs.
-    template <int N, typename Test, typename Leaf, typename Prefetch>
-    void walkAlone(const Test& test, const Real* tMax, Leaf& leaf, Prefetch& prefetchLeaf) const;
+    template <int N, typename Test, typename TMaxAt, typename Leaf, typename Prefetch>
+    void walkAlone(const Test& test, const TMaxAt& tMaxAt, Leaf& leaf, Prefetch& prefetchLeaf) const;
     // The box test's check of a ray against this tree's reach.
     auto reachTest() const {
         return [this](double largestOrigin, double largestInverse) { return beyondReach(largestOrigin, largestInverse); };

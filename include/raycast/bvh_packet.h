@@ -169,14 +169,14 @@ private:
 // can take turns (Bvh::traversePair). Nearest child first, by the first
 // lane's distance; a pending entry is skipped once hits have put it out of
 // every lane's reach.
-template <int N, bool SameSides, bool General, typename Leaf, typename Prefetch>
+template <int N, bool SameSides, bool General, typename TMaxAt, typename Leaf, typename Prefetch>
 class PacketWalk {
     using Float = typename WalkLanes<N>::Float;
 
 public:
-    PacketWalk(const LargeVector<BvhNode>& nodes, const BoxTest<N>& test, const Real* tMax, Leaf& leaf,
+    PacketWalk(const LargeVector<BvhNode>& nodes, const BoxTest<N>& test, const TMaxAt& tMaxAt, Leaf& leaf,
                Prefetch& prefetchLeaf)
-        : nodes_(nodes), test_(test), tMax_(tMax), leaf_(leaf), prefetchLeaf_(prefetchLeaf) {
+        : nodes_(nodes), test_(test), tMaxAt_(tMaxAt), leaf_(leaf), prefetchLeaf_(prefetchLeaf) {
         refresh(test.lanes);
     }
 
@@ -208,12 +208,12 @@ private:
         float key;                   // the distance that orders siblings
     };
 
-    // Per lane boxSearchBound(tMax); -1 (below every entry distance) for
+    // Per lane boxSearchBound(tMaxAt(k)); -1 (below every entry distance) for
     // lanes outside the walk.
     void refresh(LaneMask changed) {
         for (; changed != 0; changed &= changed - 1) {
             const int k = std::countr_zero(changed);
-            bound_[k] = boxSearchBound(tMax_[k]);
+            bound_[k] = boxSearchBound(tMaxAt_(k));
         }
     }
 
@@ -261,7 +261,7 @@ private:
 
     const LargeVector<BvhNode>& nodes_;
     const BoxTest<N>& test_;
-    const Real* tMax_;
+    const TMaxAt& tMaxAt_;
     Leaf& leaf_;
     Prefetch& prefetchLeaf_;
     Float bound_ = Float{} - 1;
@@ -279,10 +279,10 @@ inline void withSides(const Test& test, Body&& body) {
         body.template operator()<false>();
 }
 
-template <int N, typename Test, typename Leaf, typename Prefetch>
-void Bvh::walkAlone(const Test& test, const Real* tMax, Leaf& leaf, Prefetch& prefetchLeaf) const {
+template <int N, typename Test, typename TMaxAt, typename Leaf, typename Prefetch>
+void Bvh::walkAlone(const Test& test, const TMaxAt& tMaxAt, Leaf& leaf, Prefetch& prefetchLeaf) const {
     const auto run = [&]<bool SameSides, bool General>() {
-        PacketWalk<N, SameSides, General, Leaf, Prefetch> walk(nodes_, test, tMax, leaf, prefetchLeaf);
+        PacketWalk<N, SameSides, General, TMaxAt, Leaf, Prefetch> walk(nodes_, test, tMaxAt, leaf, prefetchLeaf);
         while (walk.step()) {
         }
     };
@@ -296,24 +296,24 @@ void Bvh::walkAlone(const Test& test, const Real* tMax, Leaf& leaf, Prefetch& pr
 
 template <typename Leaf>
 void Bvh::traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
-    traverse<1>([&](int) -> const Ray& { return ray; }, 1u, &tMax, [&](std::uint32_t first, std::uint32_t count, LaneMask) { leaf(first, count); },
+    traverse<1>([&](int) -> const Ray& { return ray; }, 1u, [&](int) { return tMax; }, [&](std::uint32_t first, std::uint32_t count, LaneMask) { leaf(first, count); },
                 [](std::uint32_t, std::uint32_t) {});
 }
 
-template <int N, typename RayAt, typename Leaf, typename Prefetch>
-void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const Real* tMax, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
+template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
+void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty() || lanes == 0) return;
     if (oneLeaf_) {
         leaf(nodes_[0].child[0], nodes_[0].count[0], lanes);
         return;
     }
     const BoxTest<N> test(rayAt, lanes, reachTest());
-    walkAlone<N>(test, tMax, leaf, prefetchLeaf);
+    walkAlone<N>(test, tMaxAt, leaf, prefetchLeaf);
 }
 
-template <int N, typename RayAt, typename LeafA, typename LeafB, typename Prefetch>
-void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const Real* tMaxA, LeafA&& leafA, const RayAt& raysB,
-                       LaneMask lanesB, const Real* tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const {
+template <int N, typename RayAt, typename TMaxAt, typename LeafA, typename LeafB, typename Prefetch>
+void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, LeafA&& leafA, const RayAt& raysB,
+                       LaneMask lanesB, const TMaxAt& tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty()) return;
     if (lanesA == 0 || lanesB == 0) {
         traverse<N>(raysA, lanesA, tMaxA, leafA, prefetchLeaf);
@@ -330,10 +330,10 @@ void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const Real* tMaxA, L
     using Fetch = std::remove_reference_t<Prefetch>;
     withSides(testA, [&]<bool SidesA>() {
         withSides(testB, [&]<bool SidesB>() {
-            PacketWalk<N, SidesA, false, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA, leafA,
-                                                                                 prefetchLeaf);
-            PacketWalk<N, SidesB, false, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB, leafB,
-                                                                                 prefetchLeaf);
+            PacketWalk<N, SidesA, false, TMaxAt, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA,
+                                                                                         leafA, prefetchLeaf);
+            PacketWalk<N, SidesB, false, TMaxAt, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB,
+                                                                                         leafB, prefetchLeaf);
             bool aOn = true, bOn = true;
             while (aOn && bOn) {
                 aOn = a.step();
