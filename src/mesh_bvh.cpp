@@ -248,36 +248,43 @@ bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
     // One ray is a packet of one lane: the same walk and leaf tests.
     RayPacket packet;
     packet.rays[0] = ray;
-    PacketQuery query(packet, 1u, &hit);
+    return intersectOne(packet, 1u, &hit, material) != 0;
+}
+
+LaneMask MeshBvh::intersectOne(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
+    PacketQuery query(packet, lanes, hits);
     walk(query);
-    return foundHits(query, &hit, material) != 0;
+    return foundHits(query, hits, material);
 }
 
 PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits,
                                    int material) const {
-    std::optional<PacketQuery> a, b;
-    if (lanes[0] != 0) a.emplace(pair.packets[0], lanes[0], hits[0]);
-    if (lanes[1] != 0) b.emplace(pair.packets[1], lanes[1], hits[1]);
-    // The leaf tests are compiled per permutation: two packets whose first
-    // rays differ in it (rare for neighbours), or a lone one, go one after
-    // the other.
-    if (!a || !b || a->permutation() != b->permutation()) {
-        if (a) walk(*a);
-        if (b) walk(*b);
-    } else {
-        const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
-        const auto raysOf = [](const PacketQuery& q) { return [&q](int k) -> const Ray& { return q.packet.rays[k]; }; };
-        const auto boundsOf = [](const PacketQuery& q) { return [&q](int k) { return q.tMax[k]; }; };
-        withPermutation(a->shears[a->firstLane], [&]<int Kx, int Ky, int Kz>() {
-            bvh_.traversePair<kPacketSize>(
-                raysOf(*a), a->lanes, boundsOf(*a),
-                [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*a, first, count, active); },
-                raysOf(*b), b->lanes, boundsOf(*b),
-                [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(*b, first, count, active); },
-                prefetch);
-        });
+    if (lanes[0] == 0 || lanes[1] == 0) {
+        PairLanes found{};
+        for (int p = 0; p < 2; ++p)
+            if (lanes[p] != 0) found[p] = intersectOne(pair.packets[p], lanes[p], hits[p], material);
+        return found;
     }
-    return {a ? foundHits(*a, hits[0], material) : 0u, b ? foundHits(*b, hits[1], material) : 0u};
+    PacketQuery a(pair.packets[0], lanes[0], hits[0]), b(pair.packets[1], lanes[1], hits[1]);
+    // The leaf tests are compiled per permutation: two packets whose first
+    // rays differ in it (rare for neighbours) go one after the other.
+    if (a.permutation() != b.permutation()) {
+        walk(a);
+        walk(b);
+        return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
+    }
+    const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    const auto raysOf = [](const PacketQuery& q) { return [&q](int k) -> const Ray& { return q.packet.rays[k]; }; };
+    const auto boundsOf = [](const PacketQuery& q) { return [&q](int k) { return q.tMax[k]; }; };
+    withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
+        bvh_.traversePair<kPacketSize>(
+            raysOf(a), a.lanes, boundsOf(a),
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
+            raysOf(b), b.lanes, boundsOf(b),
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+            prefetch);
+    });
+    return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
 }
 
 bool MeshInstance::intersect(const Ray& ray, Hit& hit) const { return tree_.intersect(ray, hit, material_); }

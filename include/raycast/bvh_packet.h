@@ -72,14 +72,14 @@ struct BoxTest {
     // `rayAt(k)` is lane k's ray.
     template <typename RayAt, typename BeyondReach>
     [[gnu::always_inline]] BoxTest(const RayAt& rayAt, LaneMask inWalk, BeyondReach&& beyondReach) : lanes(inWalk) {
-        LaneMask flatBits[3] = {}, outBits = 0;
-        setUp(rayAt, beyondReach, flatBits, outBits);
-        general = ((flatBits[0] | flatBits[1] | flatBits[2] | outBits) & lanes) != 0;
+        LaneMask generalBits = 0, outBits = 0;
+        setUp(rayAt, beyondReach, generalBits, outBits);
+        general = (generalBits & lanes) != 0;
         if (general) {
-            for (int k = 0; k < N; ++k) {
-                for (int a = 0; a < 3; ++a) flat[a][k] = (flatBits[a] >> k) & 1u ? -1 : 0;
-                outOfRange[k] = (outBits >> k) & 1u ? -1 : 0;
-            }
+            // A flat component has inverse 0; a lane whose inverse rounds to
+            // 0 otherwise is out of range, and meets every box anyway.
+            for (int a = 0; a < 3; ++a) flat[a] = inv[a] == Float{};
+            for (int k = 0; k < N; ++k) outOfRange[k] = (outBits >> k) & 1u ? -1 : 0;
         }
         sameSides = !general;
         for (int a = 0; a < 3; ++a) {
@@ -127,10 +127,10 @@ struct BoxTest {
     }
 
 private:
-    // The slab set-up of every lane, a group of Reals at a time; the lanes
-    // whose components are flat, and those out of range, as bits.
+    // The slab set-up of every lane, a group of Reals at a time; as bits, the
+    // lanes that need the general path and those out of range.
     template <typename RayAt, typename BeyondReach>
-    [[gnu::always_inline]] void setUp(const RayAt& rayAt, BeyondReach& beyondReach, LaneMask (&flatBits)[3],
+    [[gnu::always_inline]] void setUp(const RayAt& rayAt, BeyondReach& beyondReach, LaneMask& generalBits,
                                       LaneMask& outBits) {
         using Reals = typename WalkLanes<N>::Reals;
         constexpr int kPerGroup = WalkLanes<N>::kPerGroup, kGroups = WalkLanes<N>::kGroups;
@@ -148,19 +148,22 @@ private:
         }
         for (int g = 0; g < kGroups; ++g) {
             Reals largestInverse{}, largestOrigin{};
+            decltype(Reals{} == Reals{}) flat{}, out{};
             for (int a = 0; a < 3; ++a) {
                 const SlabAxis<Reals> axis(origin[g][a], direction[g][a]);
                 std::memcpy(reinterpret_cast<char*>(&inv[a]) + kBytes * g, &axis.inverse, kBytes);
                 std::memcpy(reinterpret_cast<char*>(&originAbove[a]) + kBytes * g, &axis.above, kBytes);
                 std::memcpy(reinterpret_cast<char*>(&originBelow[a]) + kBytes * g, &axis.below, kBytes);
-                flatBits[a] |= flagBits(axis.flat) << (g * kPerGroup);
-                outBits |= flagBits(axis.outOfRange) << (g * kPerGroup);
+                flat = flat | axis.flat;
+                out = out | axis.outOfRange;
                 const Reals inverse = magnitudeOf(toReal(axis.inverse)), at = magnitudeOf(origin[g][a]);
                 largestInverse = larger(largestInverse, inverse);
                 largestOrigin = larger(largestOrigin, at);
             }
             for (int l = 0; l < kPerGroup; ++l)
                 if (beyondReach(laneOf(largestOrigin, l), laneOf(largestInverse, l))) outBits |= 1u << (g * kPerGroup + l);
+            outBits |= flagBits(out) << (g * kPerGroup);
+            generalBits |= (flagBits(flat) << (g * kPerGroup)) | outBits;
         }
     }
 };

@@ -83,6 +83,8 @@ private:
     // their permutations.
     void testByPermutation(PacketQuery& query, int g, LaneMask inGroup, std::uint32_t first,
                            std::uint32_t count) const;
+    // One packet's rays of `lanes` through the tree, alone.
+    LaneMask intersectOne(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const;
     // The query's packet alone through the tree.
     void walk(PacketQuery& query) const;
     // Writes the query's hits into hits[k]; returns their lanes.
