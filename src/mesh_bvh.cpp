@@ -278,10 +278,11 @@ PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pack
     const auto boundsOf = [](const PacketQuery& q) { return [&q](int k) { return q.tMax[k]; }; };
     withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
         bvh_.traversePair<kPacketSize>(
-            raysOf(a), a.lanes, boundsOf(a),
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
-            raysOf(b), b.lanes, boundsOf(b),
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+            raysOf(a), a.lanes, boundsOf(a), raysOf(b), b.lanes, boundsOf(b),
+            [&](std::uint32_t first, std::uint32_t count, LaneMask inA, LaneMask inB) {
+                if (inA != 0) testLeaf<Kx, Ky, Kz>(a, first, count, inA);
+                if (inB != 0) testLeaf<Kx, Ky, Kz>(b, first, count, inB);
+            },
             prefetch);
     });
     return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};

@@ -144,20 +144,16 @@ PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pac
     PairOrders bestOrder;
     for (auto& orders : bestOrder) std::fill(std::begin(orders), std::end(orders), -1);
     for (const Instance& plane : planes_) testPacket(plane, pair, lanes, hits, bestOrder);
-    // The two packets walk the top tree as one of twice the lanes (lane
-    // p * kPacketSize + k: packet p's ray k), so that each instance meets
-    // both at once and a mesh walks its own tree with the two in turn.
-    constexpr int kLanes = 2 * kPacketSize;
-    static_assert(kLanes <= 32, "a LaneMask holds a bit per lane of the pair");
-    constexpr LaneMask kFirst = (LaneMask{1} << kPacketSize) - 1;
-    const LaneMask all = lanes[0] | lanes[1] << kPacketSize;
-    top_.traverse<kLanes>(
-        [&](int k) -> const Ray& { return pair.packets[k / kPacketSize].rays[k % kPacketSize]; }, all,
-        [&](int k) { return hits[k / kPacketSize][k % kPacketSize].t; },
-        [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-            const PairLanes inLeaf{active & kFirst, active >> kPacketSize};
+    // The two packets walk the top tree in turn; each instance is handed the
+    // lanes of both that meet it (both at once in a tree of one leaf, so that
+    // a mesh then walks its own tree with the two in turn).
+    const auto raysOf = [&](int p) { return [&pair, p](int k) -> const Ray& { return pair.packets[p].rays[k]; }; };
+    const auto boundsOf = [&](int p) { return [&hits, p](int k) { return hits[p][k].t; }; };
+    top_.traversePair<kPacketSize>(
+        raysOf(0), lanes[0], boundsOf(0), raysOf(1), lanes[1], boundsOf(1),
+        [&](std::uint32_t first, std::uint32_t count, LaneMask inA, LaneMask inB) {
             for (std::uint32_t slot = first; slot < first + count; ++slot)
-                testPacket(instances_[slot], pair, inLeaf, hits, bestOrder);
+                testPacket(instances_[slot], pair, {inA, inB}, hits, bestOrder);
         },
         [](std::uint32_t, std::uint32_t) {});
     PairLanes found{};

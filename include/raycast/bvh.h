@@ -112,11 +112,13 @@ public:
     void traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
     // Two packets' walks at once, a step of one and then of the other: each
     // packet's arithmetic fills the time the other waits for memory or for
-    // its own long chains of dependent operations. Each leaf call is that of
-    // traverse() for its own packet.
-    template <int N, typename RayAt, typename TMaxAt, typename LeafA, typename LeafB, typename Prefetch>
-    void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, LeafA&& leafA, const RayAt& raysB,
-                      LaneMask lanesB, const TMaxAt& tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const;
+    // its own long chains of dependent operations. `leaf(firstSlot, count,
+    // lanesA, lanesB)` hears of each leaf with the lanes of each packet that
+    // meet it, as traverse() would for each packet (one of the two is empty,
+    // except in a tree of one leaf, which both visit at once).
+    template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
+    void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
+                      LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
 
 private:
     // The walk of one packet, in whichever form its box test needs.

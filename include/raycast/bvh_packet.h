@@ -314,10 +314,16 @@ void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Lea
     walkAlone<N>(test, tMaxAt, leaf, prefetchLeaf);
 }
 
-template <int N, typename RayAt, typename TMaxAt, typename LeafA, typename LeafB, typename Prefetch>
-void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, LeafA&& leafA, const RayAt& raysB,
-                       LaneMask lanesB, const TMaxAt& tMaxB, LeafB&& leafB, Prefetch&& prefetchLeaf) const {
+template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
+void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
+                       LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty()) return;
+    if (oneLeaf_) {
+        leaf(nodes_[0].child[0], nodes_[0].count[0], lanesA, lanesB);
+        return;
+    }
+    auto leafA = [&](std::uint32_t first, std::uint32_t count, LaneMask active) { leaf(first, count, active, 0u); };
+    auto leafB = [&](std::uint32_t first, std::uint32_t count, LaneMask active) { leaf(first, count, 0u, active); };
     if (lanesA == 0 || lanesB == 0) {
         traverse<N>(raysA, lanesA, tMaxA, leafA, prefetchLeaf);
         traverse<N>(raysB, lanesB, tMaxB, leafB, prefetchLeaf);
@@ -333,10 +339,8 @@ void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA,
     using Fetch = std::remove_reference_t<Prefetch>;
     withSides(testA, [&]<bool SidesA>() {
         withSides(testB, [&]<bool SidesB>() {
-            PacketWalk<N, SidesA, false, TMaxAt, std::remove_reference_t<LeafA>, Fetch> a(nodes_, testA, tMaxA,
-                                                                                         leafA, prefetchLeaf);
-            PacketWalk<N, SidesB, false, TMaxAt, std::remove_reference_t<LeafB>, Fetch> b(nodes_, testB, tMaxB,
-                                                                                         leafB, prefetchLeaf);
+            PacketWalk<N, SidesA, false, TMaxAt, decltype(leafA), Fetch> a(nodes_, testA, tMaxA, leafA, prefetchLeaf);
+            PacketWalk<N, SidesB, false, TMaxAt, decltype(leafB), Fetch> b(nodes_, testB, tMaxB, leafB, prefetchLeaf);
             bool aOn = true, bOn = true;
             while (aOn && bOn) {
                 aOn = a.step();
