@@ -6,8 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
-#include <type_traits>
 
 #include "raycast/ray_packet.h"
 #include "raycast/real.h"
@@ -68,15 +66,6 @@ inline unsigned laneBitsOf(const Mask& flag) {
         return static_cast<unsigned>(__builtin_ia32_movmskps(reinterpret_cast<Floats>(flag)));
     }
 #endif
-    if constexpr (kBytes > 16) {
-        // Wider than the target's registers (two packets' lanes): half by half.
-        using Lane = std::remove_cvref_t<decltype(flag[0])>;
-        typedef Lane Half __attribute__((vector_size(kBytes / 2)));
-        Half low, high;
-        std::memcpy(&low, &flag, sizeof low);
-        std::memcpy(&high, reinterpret_cast<const char*>(&flag) + sizeof low, sizeof high);
-        return laneBitsOf(low) | laneBitsOf(high) << (kBytes / kLane / 2);
-    }
     unsigned bits = 0;
     for (std::size_t l = 0; l < kBytes / kLane; ++l) bits |= (flag[l] ? 1u : 0u) << l;
     return bits;
