@@ -458,6 +458,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
     if (binary[0].count > 0) {
         nodes_.push_back(singleLeafRoot(binary[0]));
+        oneLeaf_ = true;
         return;
     }
     nodes_.reserve(binary.size() / 3 + 1);

@@ -42,37 +42,10 @@ Bounds3 MeshBvh::bounds() const {
     return b;
 }
 
-void MeshBvh::testSlots(const Ray& ray, const WatertightRay& shear, std::uint32_t first, std::uint32_t count,
-                        Nearest& nearest) const {
-    withPermutation(shear, [&]<int Kx, int Ky, int Kz>() __attribute__((always_inline)) {
-        for (std::uint32_t slot = first; slot < first + count; ++slot) {
-            const SlotTriangle& tri = triangles_[slot];
-            // Once a face is found, an equal t may still win with a lower face index.
-            const Real bound = nearest.triangle ? nextUp(nearest.t) : nearest.t;
-            Real t = 0;
-            if (!intersectTriangle<Kx, Ky, Kz>(ray, shear, vertices_[tri.v0], vertices_[tri.v1], vertices_[tri.v2],
-                                               bound, t))
-                continue;
-            if (!nearest.triangle || t < nearest.t || tri.face < nearest.triangle->face) nearest = {t, &tri};
-        }
-    });
-}
-
-Hit MeshBvh::hitOf(const Nearest& nearest, int material) const {
-    const SlotTriangle& tri = *nearest.triangle;
+Hit MeshBvh::hitOf(Real t, std::uint32_t slot, int material) const {
+    const SlotTriangle& tri = triangles_[slot];
     const Vec3& v0 = vertices_[tri.v0];
-    return {nearest.t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
-}
-
-bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
-    Nearest nearest{hit.t};
-    const WatertightRay shear(ray.direction);
-    bvh_.traverse(ray, nearest.t, [&](std::uint32_t first, std::uint32_t count) __attribute__((always_inline)) {
-        testSlots(ray, shear, first, count, nearest);
-    });
-    if (!nearest.triangle) return false;
-    hit = hitOf(nearest, material);
-    return true;
+    return {t, normalize(cross(vertices_[tri.v1] - v0, vertices_[tri.v2] - v0)), material};
 }
 
 MeshBvh::PacketShear::PacketShear(const RayPacket& packet, LaneMask lanes, const WatertightRay* shears) {
@@ -97,8 +70,8 @@ MeshBvh::LaneNearest::LaneNearest(const Real* tMax) {
     for (int l = 0; l < kRealLanes; ++l) t[l] = bound[l] = tMax[l];
 }
 
-// testSlots for the lanes `inGroup` of a group at once: the same per-ray
-// arithmetic and the same tie-break, lane by lane.
+// The leaf's triangles one at a time against the lanes `inGroup` of a group
+// at once (their rays share the permutation Kx, Ky, Kz).
 template <int Kx, int Ky, int Kz>
 void MeshBvh::testSlotsLanes(const PacketShear& shear, int g, LaneMask inGroup, std::uint32_t first,
                              std::uint32_t count, LaneNearest& nearest, Real* tMax) const {
@@ -195,6 +168,22 @@ struct MeshBvh::PacketQuery {
     }
 };
 
+// Rays of several permutations: each permutation's lanes together.
+void MeshBvh::testByPermutation(PacketQuery& query, int g, LaneMask inGroup, std::uint32_t first,
+                                std::uint32_t count) const {
+    const WatertightRay* shears = query.shears + g * kRealLanes;
+    for (LaneMask rest = inGroup; rest != 0;) {
+        const int permutation = shears[std::countr_zero(rest)].permutation();
+        LaneMask same = 0;
+        for (LaneMask r = rest; r != 0; r &= r - 1)
+            if (shears[std::countr_zero(r)].permutation() == permutation) same |= 1u << std::countr_zero(r);
+        withPermutation(shears[std::countr_zero(rest)], [&]<int Kx, int Ky, int Kz>() {
+            testSlotsLanes<Kx, Ky, Kz>(*query.shear, g, same, first, count, query.groups[g], query.tMax);
+        });
+        rest &= ~same;
+    }
+}
+
 // Kx, Ky, Kz: the permutation of the query's first lane.
 template <int Kx, int Ky, int Kz>
 void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t count, LaneMask active) const {
@@ -217,15 +206,7 @@ void MeshBvh::testLeaf(PacketQuery& query, std::uint32_t first, std::uint32_t co
             fewInGroup |= inGroup << (g * kRealLanes);
             continue;
         }
-        for (LaneMask rest = inGroup; rest != 0; rest &= rest - 1) {
-            const int l = std::countr_zero(rest), k = g * kRealLanes + l;
-            Nearest one{group.t[l], group.found[l] ? &triangles_[group.slot[l]] : nullptr};
-            const SlotTriangle* const before = one.triangle;
-            testSlots(query.packet.rays[k], query.shears[k], first, count, one);
-            if (one.triangle == before) continue;
-            group.take(l, one.t, static_cast<std::uint32_t>(one.triangle - triangles_.data()), one.triangle->face);
-            query.tMax[k] = one.t;
-        }
+        testByPermutation(query, g, inGroup, first, count);
     }
     if (fewInGroup != 0)
         testTrianglesLanes<Kx, Ky, Kz>(query.packet, query.shears, fewInGroup, first, count, query.groups,
@@ -239,7 +220,7 @@ LaneMask MeshBvh::foundHits(const PacketQuery& query, Hit* hits, int material) c
         const LaneNearest& group = query.groups[k / kRealLanes];
         const int l = k % kRealLanes;
         if (!group.found[l]) continue;
-        hits[k] = hitOf({group.t[l], &triangles_[group.slot[l]]}, material);
+        hits[k] = hitOf(group.t[l], group.slot[l], material);
         found |= 1u << k;
     }
     return found;
@@ -254,26 +235,38 @@ void MeshBvh::prefetchSlots(std::uint32_t first, std::uint32_t count) const {
 void MeshBvh::walk(PacketQuery& query) const {
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
     withPermutation(query.shears[query.firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacket(query.packet, query.lanes, query.tMax,
-                            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
-                                testLeaf<Kx, Ky, Kz>(query, first, count, active);
-                            },
-                            prefetch);
+        bvh_.traverse<kPacketSize>(
+            [&](int k) -> const Ray& { return query.packet.rays[k]; }, query.lanes,
+            [&](int k) { return query.tMax[k]; },
+            [&](std::uint32_t first, std::uint32_t count, LaneMask active) {
+                testLeaf<Kx, Ky, Kz>(query, first, count, active);
+            },
+            prefetch);
     });
 }
 
-LaneMask MeshBvh::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
-    if (lanes == 0) return 0;
+bool MeshBvh::intersect(const Ray& ray, Hit& hit, int material) const {
+    // One ray is a packet of one lane: the same walk and leaf tests.
+    RayPacket packet;
+    packet.rays[0] = ray;
+    return intersectOne(packet, 1u, &hit, material) != 0;
+}
+
+LaneMask MeshBvh::intersectOne(const RayPacket& packet, LaneMask lanes, Hit* hits, int material) const {
     PacketQuery query(packet, lanes, hits);
     walk(query);
     return foundHits(query, hits, material);
 }
 
-PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits, int material) const {
-    if (pair.lanes[0] == 0 || pair.lanes[1] == 0)
-        return {intersectPacket(pair.packets[0], pair.lanes[0], hits[0], material),
-                intersectPacket(pair.packets[1], pair.lanes[1], hits[1], material)};
-    PacketQuery a(pair.packets[0], pair.lanes[0], hits[0]), b(pair.packets[1], pair.lanes[1], hits[1]);
+PairLanes MeshBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits,
+                                   int material) const {
+    if (lanes[0] == 0 || lanes[1] == 0) {
+        PairLanes found{};
+        for (int p = 0; p < 2; ++p)
+            if (lanes[p] != 0) found[p] = intersectOne(pair.packets[p], lanes[p], hits[p], material);
+        return found;
+    }
+    PacketQuery a(pair.packets[0], lanes[0], hits[0]), b(pair.packets[1], lanes[1], hits[1]);
     // The leaf tests are compiled per permutation: two packets whose first
     // rays differ in it (rare for neighbours) go one after the other.
     if (a.permutation() != b.permutation()) {
@@ -282,12 +275,15 @@ PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairH
         return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
     }
     const auto prefetch = [this](std::uint32_t first, std::uint32_t count) { prefetchSlots(first, count); };
+    const auto raysOf = [](const PacketQuery& q) { return [&q](int k) -> const Ray& { return q.packet.rays[k]; }; };
+    const auto boundsOf = [](const PacketQuery& q) { return [&q](int k) { return q.tMax[k]; }; };
     withPermutation(a.shears[a.firstLane], [&]<int Kx, int Ky, int Kz>() {
-        bvh_.traversePacketPair(
-            a.packet, a.lanes, a.tMax,
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(a, first, count, active); },
-            b.packet, b.lanes, b.tMax,
-            [&](std::uint32_t first, std::uint32_t count, LaneMask active) { testLeaf<Kx, Ky, Kz>(b, first, count, active); },
+        bvh_.traversePair<kPacketSize>(
+            raysOf(a), a.lanes, boundsOf(a), raysOf(b), b.lanes, boundsOf(b),
+            [&](std::uint32_t first, std::uint32_t count, LaneMask inA, LaneMask inB) {
+                if (inA != 0) testLeaf<Kx, Ky, Kz>(a, first, count, inA);
+                if (inB != 0) testLeaf<Kx, Ky, Kz>(b, first, count, inB);
+            },
             prefetch);
     });
     return {foundHits(a, hits[0], material), foundHits(b, hits[1], material)};
@@ -295,12 +291,8 @@ PacketPairFound MeshBvh::intersectPacketPair(const PacketPair& pair, PacketPairH
 
 bool MeshInstance::intersect(const Ray& ray, Hit& hit) const { return tree_.intersect(ray, hit, material_); }
 
-LaneMask MeshInstance::intersectPacket(const RayPacket& packet, LaneMask lanes, Hit* hits) const {
-    return tree_.intersectPacket(packet, lanes, hits, material_);
-}
-
-PacketPairFound MeshInstance::intersectPacketPair(const PacketPair& pair, PacketPairHits& hits) const {
-    return tree_.intersectPacketPair(pair, hits, material_);
+PairLanes MeshInstance::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
+    return tree_.intersectPacket(pair, lanes, hits, material_);
 }
 
 }  // namespace raycast
