@@ -297,12 +297,6 @@ void Bvh::walkAlone(const Test& test, const TMaxAt& tMaxAt, Leaf& leaf, Prefetch
         run.template operator()<false, false>();
 }
 
-template <typename Leaf>
-void Bvh::traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const {
-    traverse<1>([&](int) -> const Ray& { return ray; }, 1u, [&](int) { return tMax; }, [&](std::uint32_t first, std::uint32_t count, LaneMask) { leaf(first, count); },
-                [](std::uint32_t, std::uint32_t) {});
-}
-
 template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
 void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
     if (nodes_.empty() || lanes == 0) return;

@@ -81,18 +81,6 @@ Real searchBound(const Hit& best, int bestOrder, int fileOrder) {
 
 }  // namespace
 
-void SceneBvh::test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const {
-    Ray local = ray;
-    for (const Transform* t : instance.chain) local = t->toObject(local);
-    Hit candidate;
-    candidate.t = searchBound(best, bestOrder, instance.fileOrder);
-    if (!instance.object->intersect(local, candidate)) return;
-    for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t)
-        candidate.normal = (*t)->normalToWorld(candidate.normal);
-    best = candidate;
-    bestOrder = instance.fileOrder;
-}
-
 void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                           PairOrders& bestOrder) const {
     // The best hits are the object's bounds, in place: an object replaces a
@@ -134,12 +122,14 @@ PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& p
 }
 
 bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
-    int bestOrder = -1;
-    for (const Instance& plane : planes_) test(plane, ray, hit, bestOrder);
-    top_.traverse(ray, hit.t, [&](std::uint32_t first, std::uint32_t count) {
-        for (std::uint32_t slot = first; slot < first + count; ++slot) test(instances_[slot], ray, hit, bestOrder);
-    });
-    return bestOrder >= 0;
+    // One ray is the pair query with one lane.
+    PacketPair pair{};
+    pair.packets[0].rays[0] = ray;
+    PacketPairHits hits{};
+    hits[0][0] = hit;
+    if (!intersectPacket(pair, {1u, 0u}, hits)[0]) return false;
+    hit = hits[0][0];
+    return true;
 }
 
 PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {

@@ -96,17 +96,11 @@ public:
     // boxes are clamped and bound nothing.
     Bounds3 bounds() const;
 
-    // Visits, nearest first along the ray, every leaf whose box the ray meets
-    // at some t <= tMax (inclusive: equal-t hits still compete); `tMax` may
-    // shrink as `leaf(firstSlot, count)` finds hits. (The walk of a packet of
-    // one lane, bvh_packet.h.)
-    template <typename Leaf>
-    void traverse(const Ray& ray, const Real& tMax, Leaf&& leaf) const;
-
-    // The same for the rays of a packet, N lanes (`rayAt(k)`: lane k's ray):
-    // visits each leaf once, with the lanes whose rays meet its box at
-    // t <= tMaxAt(k); `leaf(firstSlot, count, lanes)` may lower tMaxAt(k) of
-    // those lanes. `prefetchLeaf(firstSlot, count)` hears of a leaf as soon as some
+    // Visits, nearest first along the first lane's ray, every leaf whose box
+    // some ray of a packet of N lanes (`rayAt(k)`: lane k's ray; one ray is a
+    // packet of one lane) meets at t <= tMaxAt(k) (inclusive: equal-t hits
+    // still compete), once, with the lanes that meet it; `leaf(firstSlot,
+    // count, lanes)` may lower tMaxAt(k) of those lanes. `prefetchLeaf(firstSlot, count)` hears of a leaf as soon as some
     // lane meets its box, so that its primitives can be on their way.
     template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
     void traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Leaf&& leaf, Prefetch&& prefetchLeaf) const;

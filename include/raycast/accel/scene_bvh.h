@@ -42,10 +42,9 @@ private:
     class Flattener;
 
     static Bounds3 worldBounds(const Instance& instance);
-    // Tries one instance against the best hit so far (with its file order).
-    void test(const Instance& instance, const Ray& ray, Hit& best, int& bestOrder) const;
-    // The same for the rays of `lanes`, through the object's packet test,
-    // in the object's space.
+    // Tries one instance against the best hits so far of the rays of `lanes`
+    // (with their file orders), through the object's packet test, in the
+    // object's space.
     using PairOrders = int[2][kPacketSize];
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
