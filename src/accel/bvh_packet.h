@@ -18,8 +18,8 @@ namespace raycast {
 // or one Real for fewer rays).
 template <int N>
 struct WalkLanes {
-    typedef float Float __attribute__((vector_size(4 * N)));
-    typedef std::int32_t Mask __attribute__((vector_size(4 * N)));
+    using Float = Lanes<float, N>;
+    using Mask = Lanes<std::int32_t, N>;
     using Reals = std::conditional_t<(N < kRealLanes), Real, RealLanes>;
     static constexpr int kPerGroup = N < kRealLanes ? 1 : kRealLanes;
     static constexpr int kGroups = N / kPerGroup;

@@ -13,10 +13,9 @@
 
 namespace raycast {
 
-// Four floats in one SIMD register, by the GCC/Clang vector extension (not an
-// intrinsics header): the compiler emits SSE, NEON or plain scalar code alike.
-using Float4 = float __attribute__((vector_size(16)));
-using Mask4 = std::int32_t __attribute__((vector_size(16)));
+// A node's four children side by side (core/lanes.h).
+using Float4 = Lanes<float, 4>;
+using Mask4 = Lanes<std::int32_t, 4>;
 
 // A four-wide node: the children's boxes in float, rounded outward from the
 // Real boxes (conservative for Real rays), laid out axis by axis so that one

@@ -1,20 +1,40 @@
 #pragma once
-// Reals of a packet's rays side by side, a native vector register's worth
-// (GCC/Clang vector extension, no intrinsics): code written once for a Real
-// (one ray) and for a RealLanes (several) computes the very same bits lane by
-// lane. Wider vectors would be split by the compiler into scalar code.
+// The one family of SIMD values: N values of a type side by side, by the
+// GCC/Clang vector extension (no intrinsics headers; the compiler emits
+// AVX-512, AVX2, SSE, NEON or scalar code alike). Code written once for a
+// Real (one ray) and for lanes of Reals computes the very same bits lane by
+// lane. The target's register width is the root of every other width: the
+// packet of rays (ray_packet.h) holds a float lane per ray of one register.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 
-#include "raycast/core/ray_packet.h"
 #include "raycast/core/real.h"
 
 namespace raycast {
 
-constexpr int kRealLanes = 4 * kPacketSize / sizeof(Real);
-using RealLanes = Real __attribute__((vector_size(sizeof(Real) * kRealLanes)));
-using FloatLanes = float __attribute__((vector_size(4 * kRealLanes)));
+// The bytes of one vector register of the target.
+#if defined(__AVX512F__)
+constexpr int kVectorBytes = 64;
+#elif defined(__AVX2__)
+constexpr int kVectorBytes = 32;
+#else
+constexpr int kVectorBytes = 16;
+#endif
+
+template <typename T, int N>
+struct LaneVector {
+    typedef T type __attribute__((vector_size(sizeof(T) * N)));
+};
+// N lanes of T (N a power of two); a comparison of two gives lanes of all
+// ones or zero, of the integer type of T's size.
+template <typename T, int N>
+using Lanes = typename LaneVector<T, N>::type;
+
+// A register of Reals, and the floats and masks that go with them.
+constexpr int kRealLanes = kVectorBytes / sizeof(Real);
+using RealLanes = Lanes<Real, kRealLanes>;
+using FloatLanes = Lanes<float, kRealLanes>;
 // A comparison's result: all ones or zero per lane (bool for one Real).
 using MaskLanes = decltype(RealLanes{} < RealLanes{});
 

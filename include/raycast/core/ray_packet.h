@@ -2,6 +2,7 @@
 #include <array>
 #include <cstdint>
 
+#include "raycast/core/lanes.h"
 #include "raycast/core/ray.h"
 
 namespace raycast {
@@ -12,14 +13,8 @@ namespace raycast {
 // A rectangle of pixels, a ray per float of the target's vectors: 4 x 4 with
 // AVX-512, 4 x 2 with AVX2, 2 x 2 with 128-bit vectors (SSE, NEON). The size
 // changes the speed only, never an image byte.
-#if defined(__AVX512F__)
-constexpr int kPacketWidth = 4, kPacketHeight = 4;
-#elif defined(__AVX2__)
-constexpr int kPacketWidth = 4, kPacketHeight = 2;
-#else
-constexpr int kPacketWidth = 2, kPacketHeight = 2;
-#endif
-constexpr int kPacketSize = kPacketWidth * kPacketHeight;
+constexpr int kPacketSize = kVectorBytes / sizeof(float);
+constexpr int kPacketWidth = kPacketSize >= 8 ? 4 : 2, kPacketHeight = kPacketSize / kPacketWidth;
 using LaneMask = std::uint32_t;  // bit k: lane k
 static_assert(kPacketSize <= 32, "a LaneMask holds a bit per lane");
 
