@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace raycast {
@@ -52,117 +53,158 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
     return shade(scene, ray, hit);
 }
 
-// Calls store(i, j, colour, hit of the first sample) once for every pixel of
-// renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
-// Within a block, rectangles of pixels are traced as packets (ray_packet.h),
-// two side by side at a time (Object3D::intersectPacket), sample by
+// Every thread writes these, once a block: each on a cache line of its own.
+struct alignas(64) BlockCount {
+    std::atomic<int> value{0};
+};
+
+// A thread's share of a render: blocks taken as they come free, each traced
+// in pairs of packets side by side (Object3D::intersectPacket), sample by
 // sample; each pixel's samples are averaged in sample order, as a pixel
-// traced alone would average them.
+// traced alone would average them. Held by value by each thread: the calling
+// thread renders too, so the helpers read nothing of its frame while they
+// work (a cache line it keeps writing, read by the other core for every
+// packet, slows two threads by a fifth).
 template <typename Store>
-void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
-    const PixelRect rect = renderedRect(scene, options);
-    const int width = rect.width(), height = rect.height();
-    const int blocksX = (width + kBlockSize - 1) / kBlockSize;
-    const int blocksY = (height + kBlockSize - 1) / kBlockSize;
-    const int blocks = blocksX * blocksY;
-    // Every thread writes these, once a block: each on a cache line of its own.
-    struct alignas(64) BlockCount {
-        std::atomic<int> value{0};
-    };
-    BlockCount nextBlock, doneBlocks;
-    const PixelSampler sampler(std::max(1, options.samplesPerPixel), options.seed);
-    // A thread's share of the render. The calling thread renders too, so the
-    // helpers read nothing of this frame while they work (only a copy of this
-    // closure, in their own std::thread state): the calling thread's busiest
-    // stack slots lie just below it, and a line it keeps writing, read by the
-    // other core for every packet, cost a paired-packet renderer +20% on two
-    // threads here.
-    const auto work = [&scene, &objects, &store, &nextBlock, &doneBlocks, rect, width, height, blocksX, blocks,
-                       sampler](auto&& afterBlock) {
-        const PerspectiveCamera& camera = scene.camera;
-        // The pixels of N (1 or 2) packets side by side from (x0, y0): lane k
-        // of packet p is (x0 + p * kPacketWidth + k % kPacketWidth, y0 + k / kPacketWidth).
-        // Both go through the scene together (Object3D::intersectPacket).
-        const auto packetsAt = [&]<int N>(int x0, int y0, int x1, int y1) {
-            const auto column = [x0](int p, int k) { return x0 + p * kPacketWidth + k % kPacketWidth; };
-            PacketPair pair{};
-            PairLanes lanes{};
-            for (int p = 0; p < N; ++p)
-                for (int k = 0; k < kPacketSize; ++k)
-                    if (column(p, k) < x1 && y0 + k / kPacketWidth < y1)
-                        lanes[p] |= 1u << k;
-            // The first sample's hits stay for `store`; later samples' go to
-            // `later`, cleared for each (a hit only replaces a nearer one).
-            PacketPairHits first, later;
-            Vec3 mean[2][kPacketSize];
-            const int samples = sampler.count();
-            for (int s = 0; s < samples; ++s) {
-                for (int p = 0; p < N; ++p) {
-                    Real x[kPacketSize], y[kPacketSize];
-                    for (int k = 0; k < kPacketSize; ++k) {
-                        const int i = rect.x0 + column(p, k), j = rect.y0 + y0 + k / kPacketWidth;
-                        // One sample is the course's ray through (i, j) itself; lanes
-                        // outside the block trace (i, j) too and are not stored. (The
-                        // test of `samples` first lets the compiler drop the branch
-                        // from the loop of the default --spp 1.)
-                        if (samples > 1 && ((lanes[p] >> k) & 1u)) {
-                            sampler.position(i, j, s, x[k], y[k]);
-                        } else {
-                            x[k] = i;
-                            y[k] = j;
-                        }
-                    }
-                    camera.generatePacket(x, y, pair.packets[p]);
-                }
-                if (s > 0)
-                    for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
-                PacketPairHits& hits = s == 0 ? first : later;
-                const PairLanes found = objects.intersectPacket(pair, lanes, hits);
-                for (int p = 0; p < N; ++p)
-                    for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-                        const int k = std::countr_zero(rest);
-                        const Vec3 sample = (found[p] >> k) & 1u ? shade(scene, pair.packets[p].rays[k], hits[p][k])
-                                                                 : scene.background;
-                        const Vec3 sofar = runningMean(mean[p][k], sample, s);
-                        if (s + 1 < samples)
-                            mean[p][k] = sofar;
-                        else
-                            store(column(p, k), y0 + k / kPacketWidth, sofar, first[p][k]);
-                    }
-            }
-        };
-        for (int block = nextBlock.value++; block < blocks; block = nextBlock.value++) {
-            const int x0 = (block % blocksX) * kBlockSize, y0 = (block / blocksX) * kBlockSize;
-            const int x1 = std::min(x0 + kBlockSize, width), y1 = std::min(y0 + kBlockSize, height);
-            for (int y = y0; y < y1; y += kPacketHeight)
-                for (int x = x0; x < x1; x += 2 * kPacketWidth) {
-                    if (x + kPacketWidth < x1)
-                        packetsAt.template operator()<2>(x, y, x1, y1);
-                    else
-                        packetsAt.template operator()<1>(x, y, x1, y1);
-                }
-            ++doneBlocks.value;
+class BlockTracer {
+public:
+    BlockTracer(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store& store,
+                BlockCount& nextBlock, BlockCount& doneBlocks)
+        : scene_(scene),
+          objects_(objects),
+          store_(store),
+          nextBlock_(nextBlock),
+          doneBlocks_(doneBlocks),
+          rect_(renderedRect(scene, options)),
+          blocksX_((rect_.width() + kBlockSize - 1) / kBlockSize),
+          blocks_(blocksX_ * ((rect_.height() + kBlockSize - 1) / kBlockSize)),
+          sampler_(std::max(1, options.samplesPerPixel), options.seed) {}
+
+    int blocks() const { return blocks_; }
+
+    // Renders blocks until none is left, calling afterBlock() after each.
+    template <typename AfterBlock>
+    void run(AfterBlock&& afterBlock) const {
+        for (int block = nextBlock_.value++; block < blocks_; block = nextBlock_.value++) {
+            renderBlock(block);
+            ++doneBlocks_.value;
             afterBlock();
         }
-    };
-    // The calling thread reports progress between its blocks: a thread fewer
-    // to start (each takes 0.1-0.5 ms here, more when the other core has to
-    // be woken), and none of the cores waits idle.
+    }
+
+private:
+    void renderBlock(int block) const {
+        const int x0 = (block % blocksX_) * kBlockSize, y0 = (block / blocksX_) * kBlockSize;
+        const int x1 = std::min(x0 + kBlockSize, rect_.width()), y1 = std::min(y0 + kBlockSize, rect_.height());
+        for (int y = y0; y < y1; y += kPacketHeight)
+            for (int x = x0; x < x1; x += 2 * kPacketWidth) {
+                if (x + kPacketWidth < x1)
+                    tracePackets<2>(x, y, x1, y1);
+                else
+                    tracePackets<1>(x, y, x1, y1);
+            }
+    }
+
+    // Lane k of packet p of a pair from (x0, y0) is the pixel (column(x0, p, k), y0 + row(k)).
+    static int column(int x0, int p, int k) { return x0 + p * kPacketWidth + k % kPacketWidth; }
+    static int row(int k) { return k / kPacketWidth; }
+
+    // The pixels of N (1 or 2) packets side by side from (x0, y0), clipped
+    // to the block's corner (x1, y1), through every sample.
+    template <int N>
+    void tracePackets(int x0, int y0, int x1, int y1) const {
+        PairLanes lanes{};
+        for (int p = 0; p < N; ++p)
+            for (int k = 0; k < kPacketSize; ++k)
+                if (column(x0, p, k) < x1 && y0 + row(k) < y1) lanes[p] |= 1u << k;
+        // The first sample's hits stay for `store`; later samples' go to
+        // `later`, cleared for each (a hit only replaces a nearer one).
+        PacketPairHits first, later;
+        Vec3 mean[2][kPacketSize];
+        PacketPair pair{};
+        const int samples = sampler_.count();
+        for (int s = 0; s < samples; ++s) {
+            for (int p = 0; p < N; ++p) generatePacket(x0, y0, p, lanes[p], s, pair.packets[p]);
+            if (s > 0)
+                for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
+            PacketPairHits& hits = s == 0 ? first : later;
+            const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
+            for (int p = 0; p < N; ++p)
+                for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                    const int k = std::countr_zero(rest);
+                    const Vec3 sample = (found[p] >> k) & 1u ? shade(scene_, pair.packets[p].rays[k], hits[p][k])
+                                                             : scene_.background;
+                    const Vec3 sofar = runningMean(mean[p][k], sample, s);
+                    if (s + 1 < samples)
+                        mean[p][k] = sofar;
+                    else
+                        store_(column(x0, p, k), y0 + row(k), sofar, first[p][k]);
+                }
+        }
+    }
+
+    // Sample s's rays of packet p. One sample is the course's ray through
+    // (i, j) itself; lanes outside the block trace (i, j) too and are not
+    // stored. (The test of the sample count first lets the compiler drop the
+    // branch from the loop of the default --spp 1.)
+    void generatePacket(int x0, int y0, int p, LaneMask lanes, int s, RayPacket& packet) const {
+        const int samples = sampler_.count();
+        Real x[kPacketSize], y[kPacketSize];
+        for (int k = 0; k < kPacketSize; ++k) {
+            const int i = rect_.x0 + column(x0, p, k), j = rect_.y0 + y0 + row(k);
+            if (samples > 1 && ((lanes >> k) & 1u)) {
+                sampler_.position(i, j, s, x[k], y[k]);
+            } else {
+                x[k] = i;
+                y[k] = j;
+            }
+        }
+        scene_.camera.generatePacket(x, y, packet);
+    }
+
+    const Scene& scene_;
+    const Object3D& objects_;
+    Store& store_;
+    BlockCount& nextBlock_;
+    BlockCount& doneBlocks_;
+    PixelRect rect_;
+    int blocksX_, blocks_;
+    PixelSampler sampler_;
+};
+
+// Reports progress at most every 100 ms, from the calling thread between its
+// blocks: a thread fewer to start, and none of the cores waits idle.
+class ProgressReport {
+public:
+    ProgressReport(const RenderOptions& options, const BlockCount& doneBlocks, int blocks)
+        : options_(options), doneBlocks_(doneBlocks), blocks_(blocks) {}
+    void operator()() {
+        if (!options_.progress || Clock::now() < next_) return;
+        options_.progress(double(doneBlocks_.value) / blocks_);
+        next_ = Clock::now() + std::chrono::milliseconds(100);
+    }
+
+private:
     using Clock = std::chrono::steady_clock;
-    constexpr auto kReportEvery = std::chrono::milliseconds(100);
-    auto nextReport = Clock::now();
-    const auto report = [&] {
-        if (!options.progress || Clock::now() < nextReport) return;
-        options.progress(double(doneBlocks.value) / blocks);
-        nextReport = Clock::now() + kReportEvery;
-    };
-    const int threads = std::clamp(options.threads, 1, blocks);
-    // `work` by value: each helper reads its own copy (see above).
-    runOnThreads(threads, [work, &report](int t) {
+    const RenderOptions& options_;
+    const BlockCount& doneBlocks_;
+    int blocks_;
+    Clock::time_point next_ = Clock::now();
+};
+
+// Calls store(i, j, colour, hit of the first sample) once for every pixel of
+// renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
+template <typename Store>
+void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
+    BlockCount nextBlock, doneBlocks;
+    const BlockTracer<std::remove_reference_t<Store>> tracer(scene, objects, options, store, nextBlock, doneBlocks);
+    ProgressReport report(options, doneBlocks, tracer.blocks());
+    // `tracer` by value: each helper reads its own copy (see BlockTracer).
+    runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), [tracer, &report](int t) {
         if (t == 0) {
-            work(report);
+            tracer.run(report);
         } else {
-            work([] {});
+            tracer.run([] {});
         }
     });
     if (options.progress) options.progress(1.0);
