@@ -10,21 +10,22 @@
 
 namespace raycast {
 
-MeshBvh::MeshBvh(const MeshData& data, int threads)
+Bounds3 faceBounds(const MeshData& data, std::size_t face) {
+    Bounds3 b;
+    for (const int v : data.faces[face]) b.extend(data.vertices[v]);
+    return b;
+}
+
+MeshBvh::MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces)
     : data_(data),
       vertices_(data.vertices),
-      bvh_(data.faces.size(),
-           [&](std::size_t i) {
-               const auto& f = data.faces[i];
-               Bounds3 b;
-               for (const int v : f) b.extend(data.vertices[v]);
-               return b;
-           },
+      bvh_(faces ? faces->size() : data.faces.size(),
+           [&](std::size_t i) { return faceBounds(data, faces ? (*faces)[i] : i); },
            threads) {
-    const auto& faces = data.faces;
-    triangles_.reserve(faces.size());
-    for (const std::uint32_t face : bvh_.order()) {
-        const auto& f = faces[face];
+    triangles_.reserve(bvh_.order().size());
+    for (const std::uint32_t slot : bvh_.order()) {
+        const std::uint32_t face = faces ? (*faces)[slot] : slot;
+        const auto& f = data.faces[face];
         triangles_.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
                               static_cast<std::uint32_t>(f[2]), face});
     }

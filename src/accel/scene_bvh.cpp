@@ -11,49 +11,82 @@ namespace raycast {
 // Turns the objects' hand-over into instances: bounded ones for the top
 // tree, unbounded ones aside, meshes as MeshInstances of one tree per
 // distinct geometry; each with the Transforms above it and its file order.
+// With a region, primitives that no ray of it can reach are left out: only
+// where no Transform is above them, so that the test sees the very
+// coordinates the rays meet (a Transform's rounding is not bounded here).
 class SceneBvh::Flattener final : public PrimitiveSink {
 public:
-    Flattener(SceneBvh& bvh, int threads) : bvh_(bvh), threads_(threads) {}
+    Flattener(SceneBvh& bvh, int threads, const RayFrustum* region) : bvh_(bvh), threads_(threads), region_(region) {}
 
     std::vector<Instance> boundedInstances;
 
     void bounded(const Object3D& primitive, const Bounds3& box, std::size_t triangles) override {
+        const int order = nextOrder_++;
+        if (!reachable(box)) return;
         bvh_.triangles_ += triangles;
-        boundedInstances.push_back({&primitive, chain_, nextOrder_++, box});
+        boundedInstances.push_back({&primitive, chain_, order, box});
     }
     void unbounded(const Object3D& primitive) override {
         bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}});
     }
+    // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
-        const MeshBvh& tree = treeOf(data);
-        bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(tree, material));
-        bounded(*bvh_.meshInstances_.back(), tree.bounds(), tree.triangleCount());
+        meshes_.push_back({&data, material, chain_, nextOrder_++});
     }
     void enterTransform(const Transform& transform) override { chain_.push_back(&transform); }
     void leaveTransform() override { chain_.pop_back(); }
     void enterGroup(const Object3D&) override {}
     void leaveGroup() override {}
 
-private:
-    const MeshBvh& treeOf(const MeshData& data) {
-        const auto [it, added] = trees_.try_emplace(&data, nullptr);
-        if (added) {
-            bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_));
-            it->second = bvh_.meshes_.back().get();
+    // One tree per distinct geometry, over the faces some instance's rays can
+    // reach, and the instances of the trees that have any.
+    void addMeshes() {
+        std::unordered_map<const MeshData*, const MeshBvh*> trees;
+        for (const MeshUse& use : meshes_) {
+            const auto [it, added] = trees.try_emplace(use.data, nullptr);
+            if (added) it->second = buildTree(*use.data);
+            if (it->second->triangleCount() == 0) continue;
+            bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(*it->second, use.material));
+            bvh_.triangles_ += it->second->triangleCount();
+            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds()});
         }
-        return *it->second;
+    }
+
+private:
+    struct MeshUse {
+        const MeshData* data;
+        int material;
+        std::vector<const Transform*> chain;
+        int order;
+    };
+
+    bool reachable(const Bounds3& box) const { return !region_ || !chain_.empty() || region_->mayHold(box); }
+
+    // All faces when some use of the geometry is under a Transform (or there
+    // is no region), else those whose boxes the region may hold.
+    const MeshBvh* buildTree(const MeshData& data) {
+        bool all = !region_;
+        for (const MeshUse& use : meshes_) all = all || (use.data == &data && !use.chain.empty());
+        std::vector<std::uint32_t> faces;
+        if (!all)
+            for (std::size_t f = 0; f < data.faces.size(); ++f)
+                if (region_->mayHold(faceBounds(data, f))) faces.push_back(static_cast<std::uint32_t>(f));
+        bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces));
+        return bvh_.meshes_.back().get();
     }
 
     SceneBvh& bvh_;
     int threads_;
+    const RayFrustum* region_;
     std::vector<const Transform*> chain_;
     int nextOrder_ = 0;
-    std::unordered_map<const MeshData*, const MeshBvh*> trees_;  // each distinct geometry's tree
+    std::vector<MeshUse> meshes_;
 };
 
-SceneBvh::SceneBvh(const Group& root, int threads) : root_(root) {
-    Flattener flattener(*this, threads);
+SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region) : root_(root) {
+    Flattener flattener(*this, threads, region);
     root.handOver(flattener);
+    flattener.addMeshes();
     const std::vector<Instance>& bounded = flattener.boundedInstances;
     top_ = Bvh(bounded.size(), [&](std::size_t i) { return worldBounds(bounded[i]); }, threads);
     for (const std::uint32_t i : top_.order()) instances_.push_back(bounded[i]);

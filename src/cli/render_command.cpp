@@ -162,11 +162,24 @@ std::string renderSettings(const RenderRequest& r) {
            " spp=" + std::to_string(r.samplesPerPixel) + " seed=" + std::to_string(r.seed);
 }
 
-// The files are read a second time for this, and only for tiles: hashing
-// them during every parse would cost plain renders the time.
+// Every primary ray a tile casts: its band of rows across the whole width,
+// widened by the half pixel a sample may lie from its pixel's position
+// (sampler.h) and by a whole pixel more, which dwarfs the rounding of the
+// rays' directions; a tile's trees then hold only what that band can see.
+std::optional<RayFrustum> tileRegion(const Scene& scene, const RenderRequest& r) {
+    if (!r.tile) return std::nullopt;
+    constexpr Real kSampleReach = 0.5, kMargin = 1;
+    constexpr Real kWiden = kSampleReach + kMargin;
+    const PerspectiveCamera& camera = scene.camera;
+    const RowRange rows = tileRows(camera.height(), *r.tile);
+    return camera.frustum(-kWiden, rows.begin - kWiden, camera.width() - 1 + kWiden, rows.end - 1 + kWiden);
+}
+
+// The files are read a second time for this, a piece at a time, and only for
+// tiles: hashing them during every parse would cost plain renders the time.
 std::string sceneFingerprint(const Scene& scene) {
     Fingerprint fingerprint;
-    for (const std::string& file : scene.sourceFiles) fingerprint.add(readFile(file));
+    for (const std::string& file : scene.sourceFiles) fingerprint.addFile(file);
     return fingerprint.hex();
 }
 
@@ -300,7 +313,9 @@ int runRender(const Args& args) {
 
     setStage("building the BVH");
     const auto buildStart = Clock::now();
-    const std::unique_ptr<SceneBvh> bvh = r.accelerate ? std::make_unique<SceneBvh>(*scene.group, r.threads) : nullptr;
+    const std::optional<RayFrustum> region = tileRegion(scene, r);
+    const std::unique_ptr<SceneBvh> bvh =
+        r.accelerate ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr) : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     t.build = secondsSince(buildStart);
 

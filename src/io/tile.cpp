@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "raycast/core/error.h"
+#include "raycast/core/file_reader.h"
 #include "raycast/core/hash.h"
 #include "raycast/io/parse_number.h"
 
@@ -205,17 +207,44 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
     return image;
 }
 
-void Fingerprint::add(std::string_view content) {
-    std::uint64_t h = splitMix64(hash_ ^ content.size());
+void Fingerprint::begin() {
+    running_ = splitMix64(hash_);
+    size_ = 0;
+    pendingBytes_ = 0;
+}
+
+void Fingerprint::absorb(const char* word) {
+    std::uint64_t w;
+    std::memcpy(&w, word, 8);
+    running_ = splitMix64(running_ ^ w);
+}
+
+void Fingerprint::feed(std::string_view piece) {
+    size_ += piece.size();
     std::size_t i = 0;
-    for (; i + 8 <= content.size(); i += 8) {
-        std::uint64_t word;
-        std::memcpy(&word, content.data() + i, 8);
-        h = splitMix64(h ^ word);
+    for (; pendingBytes_ > 0 && pendingBytes_ < 8 && i < piece.size(); ++i) pending_[pendingBytes_++] = piece[i];
+    if (pendingBytes_ == 8) {
+        absorb(pending_);
+        pendingBytes_ = 0;
     }
-    std::uint64_t tail = 0;
-    std::memcpy(&tail, content.data() + i, content.size() - i);
-    hash_ = splitMix64(h ^ tail);
+    for (; i + 8 <= piece.size(); i += 8) absorb(piece.data() + i);
+    for (; i < piece.size(); ++i) pending_[pendingBytes_++] = piece[i];
+}
+
+void Fingerprint::end() {
+    // The last word padded with zeros, then the size, so that contents which
+    // differ only in trailing zeros, or split otherwise, differ.
+    std::fill(pending_ + pendingBytes_, pending_ + 8, '\0');
+    absorb(pending_);
+    hash_ = splitMix64(running_ ^ size_);
+}
+
+void Fingerprint::addFile(const std::string& path) {
+    FileReader file(path);
+    std::vector<char> buffer(file.chunkSize());
+    begin();
+    for (std::size_t n; (n = file.read(buffer.data(), buffer.size())) > 0;) feed({buffer.data(), n});
+    end();
 }
 
 std::string Fingerprint::hex() const {

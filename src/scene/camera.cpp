@@ -64,4 +64,14 @@ void PerspectiveCamera::generatePacket(const Real (&x)[kPacketSize], const Real 
     generateRays(x, y, packet.rays);
 }
 
+RayFrustum PerspectiveCamera::frustum(Real x0, Real y0, Real x1, Real y1) const {
+    // A direction a h + b u + c w (c > 0) passes through the image-plane point
+    // (a / c, b / c) in focal units, so each side is a linear inequality in
+    // it; the basis is orthonormal up to rounding, which callers' margins of
+    // a pixel dwarf.
+    const Real left = (x0 - Real(width_) / 2) / focal_, right = (x1 - Real(width_) / 2) / focal_;
+    const Real bottom = (y0 - Real(height_) / 2) / focal_, top = (y1 - Real(height_) / 2) / focal_;
+    return {center_, {h_ - w_ * left, w_ * right - h_, u_ - w_ * bottom, w_ * top - u_, w_}};
+}
+
 }  // namespace raycast

@@ -14,6 +14,16 @@ endforeach()
 tile_test(scene06_bunny_1k_spp5 scene06_bunny_1k 5 --spp;5;--seed;3)
 tile_test(scene07_shine_spp4 scene07_shine 3 --spp;4)
 tile_test(scene01_basic_rows scene01_basic 31 --size;40;31)
+# Thin bands over many small triangles: a tile's trees hold only what its
+# band's rays can reach (its samples half a pixel around their pixels too).
+tile_test(scene06_bunny_1k_bands scene06_bunny_1k 50)
+tile_test(scene06_bunny_1k_bands_spp5 scene06_bunny_1k 40 --spp;5;--seed;7)
+tile_test(scene02_cube_bands_spp4 scene02_cube 30 --spp;4)
+# Triangles a third of a pixel across, in two-row bands, 16 jittered samples:
+# a tile whose band is cut too tight loses the ones only its samples reach.
+add_test(NAME tiles.tiny_triangles_spp16.50
+  COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/tiny_triangles.txt
+          -DN=50 "-DARGS=--spp;16;--seed;5" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tiny_triangles.50 -P ${merge_equals_full})
 
 set(refuse ${CMAKE_CURRENT_SOURCE_DIR}/merge_refuses.cmake)
 set(scene ${PROJECT_SOURCE_DIR}/testcases/scene01_basic.txt)
@@ -35,3 +45,7 @@ refuse_test(truncated 3 "@WORK@/cut.tile:1:1: error: holds ")
 refuse_test(not_a_tile 3 "@WORK@/image.bmp:1:1: error: not a raycast tile file")
 refuse_test(edited_rows 3 "@WORK@/edited.tile:6:1: error: expected 'rows ")
 refuse_test(unreadable 4 "raycast: error: cannot read '@WORK@/no_such.tile'")
+
+add_test(NAME tiles.band_builds_less
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/band_builds_less.sh $<TARGET_FILE:raycast>
+          ${CMAKE_CURRENT_SOURCE_DIR}/tiny_triangles.txt ${CMAKE_CURRENT_BINARY_DIR}/band_builds_less)

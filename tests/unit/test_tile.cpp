@@ -175,4 +175,17 @@ TEST(fingerprints_tell_contents_and_their_order_apart) {
     CHECK_EQ(of({"x"}).size(), std::size_t(16));
 }
 
+TEST(a_fingerprint_fed_in_pieces_equals_the_whole) {
+    const std::string content = "PerspectiveCamera { center 0 0 10 } and some more bytes, 61 in all.";
+    Fingerprint whole;
+    whole.add(content);
+    for (std::size_t step = 1; step <= content.size(); ++step) {
+        Fingerprint pieces;
+        pieces.begin();
+        for (std::size_t at = 0; at < content.size(); at += step) pieces.feed(std::string_view(content).substr(at, step));
+        pieces.end();
+        CHECK_EQ(pieces.hex(), whole.hex());
+    }
+}
+
 CHECK_MAIN()

@@ -11,6 +11,9 @@ namespace raycast {
 
 struct WatertightRay;
 
+// The box of one face of a mesh.
+Bounds3 faceBounds(const MeshData& data, std::size_t face);
+
 // A MeshData's triangles under a BVH, built once per distinct geometry and
 // shared by every Mesh that uses it (each through a MeshInstance, with its
 // own material, which the caller passes in and the hit carries). It reports
@@ -19,7 +22,9 @@ struct WatertightRay;
 // loop's strict comparison gives.
 class MeshBvh {
 public:
-    MeshBvh(const MeshData& data, int threads);
+    // Over all of the geometry's faces, or only those listed in `faces`
+    // (ascending; the hits keep the faces' own indices for the tie-break).
+    MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces = nullptr);
     // Object3D's two queries (object3d.h), hits given `material`.
     bool intersect(const Ray& ray, Hit& hit, int material) const;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, int material) const;

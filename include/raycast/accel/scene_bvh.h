@@ -4,6 +4,7 @@
 
 #include "raycast/accel/bvh.h"
 #include "raycast/accel/mesh_bvh.h"
+#include "raycast/core/frustum.h"
 #include "raycast/scene/group.h"
 #include "raycast/scene/transform.h"
 
@@ -20,7 +21,10 @@ namespace raycast {
 // that comes first in the file.
 class SceneBvh final : public Object3D {
 public:
-    SceneBvh(const Group& root, int threads);
+    // With `region`, the view serves only rays inside it (primary rays of a
+    // band of pixels: PerspectiveCamera::frustum): what none of them can
+    // reach is left out of the trees.
+    SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     // The view hands over what it views.

@@ -67,11 +67,27 @@ RgbImage mergeTiles(const std::vector<TileFile>& tiles, const std::vector<std::s
 // guarantee.
 class Fingerprint {
 public:
-    void add(std::string_view content);
+    void add(std::string_view content) {
+        begin();
+        feed(content);
+        end();
+    }
+    // The same for a content that arrives in pieces: begin(), feed() each
+    // piece in order, end(). The pieces' sizes do not matter.
+    void begin();
+    void feed(std::string_view piece);
+    void end();
+    // add() of the file's content, read a piece at a time (never whole).
+    void addFile(const std::string& path);
     std::string hex() const;
 
 private:
+    void absorb(const char* word);
+
     std::uint64_t hash_ = 0x9e3779b97f4a7c15ULL;
+    std::uint64_t running_ = 0, size_ = 0;  // of the content being fed
+    char pending_[8] = {};                  // the bytes of a word not yet complete
+    std::size_t pendingBytes_ = 0;
 };
 
 }  // namespace raycast

@@ -1,4 +1,5 @@
 #pragma once
+#include "raycast/core/frustum.h"
 #include "raycast/core/ray_packet.h"
 
 namespace raycast {
@@ -17,6 +18,11 @@ public:
     // generateRay for every lane (x[k], y[k]): the same code (generateRays),
     // lane by lane in the vector unit, so the very same bits.
     void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
+
+    // The half-spaces that hold every ray generateRay(x, y) makes for
+    // x0 <= x <= x1, y0 <= y <= y1: the side planes through the centre and
+    // those image-plane lines, and the plane facing w.
+    RayFrustum frustum(Real x0, Real y0, Real x1, Real y1) const;
 
     // The basis and focal length the rays are made of (camera.h's header).
     const Vec3& center() const { return center_; }

@@ -1,0 +1,38 @@
+#pragma once
+#include <array>
+#include <cmath>
+
+#include "raycast/core/bounds.h"
+#include "raycast/core/robust.h"
+
+namespace raycast {
+
+// The rays from one apex whose directions lie inside five half-spaces
+// through it (the four sides of a pyramid and "forward"): every primary ray
+// of a band of pixels. A box entirely outside one half-space holds no point
+// of any such ray, so nothing in it can be hit by them.
+struct RayFrustum {
+    Vec3 apex;
+    std::array<Vec3, 5> normals;  // inside: dot(n, p - apex) >= 0 for all five
+
+    // False only when `box` lies outside for certain: the largest dot product
+    // over its corners is negative by more than its rounding error (after
+    // pbrt's gamma bounds: a difference, three products and two sums per
+    // corner, bounded relative to the absolute coordinates so that a box
+    // and apex far from the origin keep their margin too).
+    bool mayHold(const Bounds3& box) const {
+        if (box.empty()) return false;
+        for (const Vec3& n : normals) {
+            Real largest = 0, scale = 0;
+            for (int a = 0; a < 3; ++a) {
+                const Real lo = n[a] * (box.lo[a] - apex[a]), hi = n[a] * (box.hi[a] - apex[a]);
+                largest += lo > hi ? lo : hi;
+                scale += std::abs(n[a]) * (std::abs(box.lo[a]) + std::abs(box.hi[a]) + 2 * std::abs(apex[a]));
+            }
+            if (largest < -gamma(8) * scale) return false;
+        }
+        return true;
+    }
+};
+
+}  // namespace raycast
