@@ -32,6 +32,7 @@ public:
     // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
         meshes_.push_back({&data, material, chain_, nextOrder_++});
+        underTransform_[&data] |= !chain_.empty();
     }
     void enterTransform(const Transform& transform) override { chain_.push_back(&transform); }
     void leaveTransform() override { chain_.pop_back(); }
@@ -65,8 +66,7 @@ private:
     // All faces when some use of the geometry is under a Transform (or there
     // is no region), else those whose boxes the region may hold.
     const MeshBvh* buildTree(const MeshData& data) {
-        bool all = !region_;
-        for (const MeshUse& use : meshes_) all = all || (use.data == &data && !use.chain.empty());
+        const bool all = !region_ || underTransform_[&data];
         std::vector<std::uint32_t> faces;
         if (!all)
             for (std::size_t f = 0; f < data.faces.size(); ++f)
@@ -81,6 +81,7 @@ private:
     std::vector<const Transform*> chain_;
     int nextOrder_ = 0;
     std::vector<MeshUse> meshes_;
+    std::unordered_map<const MeshData*, bool> underTransform_;  // some use of the geometry is under a Transform
 };
 
 SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region) : root_(root) {
