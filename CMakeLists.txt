@@ -54,6 +54,7 @@ add_library(raycast_lib STATIC
   src/accel/mesh_bvh.cpp
   src/accel/scene_bvh.cpp
   # render
+  src/render/adaptive_tracer.cpp
   src/render/explain.cpp
   src/render/explain_format.cpp
   src/render/image_diff.cpp

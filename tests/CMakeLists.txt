@@ -70,5 +70,14 @@ add_test(NAME layers.include_directions
 add_test(NAME layers.checker
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/test_check_layers.py)
 
+# --adaptive (tests/adaptive): threads, tiles and crops give the same bytes;
+# thin features are found and converge; flat scenes take the minimum; the
+# samples map agrees with --stats; misuse is refused.
+foreach(case threads_tiles_crops thin_feature flat samples_map_counts uniform_unchanged refused)
+  add_test(NAME adaptive.${case}
+    COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/adaptive/adaptive_test.py ${case}
+            $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/adaptive/${case})
+endforeach()
+
 # The benchmark's report (tests/bench/report.py): medians and per-run ratios of a hand-made raw file.
 add_test(NAME bench.report COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_report.py)

@@ -37,6 +37,11 @@ struct RenderRequest {
     bool quiet = false, stats = false, accelerate = true;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int samplesPerPixel = 1;
+    bool sppGiven = false;
+    std::optional<AdaptiveSampling> adaptive;  // --adaptive
+    std::optional<int> minSamples, maxSamples;
+    std::optional<Real> threshold;
+    std::string samplesMapPath;
     std::uint64_t seed = 0;
     int width = 0, height = 0;  // --size; 0: the camera's
     std::string depthPath, normalsPath;
@@ -82,7 +87,22 @@ Command makeRenderCommand(RenderRequest& r) {
             {"--accel", "bvh|none", 1, {}, "bvh (default): bounding volume hierarchies; none: test every\nprimitive (the reference path; the same image, slower)",
              [&r](const Args& v) { r.accelerate = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
-             [&r](const Args& v) { r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536"); }},
+             [&r](const Args& v) {
+                 r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536");
+                 r.sppGiven = true;
+             }},
+            {"--adaptive", "", 0, {}, "samples where the image needs them: each pixel starts with\n--min-spp samples and takes more, doubling, up to --max-spp,\nuntil its error is estimated within --threshold levels",
+             [&r](const Args&) { r.adaptive.emplace(); }},
+            {"--min-spp", "N", 1, {}, "--adaptive: the samples every pixel takes (default 4)",
+             [&r](const Args& v) { r.minSamples = intValue("--min-spp", v[0], 1, 65536, "a count 1..65536"); }},
+            {"--max-spp", "N", 1, {}, "--adaptive: the most samples a pixel takes (default 64)",
+             [&r](const Args& v) { r.maxSamples = intValue("--max-spp", v[0], 1, 65536, "a count 1..65536"); }},
+            {"--threshold", "LEVELS", 1, {}, "--adaptive: the error a pixel may keep, in levels of 255\n(default 0.5)",
+             [&r](const Args& v) {
+                 r.threshold = realValue("--threshold", v[0], 0, 255, "a number of levels from 0 to 255");
+             }},
+            {"--samples-map", "FILE", 1, {}, "--adaptive: also write the samples each pixel took as grey,\nblack at --min-spp, white at --max-spp",
+             [&r](const Args& v) { r.samplesMapPath = std::string(v[0]); }},
             {"--seed", "S", 1, {}, "the jitter's seed (default 0); the image depends on it only",
              [&r](const Args& v) { r.seed = parseSeed(v[0]); }},
             {"--size", "W H", 2, {}, "render at W x H pixels instead of the camera's size, keeping\nits vertical field of view",
@@ -123,6 +143,28 @@ Command makeRenderCommand(RenderRequest& r) {
         "Other commands, each with its --help: raycast merge, raycast diff, raycast explain.\n"};
 }
 
+// The adaptive options go together: each of them without --adaptive, or
+// --spp with it, is a mistake the user should hear about, not a silent no-op.
+void checkAdaptive(RenderRequest& r) {
+    if (!r.adaptive) {
+        const char* stray = r.minSamples ? "--min-spp" : r.maxSamples ? "--max-spp" : r.threshold ? "--threshold"
+                                                      : !r.samplesMapPath.empty() ? "--samples-map" : nullptr;
+        if (stray) throw UsageFailure{std::string(stray) + " applies to --adaptive sampling: add --adaptive"};
+        return;
+    }
+    if (r.sppGiven)
+        throw UsageFailure{"--spp cannot be combined with --adaptive: give the range as --min-spp N and --max-spp N"};
+    AdaptiveSampling& a = *r.adaptive;
+    a.minSamples = r.minSamples.value_or(std::min(a.minSamples, r.maxSamples.value_or(a.minSamples)));
+    a.maxSamples = r.maxSamples.value_or(std::max(a.maxSamples, a.minSamples));
+    a.threshold = r.threshold.value_or(a.threshold);
+    if (a.minSamples > a.maxSamples)
+        throw UsageFailure{"--min-spp " + std::to_string(a.minSamples) + " is more than --max-spp " +
+                           std::to_string(a.maxSamples)};
+    if (r.tile && !r.samplesMapPath.empty())
+        throw UsageFailure{"--tile cannot be combined with --samples-map (render it whole, or with --crop)"};
+}
+
 RenderRequest parseRequest(const Args& args) {
     RenderRequest r;
     const Args files = parseOptions(makeRenderCommand(r), args);
@@ -130,6 +172,7 @@ RenderRequest parseRequest(const Args& args) {
     if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
+    checkAdaptive(r);
     r.scenePath = std::string(files[0]);
     r.outPath = std::string(files[1]);
     return r;
@@ -155,21 +198,31 @@ Scene loadRequestedScene(const RenderRequest& r, const OutputSet& outputs) {
     return scene;
 }
 
+std::string thresholdText(Real threshold) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", double(threshold));
+    return text;
+}
+
 // What the pixel bytes depend on besides the scene and the size: a tile's
 // `settings`, so that only tiles of one render merge.
 std::string renderSettings(const RenderRequest& r) {
     return std::string("raycast=") + RAYCAST_VERSION + " real=" + (sizeof(Real) == sizeof(float) ? "float" : "double") +
-           " spp=" + std::to_string(r.samplesPerPixel) + " seed=" + std::to_string(r.seed);
+           (r.adaptive ? " adaptive=" + std::to_string(r.adaptive->minSamples) + ".." +
+                             std::to_string(r.adaptive->maxSamples) + "/" + thresholdText(r.adaptive->threshold)
+                       : " spp=" + std::to_string(r.samplesPerPixel)) +
+           " seed=" + std::to_string(r.seed);
 }
 
 // Every primary ray a tile casts: its band of rows across the whole width,
 // widened by the half pixel a sample may lie from its pixel's position
-// (sampler.h) and by a whole pixel more, which dwarfs the rounding of the
-// rays' directions; a tile's trees then hold only what that band can see.
+// (sampler.h), by the ring of neighbours whose first samples --adaptive
+// reads, and by a whole pixel more, which dwarfs the rounding of the rays'
+// directions; a tile's trees then hold only what that band can see.
 std::optional<RayFrustum> tileRegion(const Scene& scene, const RenderRequest& r) {
     if (!r.tile) return std::nullopt;
     constexpr Real kSampleReach = 0.5, kMargin = 1;
-    constexpr Real kWiden = kSampleReach + kMargin;
+    const Real kWiden = kSampleReach + (r.adaptive ? 1 : 0) + kMargin;
     const PerspectiveCamera& camera = scene.camera;
     const RowRange rows = tileRows(camera.height(), *r.tile);
     return camera.frustum(-kWiden, rows.begin - kWiden, camera.width() - 1 + kWiden, rows.end - 1 + kWiden);
@@ -199,16 +252,23 @@ struct Timings {
     double parse = 0, build = 0, render = 0, write = 0, total = 0;
 };
 
-void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh, const RgbImage& image,
-                const PixelHits& hits, const Timings& t) {
+void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh, const PixelSamples& samples,
+                const Timings& t) {
     const PrimitiveCounts counts = countPrimitives(*scene.group);
-    const double rays = double(image.width) * image.height * r.samplesPerPixel;
+    const double rays = double(samples.rays);
+    std::uint64_t taken = 0;
+    std::uint32_t most = 0;
+    for (const std::uint32_t n : samples.count) {
+        taken += n;
+        most = std::max(most, n);
+    }
     std::fprintf(stderr,
                  "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
                  "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
-                 "threads: %d\npeak_rss_mb: %.1f\n",
+                 "spp_mean: %.4f\nspp_max: %u\nthreads: %d\npeak_rss_mb: %.1f\n",
                  counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
-                 t.total, rays, rays / t.render / 1e6, r.threads, peakRssMb());
+                 t.total, rays, rays / t.render / 1e6, double(taken) / double(std::max<std::size_t>(1, samples.count.size())),
+                 most, r.threads, peakRssMb());
     if (!r.depthPath.empty()) {
         const auto [nearest, farthest] = *r.depthRange;
         std::fprintf(stderr, "depth_near: %.9g\ndepth_far: %.9g\n", double(nearest), double(farthest));
@@ -221,6 +281,8 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
 std::pair<Real, Real> fullFrameDepthRange(const Scene& scene, const Object3D& objects, RenderOptions options) {
     options.crop.reset();
     options.progress = nullptr;
+    // The first samples' hits are all it needs.
+    if (options.adaptive) options.adaptive->minSamples = options.adaptive->maxSamples = 1;
     PixelHits hits;
     renderBytes(scene, objects, options, &hits);
     return defaultDepthRange(hits);
@@ -230,14 +292,16 @@ std::pair<Real, Real> fullFrameDepthRange(const Scene& scene, const Object3D& ob
 // and the format of each, from its name (or --format for a stream).
 struct PlannedOutputs {
     OutputSet set;
-    std::size_t out = 0, depth = 0, normals = 0;
-    ImageFormat outFormat = ImageFormat::Bmp, depthFormat = ImageFormat::Bmp, normalsFormat = ImageFormat::Bmp;
+    std::size_t out = 0, depth = 0, normals = 0, samplesMap = 0;
+    ImageFormat outFormat = ImageFormat::Bmp, depthFormat = ImageFormat::Bmp, normalsFormat = ImageFormat::Bmp,
+                samplesMapFormat = ImageFormat::Bmp;
 };
 
 void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
     p.out = p.set.add(r.outPath, "OUT");
     if (!r.depthPath.empty()) p.depth = p.set.add(r.depthPath, "--depth");
     if (!r.normalsPath.empty()) p.normals = p.set.add(r.normalsPath, "--normals");
+    if (!r.samplesMapPath.empty()) p.samplesMap = p.set.add(r.samplesMapPath, "--samples-map");
     p.set.refuseInput(r.scenePath, "the scene file");
 }
 
@@ -249,10 +313,12 @@ void chooseFormats(const RenderRequest& r, PlannedOutputs& p) {
     if (!r.depthPath.empty()) p.depthFormat = outputFormat(r.depthPath, std::nullopt, p.set.isStream(p.depth));
     if (!r.normalsPath.empty())
         p.normalsFormat = outputFormat(r.normalsPath, std::nullopt, p.set.isStream(p.normals));
+    if (!r.samplesMapPath.empty())
+        p.samplesMapFormat = outputFormat(r.samplesMapPath, std::nullopt, p.set.isStream(p.samplesMap));
 }
 
 void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& image, const PixelHits& hits,
-                 PlannedOutputs& p) {
+                 const PixelSamples& samples, PlannedOutputs& p) {
     if (r.tile) {
         const TileHeader header{sceneFingerprint(scene), renderSettings(r), scene.camera.width(),
                                 scene.camera.height(), *r.tile};
@@ -266,6 +332,10 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
     }
     if (!r.normalsPath.empty())
         p.set.stage(p.normals, encodeImage(normalImage(hits, image.width, image.height), p.normalsFormat));
+    if (!r.samplesMapPath.empty())
+        p.set.stage(p.samplesMap, encodeImage(samplesImage(samples, image.width, image.height,
+                                                           r.adaptive->minSamples, r.adaptive->maxSamples),
+                                              p.samplesMapFormat));
     p.set.commit();
 }
 
@@ -325,6 +395,7 @@ int runRender(const Args& args) {
     options.threads = r.threads;
     options.samplesPerPixel = r.samplesPerPixel;
     options.seed = r.seed;
+    options.adaptive = r.adaptive;
     if (r.tile) options.rows = tileRows(scene.camera.height(), *r.tile);
     options.crop = r.crop;
     ProgressBar bar;
@@ -332,17 +403,21 @@ int runRender(const Args& args) {
     if (r.crop && !r.depthPath.empty() && !r.depthRange) r.depthRange = fullFrameDepthRange(scene, objects, options);
     PixelHits hits;
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
-    const RgbImage image = renderBytes(scene, objects, options, wantHits ? &hits : nullptr);
+    // The counts cost 4 bytes a pixel: kept only when asked for.
+    PixelSamples samples;
+    const bool wantSamples = r.stats || !r.samplesMapPath.empty();
+    const RgbImage image =
+        renderBytes(scene, objects, options, wantHits ? &hits : nullptr, wantSamples ? &samples : nullptr);
     // Once, for the depth image and --stats alike.
     if (!r.depthPath.empty() && !r.depthRange) r.depthRange = defaultDepthRange(hits);
     t.render = secondsSince(renderStart);
 
     setStage("writing the images");
     const auto writeStart = Clock::now();
-    writeImages(r, scene, image, hits, outputs);
+    writeImages(r, scene, image, hits, samples, outputs);
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
-    if (r.stats) printStats(r, scene, bvh.get(), image, hits, t);
+    if (r.stats) printStats(r, scene, bvh.get(), samples, t);
     return 0;
 }
 

@@ -1,8 +1,10 @@
 #include "raycast/render/renderer.h"
 
 #include "raycast/core/memory.h"
-#include "raycast/render/sampler.h"
 #include "raycast/core/threads.h"
+#include "raycast/render/sampler.h"
+#include "render/adaptive_tracer.h"
+#include "render/tracing.h"
 
 #include <algorithm>
 #include <atomic>
@@ -15,94 +17,74 @@
 
 namespace raycast {
 
-namespace {
-
-constexpr int kBlockSize = 32;
-
-// The camera pixels a render covers: options.crop, options.rows, or all of them.
 PixelRect renderedRect(const Scene& scene, const RenderOptions& options) {
     if (options.crop) return *options.crop;
     const RowRange rows = options.rows.value_or(RowRange{0, scene.camera.height()});
     return {0, rows.begin, scene.camera.width(), rows.end};
 }
 
-}  // namespace
+Vec3 PairShader::shade(const Ray& ray, const Hit& hit) const {
+    const PhongMaterial& material = scene_.materials[hit.material];
+    const Vec3 point = ray.at(hit.t);
+    const Vec3 toViewer = -normalize(ray.direction);
+    Vec3 color;
+    for (const auto& light : scene_.lights)
+        color += material.shade(hit.normal, light->directionFrom(point), toViewer, light->color());
+    return color;
+}
 
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {
     Hit hit;
     return traceRay(scene, objects, ray, hit);
 }
 
-namespace {
-
-// The course's Phong sum over all lights at a found hit (no shadows).
-Vec3 shade(const Scene& scene, const Ray& ray, const Hit& hit) {
-    const PhongMaterial& material = scene.materials[hit.material];
-    const Vec3 point = ray.at(hit.t);
-    const Vec3 toViewer = -normalize(ray.direction);
-    Vec3 color;
-    for (const auto& light : scene.lights)
-        color += material.shade(hit.normal, light->directionFrom(point), toViewer, light->color());
-    return color;
-}
-
-}  // namespace
-
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& hit) {
     if (!objects.intersect(ray, hit)) return scene.background;
-    return shade(scene, ray, hit);
+    return PairShader(scene, objects).shade(ray, hit);
 }
 
-// Every thread writes these, once a block: each on a cache line of its own.
-struct alignas(64) BlockCount {
-    std::atomic<int> value{0};
-};
+namespace {
 
-// A thread's share of a render: blocks taken as they come free, each traced
-// in pairs of packets side by side (Object3D::intersectPacket), sample by
-// sample; each pixel's samples are averaged in sample order, as a pixel
-// traced alone would average them. Held by value by each thread: the calling
-// thread renders too, so the helpers read nothing of its frame while they
-// work (a cache line it keeps writing, read by the other core for every
-// packet, slows two threads by a fifth).
+constexpr int kBlockSize = 32;
+
+// A thread's share of a uniform render (--spp): blocks taken as they come
+// free, each traced in pairs of packets side by side, sample by sample; each
+// pixel's samples are averaged in sample order, as a pixel traced alone would
+// average them. Held by value by each thread: the calling thread renders too,
+// so the helpers read nothing of its frame while they work (a cache line it
+// keeps writing, read by the other core for every packet, slows two threads
+// by a fifth).
 template <typename Store>
 class BlockTracer {
 public:
     BlockTracer(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store& store,
-                BlockCount& nextBlock, BlockCount& doneBlocks)
+                RenderCounters& counters)
         : scene_(scene),
-          objects_(objects),
+          shader_(scene, objects),
           store_(store),
-          nextBlock_(nextBlock),
-          doneBlocks_(doneBlocks),
-          rect_(renderedRect(scene, options)),
-          blocksX_((rect_.width() + kBlockSize - 1) / kBlockSize),
-          blocks_(blocksX_ * ((rect_.height() + kBlockSize - 1) / kBlockSize)),
+          counters_(counters),
+          grid_(renderedRect(scene, options), kBlockSize),
           sampler_(std::max(1, options.samplesPerPixel), options.seed) {}
 
-    int blocks() const { return blocks_; }
+    int blocks() const { return grid_.blocks(); }
 
     // Renders blocks until none is left, calling afterBlock() after each.
     template <typename AfterBlock>
     void run(AfterBlock&& afterBlock) const {
-        for (int block = nextBlock_.value++; block < blocks_; block = nextBlock_.value++) {
-            renderBlock(block);
-            ++doneBlocks_.value;
-            afterBlock();
-        }
+        takeBlocks(grid_, counters_, [this](const PixelRect& b) { return renderBlock(b); }, afterBlock);
     }
 
 private:
-    void renderBlock(int block) const {
-        const int x0 = (block % blocksX_) * kBlockSize, y0 = (block / blocksX_) * kBlockSize;
-        const int x1 = std::min(x0 + kBlockSize, rect_.width()), y1 = std::min(y0 + kBlockSize, rect_.height());
-        for (int y = y0; y < y1; y += kPacketHeight)
-            for (int x = x0; x < x1; x += 2 * kPacketWidth) {
-                if (x + kPacketWidth < x1)
-                    tracePackets<2>(x, y, x1, y1);
+    // Returns the rays cast.
+    std::uint64_t renderBlock(const PixelRect& b) const {
+        for (int y = b.y0; y < b.y1; y += kPacketHeight)
+            for (int x = b.x0; x < b.x1; x += 2 * kPacketWidth) {
+                if (x + kPacketWidth < b.x1)
+                    tracePackets<2>(x, y, b.x1, b.y1);
                 else
-                    tracePackets<1>(x, y, x1, y1);
+                    tracePackets<1>(x, y, b.x1, b.y1);
             }
+        return std::uint64_t(sampler_.count()) * b.width() * b.height();
     }
 
     // Lane k of packet p of a pair from (x0, y0) is the pixel (column(x0, p, k), y0 + row(k)).
@@ -121,54 +103,49 @@ private:
         // `later`, cleared for each (a hit only replaces a nearer one).
         PacketPairHits first, later;
         Vec3 mean[2][kPacketSize];
-        PacketPair pair{};
+        PairColours colours;
+        PairPoints points;
         const int samples = sampler_.count();
         for (int s = 0; s < samples; ++s) {
-            for (int p = 0; p < N; ++p) generatePacket(x0, y0, p, lanes[p], s, pair.packets[p]);
+            for (int p = 0; p < N; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
             if (s > 0)
                 for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
-            PacketPairHits& hits = s == 0 ? first : later;
-            const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
+            shader_.trace<N>(points, lanes, s == 0 ? first : later, colours);
             for (int p = 0; p < N; ++p)
                 for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                     const int k = std::countr_zero(rest);
-                    const Vec3 sample = (found[p] >> k) & 1u ? shade(scene_, pair.packets[p].rays[k], hits[p][k])
-                                                             : scene_.background;
-                    const Vec3 sofar = runningMean(mean[p][k], sample, s);
+                    const Vec3 sofar = runningMean(mean[p][k], colours[p][k], s);
                     if (s + 1 < samples)
                         mean[p][k] = sofar;
                     else
-                        store_(column(x0, p, k), y0 + row(k), sofar, first[p][k]);
+                        store_(column(x0, p, k), y0 + row(k), sofar, first[p][k], samples);
                 }
         }
     }
 
-    // Sample s's rays of packet p. One sample is the course's ray through
+    // Sample s's points of packet p. One sample is the course's ray through
     // (i, j) itself; lanes outside the block trace (i, j) too and are not
     // stored. (The test of the sample count first lets the compiler drop the
     // branch from the loop of the default --spp 1.)
-    void generatePacket(int x0, int y0, int p, LaneMask lanes, int s, RayPacket& packet) const {
+    void samplePoints(int x0, int y0, int p, LaneMask lanes, int s, PairPoints& points) const {
         const int samples = sampler_.count();
-        Real x[kPacketSize], y[kPacketSize];
+        const PixelRect& rect = grid_.rect();
         for (int k = 0; k < kPacketSize; ++k) {
-            const int i = rect_.x0 + column(x0, p, k), j = rect_.y0 + y0 + row(k);
+            const int i = rect.x0 + column(x0, p, k), j = rect.y0 + y0 + row(k);
             if (samples > 1 && ((lanes >> k) & 1u)) {
-                sampler_.position(i, j, s, x[k], y[k]);
+                sampler_.position(i, j, s, points.x[p][k], points.y[p][k]);
             } else {
-                x[k] = i;
-                y[k] = j;
+                points.x[p][k] = i;
+                points.y[p][k] = j;
             }
         }
-        scene_.camera.generatePacket(x, y, packet);
     }
 
     const Scene& scene_;
-    const Object3D& objects_;
+    PairShader shader_;
     Store& store_;
-    BlockCount& nextBlock_;
-    BlockCount& doneBlocks_;
-    PixelRect rect_;
-    int blocksX_, blocks_;
+    RenderCounters& counters_;
+    BlockGrid grid_;
     PixelSampler sampler_;
 };
 
@@ -192,13 +169,9 @@ private:
     Clock::time_point next_ = Clock::now();
 };
 
-// Calls store(i, j, colour, hit of the first sample) once for every pixel of
-// renderedRect(), from `options.threads` threads; (i, j) counts from its corner.
-template <typename Store>
-void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store&& store) {
-    BlockCount nextBlock, doneBlocks;
-    const BlockTracer<std::remove_reference_t<Store>> tracer(scene, objects, options, store, nextBlock, doneBlocks);
-    ProgressReport report(options, doneBlocks, tracer.blocks());
+template <typename Tracer>
+void runTracer(const Tracer& tracer, const RenderOptions& options, RenderCounters& counters) {
+    ProgressReport report(options, counters.doneBlocks, tracer.blocks());
     // `tracer` by value: each helper reads its own copy (see BlockTracer).
     runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), [tracer, &report](int t) {
         if (t == 0) {
@@ -210,39 +183,78 @@ void renderPixels(const Scene& scene, const Object3D& objects, const RenderOptio
     if (options.progress) options.progress(1.0);
 }
 
+// Calls store(i, j, colour, hit of the first sample, samples taken) once for
+// every pixel of renderedRect(), from `options.threads` threads; (i, j)
+// counts from its corner. Returns the rays cast.
+template <typename Store>
+std::uint64_t renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options,
+                           Store&& store) {
+    using StoreType = std::remove_reference_t<Store>;
+    RenderCounters counters;
+    if (options.adaptive)
+        runTracer(AdaptiveTracer<StoreType>(scene, objects, options, store, counters), options, counters);
+    else
+        runTracer(BlockTracer<StoreType>(scene, objects, options, store, counters), options, counters);
+    return counters.rays.value;
+}
+
+}  // namespace
+
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
     const PixelRect rect = renderedRect(scene, options);
     Image image(rect.width(), rect.height());
-    renderPixels(scene, objects, options, [&](int i, int j, const Vec3& c, const Hit&) { image.at(i, j) = c; });
+    renderPixels(scene, objects, options,
+                 [&](int i, int j, const Vec3& c, const Hit&, int) { image.at(i, j) = c; });
     return image;
 }
 
-RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits) {
+RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options, PixelHits* hits,
+                     PixelSamples* samples) {
     const PixelRect rect = renderedRect(scene, options);
     RgbImage image{rect.width(), rect.height(), {}};
     const std::size_t bytes = 3 * static_cast<std::size_t>(image.width) * image.height;
     image.rgb.resize(bytes);
+    const std::size_t pixels = bytes / 3;
     if (hits) {
-        const std::size_t pixels = bytes / 3;
         hits->distance.assign(pixels, std::numeric_limits<Real>::infinity());
         hits->normal.assign(pixels, Vec3{});
         hits->unbounded.assign(pixels, 0);
     }
+    std::uint32_t* counts = nullptr;
+    if (samples) {
+        samples->count.assign(pixels, 0);
+        counts = samples->count.data();
+    }
     // By value, like renderPixels' own state: the helper threads read it for every pixel.
     std::uint8_t* const rgb = image.rgb.data();
     const std::size_t rowLength = image.width;
-    renderPixels(scene, objects, options, [rgb, rowLength, hits](int i, int j, const Vec3& c, const Hit& hit) {
-        const std::size_t index = static_cast<std::size_t>(j) * rowLength + i;
-        if (hits && hit.found()) {
-            hits->distance[index] = hit.t;
-            hits->normal[index] = hit.normal;
-            hits->unbounded[index] = hit.unbounded;
-        }
-        std::uint8_t* p = &rgb[3 * index];
-        p[0] = quantize(c.x);
-        p[1] = quantize(c.y);
-        p[2] = quantize(c.z);
-    });
+    const std::uint64_t rays = renderPixels(
+        scene, objects, options, [rgb, rowLength, hits, counts](int i, int j, const Vec3& c, const Hit& hit, int n) {
+            const std::size_t index = static_cast<std::size_t>(j) * rowLength + i;
+            if (hits && hit.found()) {
+                hits->distance[index] = hit.t;
+                hits->normal[index] = hit.normal;
+                hits->unbounded[index] = hit.unbounded;
+            }
+            if (counts) counts[index] = static_cast<std::uint32_t>(n);
+            std::uint8_t* p = &rgb[3 * index];
+            p[0] = quantize(c.x);
+            p[1] = quantize(c.y);
+            p[2] = quantize(c.z);
+        });
+    if (samples) samples->rays = rays;
+    return image;
+}
+
+RgbImage samplesImage(const PixelSamples& samples, int width, int height, int low, int high) {
+    RgbImage image{width, height, LargeVector<std::uint8_t>(3 * samples.count.size())};
+    const long long range = std::max(high - low, 1);
+    for (std::size_t p = 0; p < samples.count.size(); ++p) {
+        const long long above = std::clamp<long long>(static_cast<long long>(samples.count[p]) - low, 0, range);
+        // Rounded, so that a count comes back as low + round(grey * range / 255).
+        const auto grey = static_cast<std::uint8_t>((above * 255 + range / 2) / range);
+        image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = grey;
+    }
     return image;
 }
 

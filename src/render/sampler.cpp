@@ -38,4 +38,58 @@ void PixelSampler::offset(int i, int j, int s, Real& dx, Real& dy) const {
     dy = (Real(row) + unit(splitMix64(h))) / count_ - Real(0.5);
 }
 
+namespace {
+
+// The 32 bits in reverse order: halves, quarters, ... swapped in turn.
+std::uint32_t mirrorBits(std::uint32_t x) {
+    x = (x >> 16) | (x << 16);
+    x = ((x >> 8) & 0x00ff00ffU) | ((x & 0x00ff00ffU) << 8);
+    x = ((x >> 4) & 0x0f0f0f0fU) | ((x & 0x0f0f0f0fU) << 4);
+    x = ((x >> 2) & 0x33333333U) | ((x & 0x33333333U) << 2);
+    return ((x >> 1) & 0x55555555U) | ((x & 0x55555555U) << 1);
+}
+
+}  // namespace
+
+// The van der Corput sequence: the index's bits mirrored.
+std::uint32_t sobolDimension0(std::uint32_t s) { return mirrorBits(s); }
+
+std::uint32_t sobolDimension1(std::uint32_t s) {
+    // Sobol's second dimension: direction numbers v_k = v_{k-1} ^ (v_{k-1} >> 1)
+    // from v_0 = 1/2, the rows of Pascal's triangle mod 2.
+    std::uint32_t r = 0;
+    for (std::uint32_t v = 1u << 31; s != 0; s >>= 1, v ^= v >> 1)
+        if (s & 1u) r ^= v;
+    return r;
+}
+
+std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
+    // On the mirrored bits, each step changes bit k by a function of bits
+    // 0..k only (adding, multiplying, xor with an even multiple): mirrored
+    // back, each digit of the fraction is permuted by a function of the
+    // digits above it, which is Owen's scrambling and keeps the strata.
+    x = mirrorBits(x);
+    x ^= x * 0x3d20adeaU;
+    x += seed;
+    x *= (seed >> 16) | 1u;
+    x ^= x * 0x05526c56U;
+    x ^= x * 0x53a22864U;
+    return mirrorBits(x);
+}
+
+NestedSampler::Pixel NestedSampler::pixel(int i, int j) const {
+    // Apart from PixelSampler's streams: a constant (sqrt(2)'s fraction) in the key.
+    const std::uint64_t key = splitMix64(seed_ ^ splitMix64((std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j)) ^
+                                         0x6a09e667f3bcc909ULL);
+    return {i, j, static_cast<std::uint32_t>(key), static_cast<std::uint32_t>(key >> 32)};
+}
+
+void NestedSampler::offset(const Pixel& pixel, int s, Real& dx, Real& dy) const {
+    const auto index = static_cast<std::uint32_t>(s);
+    const std::uint32_t x = owenScramble(sobolDimension0(index), pixel.scrambleX);
+    const std::uint32_t y = owenScramble(sobolDimension1(index), pixel.scrambleY);
+    dx = unit(std::uint64_t(x) << 32) - Real(0.5);
+    dy = unit(std::uint64_t(y) << 32) - Real(0.5);
+}
+
 }  // namespace raycast

@@ -25,11 +25,24 @@ inline Vec3 runningMean(const Vec3& mean, const Vec3& sample, int s) {
     return s == 0 ? sample : mean + (sample - mean) / Real(s + 1);
 }
 
+// --adaptive: every pixel takes `minSamples` samples (NestedSampler), then
+// more, doubling its count up to `maxSamples`, while the error its samples
+// leave is estimated above `threshold` levels (of 255), or while its first
+// samples differ from a neighbour's first samples by more than a thin
+// feature missed by them could explain (adaptive_tracer.h).
+struct AdaptiveSampling {
+    int minSamples = 4;
+    int maxSamples = 64;
+    Real threshold = Real(0.5);
+};
+
 struct RenderOptions {
     int threads = 1;
     // Samples per pixel (PixelSampler); 1 is the course's single ray at (i, j).
     int samplesPerPixel = 1;
     std::uint64_t seed = 0;
+    // Instead of samplesPerPixel, when set.
+    std::optional<AdaptiveSampling> adaptive;
     // Only these rows of the camera's image (a --tile band); all when empty.
     std::optional<RowRange> rows;
     // Only this rectangle of the camera's image (--crop); overrides `rows`.
@@ -53,13 +66,25 @@ struct PixelHits {
     std::vector<char> unbounded;  // the hit is on a Plane
 };
 
+// How many samples each pixel took (row 0 the bottom), and every ray cast:
+// those samples, and with --adaptive the first samples of the pixels around
+// each block, cast again there for the decisions of its border pixels.
+struct PixelSamples {
+    std::vector<std::uint32_t> count;
+    std::uint64_t rays = 0;
+};
+
 // The same pixels, quantized as they are computed: what the command line
 // writes, without holding 24 bytes of Real colour per pixel. With `hits`,
 // also what each pixel's first ray met, at no extra intersection. With
 // `options.rows` or `options.crop`, the image holds just those pixels (its
 // pixel (0, 0) their first).
 RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOptions& options,
-                     PixelHits* hits = nullptr);
+                     PixelHits* hits = nullptr, PixelSamples* samples = nullptr);
+
+// --samples-map: grey 255 (count - low) / (high - low), rounded: black at
+// `low` (the fewest samples a pixel can take), white at `high` (the most).
+RgbImage samplesImage(const PixelSamples& samples, int width, int height, int low, int high);
 
 // The 6.837 ray caster's depth image: grey (near - t) / (near - far) from
 // white at `near` to black at `far`, black for misses.

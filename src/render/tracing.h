@@ -1,0 +1,99 @@
+#pragma once
+// The renderer's shared pieces (internal to render/): how a render is cut into
+// blocks that threads take as they come free, and how the rays through a pair
+// of packets of image-plane points are traced and shaded. The uniform tracer
+// (renderer.cpp) and the adaptive one (adaptive_tracer.h) differ only in which
+// points they hand over and what they make of the colours.
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+
+#include "raycast/core/image.h"
+#include "raycast/core/ray_packet.h"
+#include "raycast/render/renderer.h"
+
+namespace raycast {
+
+// Every thread writes these, once a block: each on a cache line of its own.
+struct alignas(64) BlockCount {
+    std::atomic<int> value{0};
+};
+struct alignas(64) RayCount {
+    std::atomic<std::uint64_t> value{0};
+};
+
+// The counters the threads of one render share.
+struct RenderCounters {
+    BlockCount nextBlock, doneBlocks;
+    RayCount rays;
+};
+
+// The camera pixels a render covers: options.crop, options.rows, or all of them.
+PixelRect renderedRect(const Scene& scene, const RenderOptions& options);
+
+// A rendered rectangle cut into squares of `size` pixels, numbered row by row.
+class BlockGrid {
+public:
+    BlockGrid(const PixelRect& rect, int size)
+        : rect_(rect),
+          size_(size),
+          blocksX_((rect.width() + size - 1) / size),
+          blocks_(blocksX_ * ((rect.height() + size - 1) / size)) {}
+    int blocks() const { return blocks_; }
+    const PixelRect& rect() const { return rect_; }
+    // Block `block`, in the rectangle's own coordinates (its corner is (0, 0)).
+    PixelRect block(int block) const {
+        const int x0 = (block % blocksX_) * size_, y0 = (block / blocksX_) * size_;
+        return {x0, y0, std::min(x0 + size_, rect_.width()), std::min(y0 + size_, rect_.height())};
+    }
+
+private:
+    PixelRect rect_;
+    int size_, blocksX_, blocks_;
+};
+
+// A thread's loop: takes blocks as they come free until none is left; for
+// each, adds the rays renderBlock(block) says it cast and calls afterBlock().
+template <typename RenderBlock, typename AfterBlock>
+void takeBlocks(const BlockGrid& grid, RenderCounters& counters, RenderBlock&& renderBlock, AfterBlock&& afterBlock) {
+    for (int block = counters.nextBlock.value++; block < grid.blocks(); block = counters.nextBlock.value++) {
+        counters.rays.value += renderBlock(grid.block(block));
+        ++counters.doneBlocks.value;
+        afterBlock();
+    }
+}
+
+// Image-plane points for the lanes of a pair of packets.
+struct PairPoints {
+    Real x[2][kPacketSize], y[2][kPacketSize];
+};
+using PairColours = Vec3[2][kPacketSize];
+
+// Traces the rays through the points of N (1 or 2) packets and shades every
+// lane of `lanes` (the background on a miss); lanes outside `lanes` must hold
+// points too (they are traced and ignored). `hits` must come cleared.
+class PairShader {
+public:
+    PairShader(const Scene& scene, const Object3D& objects) : scene_(scene), objects_(objects) {}
+
+    template <int N>
+    void trace(const PairPoints& points, PairLanes lanes, PacketPairHits& hits, PairColours& colours) const {
+        PacketPair pair{};
+        for (int p = 0; p < N; ++p) scene_.camera.generatePacket(points.x[p], points.y[p], pair.packets[p]);
+        const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
+        for (int p = 0; p < N; ++p)
+            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                colours[p][k] = (found[p] >> k) & 1u ? shade(pair.packets[p].rays[k], hits[p][k]) : scene_.background;
+            }
+    }
+
+    // The course's Phong sum over all lights at a found hit (no shadows).
+    Vec3 shade(const Ray& ray, const Hit& hit) const;
+
+private:
+    const Scene& scene_;
+    const Object3D& objects_;
+};
+
+}  // namespace raycast
