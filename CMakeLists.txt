@@ -93,6 +93,7 @@ endif()
 
 # The command line (src/cli): only argument handling, messages and exit codes.
 add_executable(raycast
+  src/cli/adaptive_options.cpp
   src/cli/diff_command.cpp
   src/cli/explain_command.cpp
   src/cli/legacy_flags.cpp

@@ -73,7 +73,7 @@ add_test(NAME layers.checker
 # --adaptive (tests/adaptive): threads, tiles and crops give the same bytes;
 # thin features are found and converge; flat scenes take the minimum; the
 # samples map agrees with --stats; misuse is refused.
-foreach(case threads_tiles_crops thin_feature flat samples_map_counts uniform_unchanged refused)
+foreach(case threads_tiles_crops thin_feature flat samples_map_counts uniform_unchanged explain_agrees refused)
   add_test(NAME adaptive.${case}
     COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/adaptive/adaptive_test.py ${case}
             $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/adaptive/${case})
@@ -81,3 +81,6 @@ endforeach()
 
 # The benchmark's report (tests/bench/report.py): medians and per-run ratios of a hand-made raw file.
 add_test(NAME bench.report COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_report.py)
+# The trade-off's report (tests/bench/tradeoff_report.py): errors of hand-made images.
+add_test(NAME bench.tradeoff_report
+  COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_tradeoff_report.py)

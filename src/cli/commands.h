@@ -2,11 +2,14 @@
 // The subcommands of the command line, each a function of its arguments
 // returning the exit code; errors are thrown for main to print.
 #include <cstdint>
+#include <optional>
 #include <string>
-#include <utility>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "options.h"
+#include "raycast/render/renderer.h"
 
 namespace raycast::cli {
 
@@ -40,6 +43,20 @@ int runExplain(const Args& args);
 std::uint64_t parseSeed(std::string_view value);
 std::pair<int, int> parseSize(const Args& values);  // --size W H
 bool parseAccel(std::string_view value);            // --accel bvh|none
+
+// --adaptive and its options, as the render and explain take them: rows for
+// a command's table, and the settings they make (checked together).
+struct AdaptiveArgs {
+    bool adaptive = false, sppGiven = false;
+    std::optional<int> minSamples, maxSamples;
+    std::optional<Real> threshold;
+    std::string samplesMapPath;  // the render only
+};
+// `command` with the rows (and --samples-map) inserted right after its --spp.
+Command withAdaptiveRows(Command command, AdaptiveArgs& a, bool withSamplesMap);
+// The settings, or none without --adaptive; throws UsageFailure for an
+// option of it without --adaptive, for --spp with it, for min > max.
+std::optional<AdaptiveSampling> adaptiveSettings(const AdaptiveArgs& a);
 
 // When `args` are the MIT 6.837 ray caster's flags (-input, -output, -size,
 // -depth, -normals), the raycast command that does the same; else empty.

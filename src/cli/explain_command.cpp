@@ -14,17 +14,21 @@ namespace {
 
 struct ExplainArgs {
     ExplainRequest request;
+    AdaptiveArgs adaptive;
     int width = 0, height = 0;
     bool json = false, accelerate = true;
 };
 
 Command makeExplainCommand(ExplainArgs& e) {
-    return Command{
+    return withAdaptiveRows(Command{
         "explain",
         "SCENE.txt X Y",
         {
             {"--spp", "N", 1, {}, "the render's samples per pixel (default 1)",
-             [&e](const Args& v) { e.request.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536"); }},
+             [&e](const Args& v) {
+                 e.request.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536");
+                 e.adaptive.sppGiven = true;
+             }},
             {"--seed", "S", 1, {}, "the render's jitter seed (default 0)",
              [&e](const Args& v) { e.request.seed = parseSeed(v[0]); }},
             {"--sample", "K", 1, {}, "report only sample K (the colour is still the mean of all)",
@@ -43,7 +47,9 @@ Command makeExplainCommand(ExplainArgs& e) {
         "Prints, for pixel (X, Y), X from the left and Y from the bottom row (the course's\n"
         "generateRay convention), the samples, the camera ray, every object in scene order\n"
         "with its t and where the scene writes it, the nearest hit, its shading per light\n"
-        "and the stored bytes: those of the rendered image, for the same options.\n"};
+        "and the stored bytes: those of the rendered image, for the same options; with\n"
+        "--adaptive, also why the pixel took the samples it took.\n"},
+        e.adaptive, false);
 }
 
 }  // namespace
@@ -58,6 +64,7 @@ int runExplain(const Args& args) {
     ExplainArgs e;
     const Args operands = parseOptions(makeExplainCommand(e), args);
     if (operands.size() != 3) throw UsageFailure{"explain needs SCENE.txt X Y"};
+    e.request.adaptive = adaptiveSettings(e.adaptive);
     // Out-of-range positions are reported against the image size by explainPixel.
     e.request.x = intValue("explain X", operands[1], -(1 << 30), 1 << 30, "a pixel column");
     e.request.y = intValue("explain Y", operands[2], -(1 << 30), 1 << 30, "a pixel row");

@@ -37,10 +37,8 @@ struct RenderRequest {
     bool quiet = false, stats = false, accelerate = true;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int samplesPerPixel = 1;
-    bool sppGiven = false;
-    std::optional<AdaptiveSampling> adaptive;  // --adaptive
-    std::optional<int> minSamples, maxSamples;
-    std::optional<Real> threshold;
+    AdaptiveArgs adaptiveArgs;
+    std::optional<AdaptiveSampling> adaptive;  // from adaptiveArgs
     std::string samplesMapPath;
     std::uint64_t seed = 0;
     int width = 0, height = 0;  // --size; 0: the camera's
@@ -78,7 +76,7 @@ void checkCrop(const PixelRect& r, const PerspectiveCamera& camera) {
 }
 
 Command makeRenderCommand(RenderRequest& r) {
-    return Command{
+    return withAdaptiveRows(Command{
         "",
         "SCENE.txt OUT",
         {
@@ -89,20 +87,8 @@ Command makeRenderCommand(RenderRequest& r) {
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) {
                  r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536");
-                 r.sppGiven = true;
+                 r.adaptiveArgs.sppGiven = true;
              }},
-            {"--adaptive", "", 0, {}, "samples where the image needs them: each pixel starts with\n--min-spp samples and takes more, doubling, up to --max-spp,\nuntil its error is estimated within --threshold levels",
-             [&r](const Args&) { r.adaptive.emplace(); }},
-            {"--min-spp", "N", 1, {}, "--adaptive: the samples every pixel takes (default 4)",
-             [&r](const Args& v) { r.minSamples = intValue("--min-spp", v[0], 1, 65536, "a count 1..65536"); }},
-            {"--max-spp", "N", 1, {}, "--adaptive: the most samples a pixel takes (default 64)",
-             [&r](const Args& v) { r.maxSamples = intValue("--max-spp", v[0], 1, 65536, "a count 1..65536"); }},
-            {"--threshold", "LEVELS", 1, {}, "--adaptive: the error a pixel may keep, in levels of 255\n(default 0.5)",
-             [&r](const Args& v) {
-                 r.threshold = realValue("--threshold", v[0], 0, 255, "a number of levels from 0 to 255");
-             }},
-            {"--samples-map", "FILE", 1, {}, "--adaptive: also write the samples each pixel took as grey,\nblack at --min-spp, white at --max-spp",
-             [&r](const Args& v) { r.samplesMapPath = std::string(v[0]); }},
             {"--seed", "S", 1, {}, "the jitter's seed (default 0); the image depends on it only",
              [&r](const Args& v) { r.seed = parseSeed(v[0]); }},
             {"--size", "W H", 2, {}, "render at W x H pixels instead of the camera's size, keeping\nits vertical field of view",
@@ -140,39 +126,21 @@ Command makeRenderCommand(RenderRequest& r) {
         "\n"
         "Exit codes: 0 success, 1 images differ (diff), 2 bad usage, 3 malformed scene or mesh,\n"
         "4 file cannot be read or written, or memory ran out.\n"
-        "Other commands, each with its --help: raycast merge, raycast diff, raycast explain.\n"};
-}
-
-// The adaptive options go together: each of them without --adaptive, or
-// --spp with it, is a mistake the user should hear about, not a silent no-op.
-void checkAdaptive(RenderRequest& r) {
-    if (!r.adaptive) {
-        const char* stray = r.minSamples ? "--min-spp" : r.maxSamples ? "--max-spp" : r.threshold ? "--threshold"
-                                                      : !r.samplesMapPath.empty() ? "--samples-map" : nullptr;
-        if (stray) throw UsageFailure{std::string(stray) + " applies to --adaptive sampling: add --adaptive"};
-        return;
-    }
-    if (r.sppGiven)
-        throw UsageFailure{"--spp cannot be combined with --adaptive: give the range as --min-spp N and --max-spp N"};
-    AdaptiveSampling& a = *r.adaptive;
-    a.minSamples = r.minSamples.value_or(std::min(a.minSamples, r.maxSamples.value_or(a.minSamples)));
-    a.maxSamples = r.maxSamples.value_or(std::max(a.maxSamples, a.minSamples));
-    a.threshold = r.threshold.value_or(a.threshold);
-    if (a.minSamples > a.maxSamples)
-        throw UsageFailure{"--min-spp " + std::to_string(a.minSamples) + " is more than --max-spp " +
-                           std::to_string(a.maxSamples)};
-    if (r.tile && !r.samplesMapPath.empty())
-        throw UsageFailure{"--tile cannot be combined with --samples-map (render it whole, or with --crop)"};
+        "Other commands, each with its --help: raycast merge, raycast diff, raycast explain.\n"},
+        r.adaptiveArgs, true);
 }
 
 RenderRequest parseRequest(const Args& args) {
     RenderRequest r;
     const Args files = parseOptions(makeRenderCommand(r), args);
+    r.adaptive = adaptiveSettings(r.adaptiveArgs);
+    r.samplesMapPath = r.adaptiveArgs.samplesMapPath;
+    if (r.tile && !r.samplesMapPath.empty())
+        throw UsageFailure{"--tile cannot be combined with --samples-map (render it whole, or with --crop)"};
     if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
     if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
-    checkAdaptive(r);
     r.scenePath = std::string(files[0]);
     r.outPath = std::string(files[1]);
     return r;

@@ -41,14 +41,17 @@ struct PixelEstimate {
 // difference after clamping to [0, 1].
 Real contrastLevels(const Vec3& a, const Vec3& b);
 
-// Whether a pixel with estimate `e` needs more samples: its own error, or a
+// Whether a pixel with estimate `e` takes more samples: its own error, or a
 // neighbour whose first samples differ by `contrast` levels. A feature that
 // n well-spread samples all missed covers about 1/n of the pixel or less,
 // so it can move the pixel by about contrast / n levels: the pixel goes on
 // until that is within the threshold too.
-inline bool needsMoreSamples(const PixelEstimate& e, Real contrast, Real threshold) {
-    return e.errorLevels() > threshold || contrast > threshold * Real(e.count);
+// --max-spp caps it; each round doubles the count.
+inline bool refinesFurther(const PixelEstimate& e, Real contrast, const AdaptiveSampling& settings) {
+    return e.count < settings.maxSamples &&
+           (e.errorLevels() > settings.threshold || contrast > settings.threshold * Real(e.count));
 }
+inline int nextCount(int count, const AdaptiveSampling& settings) { return std::min(2 * count, settings.maxSamples); }
 
 // Larger than the uniform tracer's blocks: the ring cast again around each
 // is then a smaller share of the first samples (4 * 65 / 64^2).
@@ -110,11 +113,12 @@ private:
             for (int i = patch.block.x0; i < patch.block.x1; ++i) {
                 const int index = patch.index(i, j);
                 contrast[index] = neighbourContrast(patch, estimates, i, j);
-                if (refines(estimates[index], contrast[index])) refining.push_back(index);
+                if (refinesFurther(estimates[index], contrast[index], settings_)) refining.push_back(index);
             }
         while (!refining.empty()) {
             rays += moreSamples(patch, refining, estimates);
-            std::erase_if(refining, [&](int index) { return !refines(estimates[index], contrast[index]); });
+            std::erase_if(refining,
+                          [&](int index) { return !refinesFurther(estimates[index], contrast[index], settings_); });
         }
         for (int j = patch.block.y0; j < patch.block.y1; ++j)
             for (int i = patch.block.x0; i < patch.block.x1; ++i) {
@@ -123,10 +127,6 @@ private:
                        estimates[index].count);
             }
         return rays;
-    }
-
-    bool refines(const PixelEstimate& e, Real contrast) const {
-        return e.count < settings_.maxSamples && needsMoreSamples(e, contrast, settings_.threshold);
     }
 
     // The first samples' largest difference from a neighbour's (read before
@@ -188,7 +188,7 @@ private:
         for (const int index : refining) {
             const int i = patch.ring.x0 + index % patch.ring.width(), j = patch.ring.y0 + index / patch.ring.width();
             const NestedSampler::Pixel pixel = sampler_.pixel(i, j);
-            const int count = estimates[index].count, next = std::min(2 * count, settings_.maxSamples);
+            const int count = estimates[index].count, next = nextCount(count, settings_);
             for (int s = count; s < next; ++s) jobs.push_back({index, s, pixel});
         }
         constexpr int kPair = 2 * kPacketSize;

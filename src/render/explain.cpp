@@ -7,6 +7,7 @@
 #include "raycast/io/obj_loader.h"
 #include "raycast/render/renderer.h"
 #include "raycast/render/sampler.h"
+#include "render/adaptive_tracer.h"
 #include "raycast/scene/mesh_data.h"
 #include "raycast/scene/transform.h"
 
@@ -145,17 +146,67 @@ std::vector<LightTerm> lightTerms(const Scene& scene, const Ray& ray, const Hit&
 
 }  // namespace
 
+namespace {
+
+// The first `count` samples' colours of pixel (i, j) under --adaptive.
+std::vector<Vec3> nestedColours(const Scene& scene, const Object3D& objects, const NestedSampler& sampler, int i,
+                                int j, int from, int count) {
+    std::vector<Vec3> colours;
+    const NestedSampler::Pixel pixel = sampler.pixel(i, j);
+    for (int s = from; s < count; ++s) {
+        Real x = 0, y = 0;
+        sampler.position(pixel, s, x, y);
+        colours.push_back(traceRay(scene, objects, scene.camera.generateRay(x, y)));
+    }
+    return colours;
+}
+
+// The adaptive tracer's decisions on the pixel, made again with its own
+// functions from the same samples: fills e's contrast and rounds, returns
+// the colours of all the samples the pixel takes.
+std::vector<Vec3> replayAdaptive(const Scene& scene, const Object3D& objects, const ExplainRequest& request,
+                                 PixelExplanation& e) {
+    const AdaptiveSampling& settings = *request.adaptive;
+    const NestedSampler sampler(request.seed);
+    const auto firstMean = [&](int i, int j) {
+        PixelEstimate first;
+        for (const Vec3& c : nestedColours(scene, objects, sampler, i, j, 0, settings.minSamples)) first.add(c);
+        return first.mean;
+    };
+    const Vec3 own = firstMean(request.x, request.y);
+    for (int j = std::max(request.y - 1, 0); j <= std::min(request.y + 1, scene.camera.height() - 1); ++j)
+        for (int i = std::max(request.x - 1, 0); i <= std::min(request.x + 1, scene.camera.width() - 1); ++i)
+            e.neighbourContrast = std::max(e.neighbourContrast, contrastLevels(own, firstMean(i, j)));
+    std::vector<Vec3> colours = nestedColours(scene, objects, sampler, request.x, request.y, 0, settings.minSamples);
+    PixelEstimate estimate;
+    for (const Vec3& c : colours) estimate.add(c);
+    for (;;) {
+        const bool more = refinesFurther(estimate, e.neighbourContrast, settings);
+        e.rounds.push_back({estimate.count, estimate.errorLevels(), more});
+        if (!more) return colours;
+        for (const Vec3& c : nestedColours(scene, objects, sampler, request.x, request.y, estimate.count,
+                                           nextCount(estimate.count, settings))) {
+            colours.push_back(c);
+            estimate.add(c);
+        }
+    }
+}
+
+}  // namespace
+
 PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const ExplainRequest& request) {
     const PerspectiveCamera& camera = scene.camera;
     if (request.x < 0 || request.x >= camera.width() || request.y < 0 || request.y >= camera.height())
         throw UsageError("pixel (" + std::to_string(request.x) + ", " + std::to_string(request.y) +
                          ") is outside the " + std::to_string(camera.width()) + "x" +
                          std::to_string(camera.height()) + " image");
-    const int samples = std::max(1, request.samplesPerPixel);
+    std::vector<Vec3> adaptiveColours;
+    PixelExplanation e;
+    if (request.adaptive) adaptiveColours = replayAdaptive(scene, objects, request, e);
+    const int samples = request.adaptive ? static_cast<int>(adaptiveColours.size()) : std::max(1, request.samplesPerPixel);
     if (request.sample && (*request.sample < 0 || *request.sample >= samples))
         throw UsageError("--sample " + std::to_string(*request.sample) + " is not one of the " +
                          std::to_string(samples) + " samples (0.." + std::to_string(samples - 1) + ")");
-    PixelExplanation e;
     e.sceneFile = scene.sourceFiles.empty() ? std::string() : scene.sourceFiles.front();
     e.width = camera.width();
     e.height = camera.height();
@@ -164,6 +215,7 @@ PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const
     e.rowFromTop = camera.height() - 1 - request.y;
     e.samplesPerPixel = samples;
     e.seed = request.seed;
+    e.adaptive = request.adaptive;
     e.cameraCenter = camera.center();
     e.cameraW = camera.w();
     e.cameraH = camera.h();
@@ -176,11 +228,15 @@ PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const
     FaceLines faceLines;
     ObjectWalk walk(scene.provenance, faceLines);
     const PixelSampler sampler(samples, request.seed);
+    const NestedSampler nested(request.seed);
     Vec3 mean;
     for (int s = 0; s < samples; ++s) {
         SampleReport report;
         report.index = s;
-        sampler.position(request.x, request.y, s, report.x, report.y);
+        if (request.adaptive)
+            nested.position(nested.pixel(request.x, request.y), s, report.x, report.y);
+        else
+            sampler.position(request.x, request.y, s, report.x, report.y);
         report.ray = camera.generateRay(report.x, report.y);
         Hit hit;
         report.color = traceRay(scene, objects, report.ray, hit);

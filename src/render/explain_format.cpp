@@ -80,6 +80,30 @@ void hitText(std::ostream& out, const PixelExplanation& e, const SampleReport& s
 
 }  // namespace
 
+namespace {
+
+// Why the pixel took its samples: the rounds of --adaptive.
+void adaptiveText(std::ostringstream& out, const PixelExplanation& e) {
+    const AdaptiveSampling& a = *e.adaptive;
+    out << "adaptive: --min-spp " << a.minSamples << " --max-spp " << a.maxSamples << " --threshold "
+        << num(a.threshold) << "\n  the neighbours' first samples differ from its own by up to "
+        << num(e.neighbourContrast) << " levels\n";
+    for (const AdaptiveRound& r : e.rounds) {
+        out << "  after " << r.samples << " samples: error " << num(r.error) << " levels";
+        if (r.more && r.error > a.threshold)
+            out << " > " << num(a.threshold) << ": more\n";
+        else if (r.more)
+            out << "; contrast " << num(e.neighbourContrast) << " > " << num(a.threshold) << " x " << r.samples
+                << ": more (a feature its samples missed)\n";
+        else if (r.samples >= a.maxSamples)
+            out << ": --max-spp reached\n";
+        else
+            out << ": enough\n";
+    }
+}
+
+}  // namespace
+
 std::string explanationText(const PixelExplanation& e) {
     std::ostringstream out;
     out << "pixel (" << e.x << ", " << e.y << ") of " << e.width << "x" << e.height << " in " << e.sceneFile
@@ -89,6 +113,7 @@ std::string explanationText(const PixelExplanation& e) {
         << "  u " << vec(e.cameraU) << "\n  focal " << num(e.focal)
         << " pixels; direction = normalize(h (x - W/2)/focal + u (y - H/2)/focal + w)\n"
         << "samples: " << e.samplesPerPixel << " (seed " << e.seed << ")\n";
+    if (e.adaptive) adaptiveText(out, e);
     for (const SampleReport& s : e.samples) {
         out << "sample " << s.index << " at (" << num(s.x) << ", " << num(s.y) << ")\n"
             << "  ray: origin " << vec(s.ray.origin) << " direction " << vec(s.ray.direction) << "\n"
@@ -191,12 +216,30 @@ std::string jhit(const PixelExplanation& e, const SampleReport& s) {
 
 }  // namespace
 
+namespace {
+
+// "adaptive": {...}, for --adaptive; nothing otherwise.
+std::string jadaptive(const PixelExplanation& e) {
+    if (!e.adaptive) return "";
+    std::string out = "\"adaptive\": {\"min_spp\": " + std::to_string(e.adaptive->minSamples) +
+                      ", \"max_spp\": " + std::to_string(e.adaptive->maxSamples) +
+                      ", \"threshold\": " + jnum(e.adaptive->threshold) +
+                      ", \"neighbour_contrast\": " + jnum(e.neighbourContrast) + ", \"rounds\": [";
+    for (std::size_t k = 0; k < e.rounds.size(); ++k)
+        out += std::string(k ? ", " : "") + "{\"samples\": " + std::to_string(e.rounds[k].samples) +
+               ", \"error\": " + jnum(e.rounds[k].error) + ", \"more\": " + (e.rounds[k].more ? "true" : "false") +
+               "}";
+    return out + "]},\n ";
+}
+
+}  // namespace
+
 std::string explanationJson(const PixelExplanation& e) {
     std::string out = "{\"scene\": " + quoted(e.sceneFile) + ",\n \"pixel\": {\"x\": " + std::to_string(e.x) +
                       ", \"y\": " + std::to_string(e.y) + ", \"row_from_top\": " + std::to_string(e.rowFromTop) +
                       ", \"width\": " + std::to_string(e.width) + ", \"height\": " + std::to_string(e.height) +
                       "},\n \"samples_per_pixel\": " + std::to_string(e.samplesPerPixel) +
-                      ", \"seed\": " + std::to_string(e.seed) + ",\n \"camera\": {\"center\": " +
+                      ", \"seed\": " + std::to_string(e.seed) + ",\n " + jadaptive(e) + "\"camera\": {\"center\": " +
                       jvec(e.cameraCenter) + ", \"w\": " + jvec(e.cameraW) + ", \"h\": " + jvec(e.cameraH) +
                       ", \"u\": " + jvec(e.cameraU) + ", \"focal\": " + jnum(e.focal) + "},\n \"samples\": [";
     for (std::size_t k = 0; k < e.samples.size(); ++k) {

@@ -162,6 +162,29 @@ def case_uniform_unchanged(run):
         assert same_file(a, b)
 
 
+def case_explain_agrees(run):
+    # explain --adaptive makes the render's decisions again: the same count
+    # and the same bytes as the image, for pixels of every kind
+    import json
+    for scene, pixels in ((THIN, ((0, 0), (20, 14), (31, 31), (63, 63), (17, 41), (40, 22))),
+                          (os.path.join(TESTCASES, "scene06_bunny_1k.txt"), ((100, 100), (60, 150), (199, 0)))):
+        out, samples = run.path("explain.bmp"), run.path("explain.samples.bmp")
+        run("--adaptive", "--threshold", "1", "--samples-map", samples, scene, out)
+        w, h, image = read_bmp(out)
+        _, _, m = read_bmp(samples)
+        rounds = 0
+        for x, y in pixels:
+            r = subprocess.run([run.raycast, "explain", "--adaptive", "--threshold", "1", "--json", scene, str(x), str(y)],
+                               capture_output=True, text=True, check=True)
+            e = json.loads(r.stdout)
+            count = 4 + round(m[y][3 * x] * 60 / 255)
+            assert e["samples_per_pixel"] == count == e["adaptive"]["rounds"][-1]["samples"], (scene, x, y, count)
+            assert e["bytes"] == list(image[y][3 * x:3 * x + 3])[::-1], (scene, x, y, e["bytes"])
+            assert len(e["samples"]) == count
+            rounds += len(e["adaptive"]["rounds"])
+        assert rounds > len(pixels), "no pixel of the list was refined"
+
+
 def case_refused(run):
     out = run.path("refused.bmp")
     for args, words in ((["--adaptive", "--spp", "8"], "--min-spp"),
@@ -179,6 +202,8 @@ def case_refused(run):
         assert words in err, f"{args}: '{words}' not in: {err}"
         assert "error" in err, err
         assert not os.path.exists(out), f"{args}: an output was written"
+    r = subprocess.run([run.raycast, "explain", "--max-spp", "8", FLAT, "1", "1"], capture_output=True, text=True)
+    assert r.returncode == 2 and "add --adaptive" in r.stderr, r.stderr
 
 
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}

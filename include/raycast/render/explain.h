@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "raycast/core/mat4.h"
+#include "raycast/render/renderer.h"
 #include "raycast/scene/material.h"
 #include "raycast/core/ray.h"
 #include "raycast/scene/scene.h"
@@ -21,6 +22,15 @@ struct ExplainRequest {
     int samplesPerPixel = 1;
     std::uint64_t seed = 0;
     std::optional<int> sample;
+    std::optional<AdaptiveSampling> adaptive;  // instead of samplesPerPixel
+};
+
+// --adaptive: one decision on a pixel, after `samples` samples: the error
+// they leave (PixelEstimate::errorLevels) and whether it takes more.
+struct AdaptiveRound {
+    int samples = 0;
+    Real error = 0;
+    bool more = false;
 };
 
 // One step of an object's path from the scene's root Group: a Group, a
@@ -73,8 +83,11 @@ struct PixelExplanation {
     std::string sceneFile;
     int width = 0, height = 0;
     int x = 0, y = 0, rowFromTop = 0;
-    int samplesPerPixel = 1;
+    int samplesPerPixel = 1;  // with --adaptive, the samples the pixel took
     std::uint64_t seed = 0;
+    std::optional<AdaptiveSampling> adaptive;
+    Real neighbourContrast = 0;  // --adaptive: the largest, over its neighbours' first samples
+    std::vector<AdaptiveRound> rounds;
     Vec3 cameraCenter, cameraW, cameraH, cameraU;
     Real focal = 0;
     std::vector<SampleReport> samples;  // all, or the one asked for
@@ -87,9 +100,9 @@ struct PixelExplanation {
 };
 
 // Everything the render computes for one pixel. The samples, rays, nearest
-// hits and colours come from the render's own functions (PixelSampler,
-// generateRay, traceRay over `objects`, runningMean, quantize), so the bytes
-// are the image's; the per-object list is a brute-force walk of the scene.
+// hits and colours come from the render's own functions (PixelSampler or
+// NestedSampler, generateRay, traceRay over `objects`, runningMean, the
+// adaptive decisions, quantize), so the bytes and the count are the image's; the per-object list is a brute-force walk of the scene.
 // Throws UsageError for a pixel or sample outside the image.
 PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const ExplainRequest& request);
 
