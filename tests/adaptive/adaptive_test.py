@@ -55,6 +55,9 @@ def case_threads_tiles_crops(run):
             other = run.path(f"{name}.t{t}.bmp")
             run("--adaptive", "--threads", str(t), scene, other)
             assert same_file(full, other), f"{name}: --threads {t} differs from --threads 1"
+        brute = run.path(f"{name}.none.bmp")
+        run("--adaptive", "--accel", "none", scene, brute)
+        assert same_file(full, brute), f"{name}: --accel none differs from the BVH"
         for n in (3, 5):
             tiles = [run.path(f"{name}.{k}of{n}.tile") for k in range(n)]
             for k, tile in enumerate(tiles):
