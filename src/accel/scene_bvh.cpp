@@ -131,7 +131,7 @@ void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, Pair
             best[p][k].t = searchBound(best[p][k], bestOrder[p][k], instance.fileOrder);
         }
     const PairLanes found = instance.chain.empty() ? instance.object->intersectPacket(pair, lanes, best)
-                                                   : instance.object->intersectPacket(inObjectSpace(instance, pair, lanes), lanes, best);
+                                                   : instance.object->intersectPacket(inObjectSpace(instance, pair), lanes, best);
     for (int p = 0; p < 2; ++p) {
         for (LaneMask rest = raised[p] & lanes[p] & ~found[p]; rest != 0; rest &= rest - 1)
             best[p][std::countr_zero(rest)].t = before[p][std::countr_zero(rest)];
@@ -144,14 +144,13 @@ void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, Pair
     }
 }
 
-PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& pair, PairLanes lanes) {
+PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& pair) {
     PacketPair local;
-    for (int p = 0; p < 2; ++p)
-        for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-            const int k = std::countr_zero(rest);
-            local.packets[p].rays[k] = pair.packets[p].rays[k];
-            for (const Transform* t : instance.chain) local.packets[p].rays[k] = t->toObject(local.packets[p].rays[k]);
-        }
+    for (int p = 0; p < 2; ++p) {
+        PacketComponents rays(pair.packets[p]);
+        for (const Transform* t : instance.chain) t->toObject(rays);
+        rays.storeTo(local.packets[p]);
+    }
     return local;
 }
 

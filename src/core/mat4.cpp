@@ -111,18 +111,6 @@ Mat4 Mat4::transposed() const {
     return r;
 }
 
-Vec3 Mat4::transformPoint(const Vec3& p) const {
-    return {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3],
-            m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
-            m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
-}
-
-Vec3 Mat4::transformDirection(const Vec3& d) const {
-    return {m[0][0] * d.x + m[0][1] * d.y + m[0][2] * d.z,
-            m[1][0] * d.x + m[1][1] * d.y + m[1][2] * d.z,
-            m[2][0] * d.x + m[2][1] * d.y + m[2][2] * d.z};
-}
-
 Mat4 operator*(const Mat4& a, const Mat4& b) {
     Mat4 r;
     for (int i = 0; i < 4; ++i)

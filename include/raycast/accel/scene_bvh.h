@@ -52,8 +52,9 @@ private:
     using PairOrders = int[2][kPacketSize];
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
-    // The rays of `lanes` under the instance's Transforms, in its object's space.
-    static PacketPair inObjectSpace(const Instance& instance, const PacketPair& pair, PairLanes lanes);
+    // The rays under the instance's Transforms, in its object's space (all
+    // lanes: those not in use hold rays too, and cost nothing more).
+    static PacketPair inObjectSpace(const Instance& instance, const PacketPair& pair);
 
     std::vector<std::unique_ptr<MeshBvh>> meshes_;  // one per distinct geometry
     std::vector<std::unique_ptr<MeshInstance>> meshInstances_;

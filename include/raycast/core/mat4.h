@@ -28,11 +28,31 @@ struct Mat4 {
     Mat4 transposed() const;
     bool isAffine() const { return m[3][0] == 0 && m[3][1] == 0 && m[3][2] == 0 && m[3][3] == 1; }
 
-    Vec3 transformPoint(const Vec3& p) const;
-    Vec3 transformDirection(const Vec3& d) const;
+    // M (p, 1) and M (d, 0) of three components: Reals, or lanes of Reals (a
+    // ray per lane), with the same operations in the same order, so that each
+    // lane gets the bits one Real would (the build allows no contraction into
+    // fused multiply-adds).
+    template <typename T>
+    std::array<T, 3> transformPoint(const std::array<T, 3>& p) const {
+        return {row(0, p) + m[0][3], row(1, p) + m[1][3], row(2, p) + m[2][3]};
+    }
+    template <typename T>
+    std::array<T, 3> transformDirection(const std::array<T, 3>& d) const {
+        return {row(0, d), row(1, d), row(2, d)};
+    }
+    Vec3 transformPoint(const Vec3& p) const { return vec3Of(transformPoint<Real>({p.x, p.y, p.z})); }
+    Vec3 transformDirection(const Vec3& d) const { return vec3Of(transformDirection<Real>({d.x, d.y, d.z})); }
 
     friend Mat4 operator*(const Mat4& a, const Mat4& b);
     friend bool operator==(const Mat4& a, const Mat4& b) { return a.m == b.m; }
+
+private:
+    // Row i of the upper left 3x3 block times v, summed left to right.
+    template <typename T>
+    T row(int i, const std::array<T, 3>& v) const {
+        return m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
+    }
+    static Vec3 vec3Of(const std::array<Real, 3>& v) { return {v[0], v[1], v[2]}; }
 };
 
 }  // namespace raycast

@@ -22,6 +22,28 @@ struct RayPacket {
     Ray rays[kPacketSize];
 };
 
+// A packet's rays component by component, kRealLanes rays to a group: the
+// form in which lane-wise arithmetic reads them (every lane, in use or not).
+struct PacketComponents {
+    static constexpr int kGroups = kPacketSize / kRealLanes;
+    std::array<RealLanes, 3> origin[kGroups] = {}, direction[kGroups] = {};
+
+    explicit PacketComponents(const RayPacket& packet) {
+        for (int k = 0; k < kPacketSize; ++k)
+            for (int a = 0; a < 3; ++a) {
+                origin[k / kRealLanes][a][k % kRealLanes] = packet.rays[k].origin[a];
+                direction[k / kRealLanes][a][k % kRealLanes] = packet.rays[k].direction[a];
+            }
+    }
+    void storeTo(RayPacket& packet) const {
+        for (int k = 0; k < kPacketSize; ++k) {
+            const int g = k / kRealLanes, l = k % kRealLanes;
+            packet.rays[k] = {{origin[g][0][l], origin[g][1][l], origin[g][2][l]},
+                              {direction[g][0][l], direction[g][1][l], direction[g][2][l]}};
+        }
+    }
+};
+
 // The packet the renderer traces: two rectangles side by side, each of
 // kPacketSize rays, with a LaneMask each (PairLanes) for the rays in use.
 // How an object walks them (two walks in turn, or one) is its own affair.

@@ -26,6 +26,13 @@ public:
     Ray toObject(const Ray& ray) const {
         return {worldToObject_.transformPoint(ray.origin), worldToObject_.transformDirection(ray.direction)};
     }
+    // toObject() for every ray of a packet at once, lane by lane.
+    void toObject(PacketComponents& rays) const {
+        for (int g = 0; g < PacketComponents::kGroups; ++g) {
+            rays.origin[g] = worldToObject_.transformPoint(rays.origin[g]);
+            rays.direction[g] = worldToObject_.transformDirection(rays.direction[g]);
+        }
+    }
     Vec3 normalToWorld(const Vec3& normal) const { return normalize(normalToWorld_.transformDirection(normal)); }
 
     const Mat4& objectToWorld() const { return objectToWorld_; }
