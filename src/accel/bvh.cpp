@@ -436,6 +436,28 @@ BvhNode singleLeafRoot(const BinaryNode& leaf) {
     return root;
 }
 
+// The boxes of a one-leaf tree's slots (prims in slot order), each slot a
+// child of its own, four to a node.
+std::vector<BvhNode> slotBoxesOf(std::span<const PrimRef> prims) {
+    std::vector<BvhNode> nodes((prims.size() + BvhNode::kWidth - 1) / BvhNode::kWidth);
+    for (BvhNode& node : nodes)
+        for (int a = 0; a < 3; ++a) {
+            node.bounds[0][a] = Float4{} + INFINITY;
+            node.bounds[1][a] = Float4{} - INFINITY;
+        }
+    for (std::size_t slot = 0; slot < prims.size(); ++slot) {
+        BvhNode& node = nodes[slot / BvhNode::kWidth];
+        const std::size_t c = slot % BvhNode::kWidth;
+        for (int a = 0; a < 3; ++a) {
+            node.bounds[0][a][c] = prims[slot].lo[a];
+            node.bounds[1][a][c] = prims[slot].hi[a];
+        }
+        node.child[c] = static_cast<std::uint32_t>(slot);
+        node.count[c] = 1;
+    }
+    return nodes;
+}
+
 }  // namespace
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
@@ -459,6 +481,7 @@ Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf,
     if (binary[0].count > 0) {
         nodes_.push_back(singleLeafRoot(binary[0]));
         oneLeaf_ = true;
+        slotBoxes_ = slotBoxesOf(prims);
         return;
     }
     nodes_.reserve(binary.size() / 3 + 1);

@@ -126,6 +126,17 @@ struct BoxTest {
         if constexpr (General) entry = outOfRange ? Float{} : entry;
     }
 
+    // The lanes that enter child c of `node` at a distance within `bound`
+    // (per lane; -1 outside the walk), whichever form the test takes.
+    LaneMask lanesEntering(const BvhNode& node, int c, const Float& bound) const {
+        Float entry;
+        if (general)
+            enter<false, true>(node, c, bound, entry);
+        else
+            enter<false, false>(node, c, bound, entry);
+        return laneBitsOf(entry <= bound) & lanes;
+    }
+
 private:
     // The slab set-up of every lane, a group of Reals at a time; as bits, the
     // lanes that need the general path and those out of range.
@@ -308,12 +319,46 @@ void Bvh::traverse(const RayAt& rayAt, LaneMask lanes, const TMaxAt& tMaxAt, Lea
     walkAlone<N>(test, tMaxAt, leaf, prefetchLeaf);
 }
 
+template <int N, typename RayAt, typename TMaxAt, typename Leaf>
+void Bvh::visitSlots(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB, LaneMask lanesB,
+                     const TMaxAt& tMaxB, Leaf& leaf) const {
+    using Float = typename WalkLanes<N>::Float;
+    // An empty packet borrows the other's rays for its test (lanes 0 meet nothing).
+    const BoxTest<N> testA(lanesA ? raysA : raysB, lanesA, reachTest()), testB(lanesB ? raysB : raysA, lanesB, reachTest());
+    // The bounds as the walk's: found hits only lower them, so they hold for every slot.
+    const auto boundsOf = [](LaneMask lanes, const TMaxAt& tMaxAt) {
+        Float bound = Float{} - 1;
+        for (; lanes != 0; lanes &= lanes - 1) bound[std::countr_zero(lanes)] = boxSearchBound(tMaxAt(std::countr_zero(lanes)));
+        return bound;
+    };
+    const Float boundA = boundsOf(lanesA, tMaxA), boundB = boundsOf(lanesB, tMaxB);
+    // Neighbouring slots met by the same lanes go to `leaf` as one run.
+    std::uint32_t first = 0, count = 0;
+    LaneMask inA = 0, inB = 0;
+    for (const BvhNode& node : slotBoxes_)
+        for (int c = 0; c < BvhNode::kWidth && node.count[c] != 0; ++c) {
+            const LaneMask a = testA.lanesEntering(node, c, boundA), b = testB.lanesEntering(node, c, boundB);
+            if (count > 0 && (a != inA || b != inB)) {
+                if ((inA | inB) != 0) leaf(first, count, inA, inB);
+                count = 0;
+            }
+            if (count == 0) first = node.child[c], inA = a, inB = b;
+            ++count;
+        }
+    if (count > 0 && (inA | inB) != 0) leaf(first, count, inA, inB);
+}
+
 template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
 void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
                        LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const {
-    if (nodes_.empty()) return;
+    if (nodes_.empty() || (lanesA | lanesB) == 0) return;
+    // A lone primitive's own test culls as well as its box would.
+    if (oneLeaf_ && nodes_[0].count[0] == 1) {
+        leaf(nodes_[0].child[0], 1, lanesA, lanesB);
+        return;
+    }
     if (oneLeaf_) {
-        leaf(nodes_[0].child[0], nodes_[0].count[0], lanesA, lanesB);
+        visitSlots<N>(raysA, lanesA, tMaxA, raysB, lanesB, tMaxB, leaf);
         return;
     }
     auto leafA = [&](std::uint32_t first, std::uint32_t count, LaneMask active) { leaf(first, count, active, 0u); };

@@ -108,12 +108,21 @@ public:
     // its own long chains of dependent operations. `leaf(firstSlot, count,
     // lanesA, lanesB)` hears of each leaf with the lanes of each packet that
     // meet it, as traverse() would for each packet (one of the two is empty,
-    // except in a tree of one leaf, which both visit at once).
+    // except in a tree of one leaf, which both visit at once: see
+    // visitSlots).
     template <int N, typename RayAt, typename TMaxAt, typename Leaf, typename Prefetch>
     void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
                       LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
 
 private:
+    // A tree of one leaf of several slots, walked by a pair: its slots, runs
+    // of them at a time, each with the lanes of both packets that meet the
+    // slots' own boxes. Rays skip the primitives they cannot hit, while
+    // those that may be hit (a mesh, say) still hear of both packets at
+    // once, so that their own walks go on in turns.
+    template <int N, typename RayAt, typename TMaxAt, typename Leaf>
+    void visitSlots(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
+                    LaneMask lanesB, const TMaxAt& tMaxB, Leaf& leaf) const;
     // The walk of one packet, in whichever form its box test needs.
     template <int N, typename Test, typename TMaxAt, typename Leaf, typename Prefetch>
     void walkAlone(const Test& test, const TMaxAt& tMaxAt, Leaf& leaf, Prefetch& prefetchLeaf) const;
@@ -136,9 +145,12 @@ private:
     // box counts as met and only the exact tests decide.
     bool exceedsFloat_ = false;
     double reach_ = 0;  // the largest |coordinate| of any box
-    // The tree is one leaf (a few primitives): the walks visit it with every
-    // lane, without a box test, as the primitives' own tests cull.
+    // The tree is one leaf (a few primitives): a packet alone visits it with
+    // every lane, without a box test, as the primitives' own tests cull.
     bool oneLeaf_ = false;
+    // For one leaf: its slots' boxes, four to a node (slot 4 n + c is child c
+    // of node n, a leaf of one), for visitSlots.
+    std::vector<BvhNode> slotBoxes_;
 };
 
 }  // namespace raycast
