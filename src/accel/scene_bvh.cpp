@@ -120,9 +120,7 @@ void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, Pair
     // The best hits are the object's bounds, in place: an object replaces a
     // hit whole where it finds one. Where a later instance holds the best
     // hit, the bound is raised (searchBound) and, unless replaced, restored.
-    PairLanes raised{};
-    for (int p = 0; p < 2; ++p)
-        for (int k = 0; k < kPacketSize; ++k) raised[p] |= LaneMask{bestOrder[p][k] > instance.fileOrder} << k;
+    const PairLanes raised{laneBitsOf(bestOrder[0] > instance.fileOrder), laneBitsOf(bestOrder[1] > instance.fileOrder)};
     Real before[2][kPacketSize];
     for (int p = 0; p < 2; ++p)
         for (LaneMask rest = raised[p] & lanes[p]; rest != 0; rest &= rest - 1) {
@@ -166,8 +164,7 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 }
 
 PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
-    PairOrders bestOrder;
-    for (auto& orders : bestOrder) std::fill(std::begin(orders), std::end(orders), -1);
+    PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
     for (const Instance& plane : planes_) testPacket(plane, pair, lanes, hits, bestOrder);
     // The two packets walk the top tree in turn; each instance is handed the
     // lanes of both that meet it (both at once in a tree of one leaf, so that
@@ -181,11 +178,7 @@ PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pac
                 testPacket(instances_[slot], pair, {inA, inB}, hits, bestOrder);
         },
         [](std::uint32_t, std::uint32_t) {});
-    PairLanes found{};
-    for (int p = 0; p < 2; ++p)
-        for (int k = 0; k < kPacketSize; ++k)
-            if (bestOrder[p][k] >= 0) found[p] |= 1u << k;
-    return {found[0] & lanes[0], found[1] & lanes[1]};
+    return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
 }
 
 }  // namespace raycast

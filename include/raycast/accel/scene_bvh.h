@@ -46,10 +46,12 @@ private:
     class Flattener;
 
     static Bounds3 worldBounds(const Instance& instance);
+    // Per lane, the file order of the instance that holds the best hit (-1: none).
+    using PacketOrders = Lanes<std::int32_t, kPacketSize>;
+    using PairOrders = PacketOrders[2];
     // Tries one instance against the best hits so far of the rays of `lanes`
     // (with their file orders), through the object's packet test, in the
     // object's space.
-    using PairOrders = int[2][kPacketSize];
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
     // The rays under the instance's Transforms, in its object's space (all

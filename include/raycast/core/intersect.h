@@ -2,6 +2,7 @@
 // The robust ray/primitive numerics, in one place. Each routine reports the
 // nearest parameter t with 0 < t < tMax, or false. Rays need not be unit length.
 
+#include <array>
 #include <cmath>
 #include <algorithm>
 #include <utility>
@@ -33,6 +34,17 @@ inline bool intersectSphere(const Ray& ray, const Vec3& center, Real radius, Rea
     if (!(nearest > 0 && nearest < tMax)) return false;
     t = nearest;
     return true;
+}
+
+// Plane dot(normal, x) = offset, for one ray (R = Real, components as
+// arrays) or lanes of rays (R = RealLanes): t = (offset - n.o) / n.d, met
+// where the ray is not parallel (n.d != 0) and 0 < t < tMax.
+template <typename R>
+auto intersectPlane(const std::array<R, 3>& origin, const std::array<R, 3>& direction, const Vec3& normal,
+                    Real offset, R tMax, R& t) {
+    const R denominator = normal.x * direction[0] + normal.y * direction[1] + normal.z * direction[2];
+    t = (offset - (normal.x * origin[0] + normal.y * origin[1] + normal.z * origin[2])) / denominator;
+    return (denominator != 0) & (t > 0) & (t < tMax);
 }
 
 // Watertight ray/triangle test of Woop, Benthin and Wald, "Watertight

@@ -10,6 +10,8 @@ public:
     Plane(const Vec3& normal, Real offset, int material)
         : normal_(normal), unitNormal_(normalize(normal)), offset_(offset), material_(material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
+    // The same test, a register of rays at a time.
+    PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     void handOver(PrimitiveSink& sink) const override { sink.unbounded(*this); }
     const char* kind() const override { return "Plane"; }
 
