@@ -323,8 +323,10 @@ template <int N, typename RayAt, typename TMaxAt, typename Leaf>
 void Bvh::visitSlots(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB, LaneMask lanesB,
                      const TMaxAt& tMaxB, Leaf& leaf) const {
     using Float = typename WalkLanes<N>::Float;
-    // An empty packet borrows the other's rays for its test (lanes 0 meet nothing).
-    const BoxTest<N> testA(lanesA ? raysA : raysB, lanesA, reachTest()), testB(lanesB ? raysB : raysA, lanesB, reachTest());
+    // An empty packet's test borrows the other's rays and lanes (a test needs
+    // some); its bounds, all -1, let none of them in.
+    const BoxTest<N> testA(lanesA ? raysA : raysB, lanesA ? lanesA : lanesB, reachTest()),
+        testB(lanesB ? raysB : raysA, lanesB ? lanesB : lanesA, reachTest());
     // The bounds as the walk's: found hits only lower them, so they hold for every slot.
     const auto boundsOf = [](LaneMask lanes, const TMaxAt& tMaxAt) {
         Float bound = Float{} - 1;
