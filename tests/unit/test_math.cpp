@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include "raycast/core/bounds.h"
+#include "raycast/core/hash.h"
 #include "raycast/core/mat4.h"
 #include "raycast/core/robust.h"
 #include "raycast/core/vec3.h"
@@ -221,6 +223,39 @@ TEST(mat4_singular_matrix_has_no_inverse) {
 // floatBelow/floatAbove (branch-free) against the definition by std::nextafter:
 // the float nearest x, stepped past x if rounding went the wrong way, then one
 // float further out.
+// A transformed box holds the exact images of its corners (computed in long
+// double, 64-bit mantissa), not only their rounded ones: boxes cull rays, and
+// the rays reach the object through arithmetic rounded the other way.
+TEST(transformed_box_holds_the_exact_images_of_its_corners) {
+    std::uint64_t state = 7;
+    const auto next = [&state](double scale) {
+        state = splitMix64(state + 0x9e3779b97f4a7c15ULL);
+        return scale * (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5);
+    };
+    int outside = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        const Mat4 m = Mat4::translation({Real(next(1e4)), Real(next(1e4)), Real(next(1e4))}) *
+                       Mat4::rotation({Real(next(1)), Real(next(1)), Real(0.3)}, Real(next(7))) *
+                       Mat4::scaling({Real(next(10) + 6), Real(next(10) + 6), Real(next(10) + 6)});
+        Bounds3 box;
+        box.extend(Vec3{Real(next(100)), Real(next(100)), Real(next(100))});
+        box.extend(Vec3{Real(next(100)), Real(next(100)), Real(next(100))});
+        const Bounds3 out = box.transformed(m);
+        for (int corner = 0; corner < 8; ++corner) {
+            const Real p[3] = {corner & 1 ? box.hi.x : box.lo.x, corner & 2 ? box.hi.y : box.lo.y,
+                               corner & 4 ? box.hi.z : box.lo.z};
+            const Real lo[3] = {out.lo.x, out.lo.y, out.lo.z}, hi[3] = {out.hi.x, out.hi.y, out.hi.z};
+            for (int i = 0; i < 3; ++i) {
+                const long double exact = static_cast<long double>(m.m[i][0]) * p[0] +
+                                          static_cast<long double>(m.m[i][1]) * p[1] +
+                                          static_cast<long double>(m.m[i][2]) * p[2] + m.m[i][3];
+                outside += exact < lo[i] || exact > hi[i];
+            }
+        }
+    }
+    CHECK_EQ(outside, 0);
+}
+
 TEST(float_below_and_above_match_their_definition) {
     const auto below = [](Real x) {
         float f = static_cast<float>(x);
