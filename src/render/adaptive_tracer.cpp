@@ -18,16 +18,17 @@ Real clampedHalfWidth(Real mean, Real error) {
 Real PixelEstimate::errorLevels() const {
     if (count < 2) return 0;
     const Real n = count;
-    const Real scale = std::pow(n, Real(0.75));
+    const Real scale = std::sqrt(n * std::sqrt(n));  // n^(3/4)
     const auto error = [n, scale](Real squared) { return std::sqrt(squared / (n - 1)) / scale; };
     return std::max({clampedHalfWidth(mean.x, error(squares.x)),
                      clampedHalfWidth(mean.y, error(squares.y)),
                      clampedHalfWidth(mean.z, error(squares.z))});
 }
 
-Real contrastLevels(const Vec3& a, const Vec3& b) {
-    return Real(255) * std::max({std::abs(clamp01(a.x) - clamp01(b.x)), std::abs(clamp01(a.y) - clamp01(b.y)),
-                                 std::abs(clamp01(a.z) - clamp01(b.z))});
+Vec3 clampedColour(const Vec3& c) { return {clamp01(c.x), clamp01(c.y), clamp01(c.z)}; }
+
+Real contrastOfClamped(const Vec3& a, const Vec3& b) {
+    return Real(255) * std::max({std::abs(a.x - b.x), std::abs(a.y - b.y), std::abs(a.z - b.z)});
 }
 
 }  // namespace raycast

@@ -38,8 +38,10 @@ struct PixelEstimate {
 };
 
 // How far apart two first estimates are, in levels: the largest channel
-// difference after clamping to [0, 1].
-Real contrastLevels(const Vec3& a, const Vec3& b);
+// difference after clamping to [0, 1] (clampedColour), as quantization does.
+Vec3 clampedColour(const Vec3& c);
+Real contrastOfClamped(const Vec3& a, const Vec3& b);
+inline Real contrastLevels(const Vec3& a, const Vec3& b) { return contrastOfClamped(clampedColour(a), clampedColour(b)); }
 
 // Whether a pixel with estimate `e` takes more samples: its own error, or a
 // neighbour whose first samples differ by `contrast` levels. A feature that
@@ -104,39 +106,44 @@ private:
     // Renders one block; returns the rays it cast.
     std::uint64_t renderBlock(const PixelRect& b) const {
         const Patch patch = patchOf(b);
-        std::vector<PixelEstimate> estimates(std::size_t(patch.ring.width()) * patch.ring.height());
-        std::vector<Hit> firstHits(estimates.size());
-        std::uint64_t rays = firstSamples(patch, estimates, firstHits);
-        std::vector<Real> contrast(estimates.size());
-        std::vector<int> refining;
+        Scratch& w = scratch_;
+        const std::size_t size = std::size_t(patch.ring.width()) * patch.ring.height();
+        w.estimates.assign(size, PixelEstimate{});
+        w.firstHits.assign(size, Hit{});
+        std::uint64_t rays = firstSamples(patch, w.estimates, w.firstHits);
+        w.firstClamped.resize(size);
+        for (std::size_t k = 0; k < size; ++k) w.firstClamped[k] = clampedColour(w.estimates[k].mean);
+        w.contrast.assign(size, 0);
+        w.refining.clear();
         for (int j = patch.block.y0; j < patch.block.y1; ++j)
             for (int i = patch.block.x0; i < patch.block.x1; ++i) {
                 const int index = patch.index(i, j);
-                contrast[index] = neighbourContrast(patch, estimates, i, j);
-                if (refinesFurther(estimates[index], contrast[index], settings_)) refining.push_back(index);
+                w.contrast[index] = neighbourContrast(patch, w.firstClamped, i, j);
+                if (refinesFurther(w.estimates[index], w.contrast[index], settings_)) w.refining.push_back(index);
             }
-        while (!refining.empty()) {
-            rays += moreSamples(patch, refining, estimates);
-            std::erase_if(refining,
-                          [&](int index) { return !refinesFurther(estimates[index], contrast[index], settings_); });
+        while (!w.refining.empty()) {
+            rays += moreSamples(patch, w.refining, w.estimates);
+            std::erase_if(w.refining, [&](int index) {
+                return !refinesFurther(w.estimates[index], w.contrast[index], settings_);
+            });
         }
         for (int j = patch.block.y0; j < patch.block.y1; ++j)
             for (int i = patch.block.x0; i < patch.block.x1; ++i) {
                 const int index = patch.index(i, j);
-                store_(i - grid_.rect().x0, j - grid_.rect().y0, estimates[index].mean, firstHits[index],
-                       estimates[index].count);
+                store_(i - grid_.rect().x0, j - grid_.rect().y0, w.estimates[index].mean, w.firstHits[index],
+                       w.estimates[index].count);
             }
         return rays;
     }
 
     // The first samples' largest difference from a neighbour's (read before
     // any pixel is refined: every block sees the same first samples).
-    Real neighbourContrast(const Patch& patch, const std::vector<PixelEstimate>& first, int i, int j) const {
+    Real neighbourContrast(const Patch& patch, const std::vector<Vec3>& firstClamped, int i, int j) const {
         Real contrast = 0;
-        const Vec3& own = first[patch.index(i, j)].mean;
+        const Vec3& own = firstClamped[patch.index(i, j)];
         for (int y = std::max(j - 1, patch.ring.y0); y < std::min(j + 2, patch.ring.y1); ++y)
             for (int x = std::max(i - 1, patch.ring.x0); x < std::min(i + 2, patch.ring.x1); ++x)
-                contrast = std::max(contrast, contrastLevels(own, first[patch.index(x, y)].mean));
+                contrast = std::max(contrast, contrastOfClamped(own, firstClamped[patch.index(x, y)]));
         return contrast;
     }
 
@@ -180,11 +187,8 @@ private:
     // Returns the rays cast.
     std::uint64_t moreSamples(const Patch& patch, const std::vector<int>& refining,
                               std::vector<PixelEstimate>& estimates) const {
-        struct Job {
-            int index, sample;
-            NestedSampler::Pixel pixel;
-        };
-        std::vector<Job> jobs;
+        std::vector<Job>& jobs = scratch_.jobs;
+        jobs.clear();
         for (const int index : refining) {
             const int i = patch.ring.x0 + index % patch.ring.width(), j = patch.ring.y0 + index / patch.ring.width();
             const NestedSampler::Pixel pixel = sampler_.pixel(i, j);
@@ -227,12 +231,29 @@ private:
             }
     }
 
+    // A sample to cast in a round: of pixel `pixel`, at estimates[index].
+    struct Job {
+        int index, sample;
+        NestedSampler::Pixel pixel;
+    };
+    // A block's buffers, kept from block to block, so that none is allocated
+    // (and its pages faulted in) again: each thread holds its own tracer.
+    struct Scratch {
+        std::vector<PixelEstimate> estimates;
+        std::vector<Hit> firstHits;
+        std::vector<Vec3> firstClamped;
+        std::vector<Real> contrast;
+        std::vector<int> refining;
+        std::vector<Job> jobs;
+    };
+
     const Scene& scene_;
     PairShader shader_;
     Store& store_;
     RenderCounters& counters_;
     BlockGrid grid_;
     AdaptiveSampling settings_;
+    mutable Scratch scratch_;
     NestedSampler sampler_;
 };
 

@@ -63,19 +63,32 @@ std::uint32_t sobolDimension1(std::uint32_t s) {
     return r;
 }
 
-std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
-    // On the mirrored bits, each step changes bit k by a function of bits
-    // 0..k only (adding, multiplying, xor with an even multiple): mirrored
-    // back, each digit of the fraction is permuted by a function of the
-    // digits above it, which is Owen's scrambling and keeps the strata.
-    x = mirrorBits(x);
+namespace {
+
+// The same point with its bits mirrored: the direction numbers mirrored.
+std::uint32_t sobolDimension1Mirrored(std::uint32_t s) {
+    std::uint32_t r = 0;
+    for (std::uint32_t v = 1u; s != 0; s >>= 1, v ^= v << 1)
+        if (s & 1u) r ^= v;
+    return r;
+}
+
+// Owen's scrambling on mirrored bits: each step changes bit k by a function
+// of bits 0..k only (adding, multiplying, xor with an even multiple), which,
+// mirrored back, permutes each digit of the fraction by a function of the
+// digits above it and so keeps the strata.
+std::uint32_t scrambleMirrored(std::uint32_t x, std::uint32_t seed) {
     x ^= x * 0x3d20adeaU;
     x += seed;
     x *= (seed >> 16) | 1u;
     x ^= x * 0x05526c56U;
     x ^= x * 0x53a22864U;
-    return mirrorBits(x);
+    return x;
 }
+
+}  // namespace
+
+std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) { return mirrorBits(scrambleMirrored(mirrorBits(x), seed)); }
 
 NestedSampler::Pixel NestedSampler::pixel(int i, int j) const {
     // Apart from PixelSampler's streams: a constant (sqrt(2)'s fraction) in the key.
@@ -85,9 +98,10 @@ NestedSampler::Pixel NestedSampler::pixel(int i, int j) const {
 }
 
 void NestedSampler::offset(const Pixel& pixel, int s, Real& dx, Real& dy) const {
+    // Mirrored, the first dimension (van der Corput's) is the index itself.
     const auto index = static_cast<std::uint32_t>(s);
-    const std::uint32_t x = owenScramble(sobolDimension0(index), pixel.scrambleX);
-    const std::uint32_t y = owenScramble(sobolDimension1(index), pixel.scrambleY);
+    const std::uint32_t x = mirrorBits(scrambleMirrored(index, pixel.scrambleX));
+    const std::uint32_t y = mirrorBits(scrambleMirrored(sobolDimension1Mirrored(index), pixel.scrambleY));
     dx = unit(std::uint64_t(x) << 32) - Real(0.5);
     dy = unit(std::uint64_t(y) << 32) - Real(0.5);
 }
