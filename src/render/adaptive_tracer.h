@@ -87,6 +87,12 @@ public:
     }
 
 private:
+    // A sample to cast in a round: of pixel `pixel`, at estimates[index].
+    struct Job {
+        int index, sample;
+        NestedSampler::Pixel pixel;
+    };
+
     // The block `b` (rendered-rect coordinates) and the ring of camera
     // pixels around it, in camera coordinates.
     struct Patch {
@@ -184,34 +190,50 @@ private:
     // The new samples of all of them go side by side into packets, pixel
     // after pixel, each pixel's in sample order, and are added in that
     // order: a pixel's mean is the same however its samples were grouped.
+    // They are queued a few thousand at a time, which the caches hold.
     // Returns the rays cast.
     std::uint64_t moreSamples(const Patch& patch, const std::vector<int>& refining,
                               std::vector<PixelEstimate>& estimates) const {
+        constexpr std::size_t kPair = 2 * kPacketSize, kBatch = 64 * kPair;
         std::vector<Job>& jobs = scratch_.jobs;
         jobs.clear();
+        std::uint64_t rays = 0;
         for (const int index : refining) {
             const int i = patch.ring.x0 + index % patch.ring.width(), j = patch.ring.y0 + index / patch.ring.width();
             const NestedSampler::Pixel pixel = sampler_.pixel(i, j);
             const int count = estimates[index].count, next = nextCount(count, settings_);
             for (int s = count; s < next; ++s) jobs.push_back({index, s, pixel});
+            rays += next - count;
+            if (jobs.size() >= kBatch) {
+                // Whole pairs now; the rest goes first into the next batch.
+                const std::size_t whole = jobs.size() / kPair * kPair;
+                castJobs(jobs, whole, estimates);
+                jobs.erase(jobs.begin(), jobs.begin() + static_cast<std::ptrdiff_t>(whole));
+            }
         }
-        constexpr int kPair = 2 * kPacketSize;
-        for (std::size_t j0 = 0; j0 < jobs.size(); j0 += kPair) {
+        castJobs(jobs, jobs.size(), estimates);
+        return rays;
+    }
+
+    // Casts jobs[0 .. count), a pair of packets at a time, and adds each
+    // colour to its pixel's estimate in job order.
+    void castJobs(const std::vector<Job>& jobs, std::size_t count, std::vector<PixelEstimate>& estimates) const {
+        constexpr std::size_t kPair = 2 * kPacketSize;
+        for (std::size_t j0 = 0; j0 < count; j0 += kPair) {
             PairLanes lanes{};
             PairPoints points;
             for (int p = 0; p < 2; ++p)
                 for (int k = 0; k < kPacketSize; ++k) {
                     const std::size_t job = j0 + p * kPacketSize + k;
                     // Lanes past the last job repeat it, traced and ignored.
-                    if (job < jobs.size()) lanes[p] |= 1u << k;
-                    const Job& from = jobs[std::min(job, jobs.size() - 1)];
+                    if (job < count) lanes[p] |= 1u << k;
+                    const Job& from = jobs[std::min(job, count - 1)];
                     sampler_.position(from.pixel, from.sample, points.x[p][k], points.y[p][k]);
                 }
             traceEach(points, lanes, [&](int p, int k, const Vec3& colour, const Hit&) {
                 estimates[jobs[j0 + p * kPacketSize + k].index].add(colour);
             });
         }
-        return jobs.size();
     }
 
     // Traces the points of the lanes in use, then calls each(p, k, colour,
@@ -231,11 +253,6 @@ private:
             }
     }
 
-    // A sample to cast in a round: of pixel `pixel`, at estimates[index].
-    struct Job {
-        int index, sample;
-        NestedSampler::Pixel pixel;
-    };
     // A block's buffers, kept from block to block, so that none is allocated
     // (and its pages faulted in) again: each thread holds its own tracer.
     struct Scratch {
