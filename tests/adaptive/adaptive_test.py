@@ -65,6 +65,12 @@ def case_threads_tiles_crops(run):
             merged = run.path(f"{name}.merged{n}.bmp")
             subprocess.run([run.raycast, "merge", merged, *tiles], check=True)
             assert same_file(full, merged), f"{name}: {n} tiles merged differ from the whole render"
+        # tiles of other adaptive settings are not one render
+        other = run.path(f"{name}.other.tile")
+        run("--adaptive", "--threshold", "1", "--tile", "2/3", scene, other)
+        r = subprocess.run([run.raycast, "merge", run.path("mixed.bmp"), run.path(f"{name}.0of3.tile"),
+                            run.path(f"{name}.1of3.tile"), other], capture_output=True, text=True)
+        assert r.returncode == 3 and "settings" in r.stderr, (r.returncode, r.stderr)
         w, h, rows = read_bmp(full)
         crop = run.path(f"{name}.crop.bmp")
         x0, y0, x1, y1 = 5, 7, w - 9, h - 3
