@@ -39,7 +39,6 @@ struct RenderRequest {
     int samplesPerPixel = 1;
     AdaptiveArgs adaptiveArgs;
     std::optional<AdaptiveSampling> adaptive;  // from adaptiveArgs
-    std::string samplesMapPath;
     std::uint64_t seed = 0;
     int width = 0, height = 0;  // --size; 0: the camera's
     std::string depthPath, normalsPath;
@@ -134,8 +133,7 @@ RenderRequest parseRequest(const Args& args) {
     RenderRequest r;
     const Args files = parseOptions(makeRenderCommand(r), args);
     r.adaptive = adaptiveSettings(r.adaptiveArgs);
-    r.samplesMapPath = r.adaptiveArgs.samplesMapPath;
-    if (r.tile && !r.samplesMapPath.empty())
+    if (r.tile && !r.adaptiveArgs.samplesMapPath.empty())
         throw UsageFailure{"--tile cannot be combined with --samples-map (render it whole, or with --crop)"};
     if (files.size() != 2) throw UsageFailure{files.size() < 2 ? "missing arguments" : "too many arguments"};
     if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
@@ -269,7 +267,7 @@ void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
     p.out = p.set.add(r.outPath, "OUT");
     if (!r.depthPath.empty()) p.depth = p.set.add(r.depthPath, "--depth");
     if (!r.normalsPath.empty()) p.normals = p.set.add(r.normalsPath, "--normals");
-    if (!r.samplesMapPath.empty()) p.samplesMap = p.set.add(r.samplesMapPath, "--samples-map");
+    if (!r.adaptiveArgs.samplesMapPath.empty()) p.samplesMap = p.set.add(r.adaptiveArgs.samplesMapPath, "--samples-map");
     p.set.refuseInput(r.scenePath, "the scene file");
 }
 
@@ -281,8 +279,8 @@ void chooseFormats(const RenderRequest& r, PlannedOutputs& p) {
     if (!r.depthPath.empty()) p.depthFormat = outputFormat(r.depthPath, std::nullopt, p.set.isStream(p.depth));
     if (!r.normalsPath.empty())
         p.normalsFormat = outputFormat(r.normalsPath, std::nullopt, p.set.isStream(p.normals));
-    if (!r.samplesMapPath.empty())
-        p.samplesMapFormat = outputFormat(r.samplesMapPath, std::nullopt, p.set.isStream(p.samplesMap));
+    if (!r.adaptiveArgs.samplesMapPath.empty())
+        p.samplesMapFormat = outputFormat(r.adaptiveArgs.samplesMapPath, std::nullopt, p.set.isStream(p.samplesMap));
 }
 
 void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& image, const PixelHits& hits,
@@ -300,7 +298,7 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
     }
     if (!r.normalsPath.empty())
         p.set.stage(p.normals, encodeImage(normalImage(hits, image.width, image.height), p.normalsFormat));
-    if (!r.samplesMapPath.empty())
+    if (!r.adaptiveArgs.samplesMapPath.empty())
         p.set.stage(p.samplesMap, encodeImage(samplesImage(samples, image.width, image.height,
                                                            r.adaptive->minSamples, r.adaptive->maxSamples),
                                               p.samplesMapFormat));
@@ -373,7 +371,7 @@ int runRender(const Args& args) {
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
     // The counts cost 4 bytes a pixel: kept only when asked for.
     PixelSamples samples;
-    const bool wantSamples = r.stats || !r.samplesMapPath.empty();
+    const bool wantSamples = r.stats || !r.adaptiveArgs.samplesMapPath.empty();
     const RgbImage image =
         renderBytes(scene, objects, options, wantHits ? &hits : nullptr, wantSamples ? &samples : nullptr);
     // Once, for the depth image and --stats alike.

@@ -168,16 +168,19 @@ std::vector<Vec3> replayAdaptive(const Scene& scene, const Object3D& objects, co
                                  PixelExplanation& e) {
     const AdaptiveSampling& settings = *request.adaptive;
     const NestedSampler sampler(request.seed);
-    const auto firstMean = [&](int i, int j) {
-        PixelEstimate first;
-        for (const Vec3& c : nestedColours(scene, objects, sampler, i, j, 0, settings.minSamples)) first.add(c);
-        return first.mean;
+    const auto firstMean = [](const std::vector<Vec3>& first) {
+        PixelEstimate estimate;
+        for (const Vec3& c : first) estimate.add(c);
+        return estimate.mean;
     };
-    const Vec3 own = firstMean(request.x, request.y);
+    std::vector<Vec3> colours = nestedColours(scene, objects, sampler, request.x, request.y, 0, settings.minSamples);
+    const Vec3 own = firstMean(colours);
     for (int j = std::max(request.y - 1, 0); j <= std::min(request.y + 1, scene.camera.height() - 1); ++j)
         for (int i = std::max(request.x - 1, 0); i <= std::min(request.x + 1, scene.camera.width() - 1); ++i)
-            e.neighbourContrast = std::max(e.neighbourContrast, contrastLevels(own, firstMean(i, j)));
-    std::vector<Vec3> colours = nestedColours(scene, objects, sampler, request.x, request.y, 0, settings.minSamples);
+            if (i != request.x || j != request.y)
+                e.neighbourContrast = std::max(
+                    e.neighbourContrast,
+                    contrastLevels(own, firstMean(nestedColours(scene, objects, sampler, i, j, 0, settings.minSamples))));
     PixelEstimate estimate;
     for (const Vec3& c : colours) estimate.add(c);
     for (;;) {

@@ -59,8 +59,7 @@ class BlockTracer {
 public:
     BlockTracer(const Scene& scene, const Object3D& objects, const RenderOptions& options, Store& store,
                 RenderCounters& counters)
-        : scene_(scene),
-          shader_(scene, objects),
+        : shader_(scene, objects),
           store_(store),
           counters_(counters),
           grid_(renderedRect(scene, options), kBlockSize),
@@ -141,7 +140,6 @@ private:
         }
     }
 
-    const Scene& scene_;
     PairShader shader_;
     Store& store_;
     RenderCounters& counters_;
