@@ -28,8 +28,6 @@ struct WalkLanes {
 // Bit l of a flag: a bool for one Real, a mask's lane bits for lanes.
 inline LaneMask flagBits(bool flag) { return flag ? 1u : 0u; }
 inline LaneMask flagBits(MaskLanes flag) { return laneBitsOf(flag); }
-inline double laneOf(Real x, int) { return double(x); }
-inline double laneOf(const RealLanes& x, int l) { return double(x[l]); }
 
 // The rays of a walk prepared for slab tests in float (after pbrt-v4's robust
 // ray/box test, section 6.8.2), a ray per lane, against one child box at a
@@ -171,8 +169,7 @@ private:
                 largestInverse = larger(largestInverse, inverse);
                 largestOrigin = larger(largestOrigin, at);
             }
-            for (int l = 0; l < kPerGroup; ++l)
-                if (beyondReach(laneOf(largestOrigin, l), laneOf(largestInverse, l))) outBits |= 1u << (g * kPerGroup + l);
+            outBits |= flagBits(beyondReach(largestOrigin, largestInverse)) << (g * kPerGroup);
             outBits |= flagBits(out) << (g * kPerGroup);
             generalBits |= (flagBits(flat) << (g * kPerGroup)) | outBits;
         }

@@ -68,6 +68,44 @@ TEST(shade_pow_zero_zero_is_one) {
     CHECK_VEC_NEAR(m.shade({0, 0, 1}, {0, 0, 1}, {0, 0, -1}, {1, 1, 1}), Vec3(0.5, 0.6, 0.7), kTol);
 }
 
+namespace {
+
+// The full formula, as terms() gives its factors, summed from +0 as a pixel's
+// lights are (where +0 and -0 agree).
+Vec3 fullFormula(const PhongMaterial& m, const Vec3& n, const Vec3& l, const Vec3& v, const Vec3& light) {
+    const PhongTerms t = m.terms(n, l, v);
+    return Vec3{} + light * (m.diffuseColor * t.diffuse + m.specularColor * t.specular);
+}
+
+bool sameValue(Real a, Real b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+}  // namespace
+
+TEST(shade_leaves_out_only_specular_terms_that_are_zero) {
+    // shade() skips the pow where the term is 0 for certain; every other case
+    // (a cosine above 1 under a huge shininess gives pow = inf, and 0 * inf a
+    // NaN) must come out as the full formula's, bit for bit.
+    const Vec3 n{0, 0, 1}, l{0, 0.6, 0.8}, light{0.9, 1, 1.1};
+    const Vec3 viewers[] = {{0, 0, 1}, {0, -0.6, 0.8}, Vec3(0, -0.6, 0.8) * Real(1.001), {0, 0.6, -0.8}, {1, 0, 0},
+                            {0.3, -0.5, 0.81}};
+    const Vec3 speculars[] = {{0, 0, 0}, {-0.0, 0, 0}, {0.5, 0, 0}, {-1, 1, 0.25}};
+    const Real shininesses[] = {0, 0.5, 1, 20, 1e12, -2};
+    const Vec3 diffuses[] = {{0.2, 0.4, 0.6}, {-0.5, 0, 1}};
+    int cases = 0, nans = 0;
+    for (const Vec3& kd : diffuses)
+        for (const Vec3& ks : speculars)
+            for (const Real s : shininesses)
+                for (const Vec3& v : viewers) {
+                    const PhongMaterial m = material(kd, ks, s);
+                    const Vec3 want = fullFormula(m, n, l, v, light), got = Vec3{} + m.shade(n, l, v, light);
+                    CHECK(sameValue(got.x, want.x) && sameValue(got.y, want.y) && sameValue(got.z, want.z));
+                    nans += std::isnan(want.x);
+                    ++cases;
+                }
+    CHECK(cases == 288);
+    CHECK(nans > 0);  // the case that must not be skipped is among them
+}
+
 TEST(lights_point_toward_the_light) {
     const DirectionalLight d({0, -2, 0}, {1, 1, 1});  // travels down
     CHECK_VEC_NEAR(d.directionFrom({3, 4, 5}), Vec3(0, 1, 0), kTol);

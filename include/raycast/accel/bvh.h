@@ -126,16 +126,20 @@ private:
     // The walk of one packet, in whichever form its box test needs.
     template <int N, typename Test, typename TMaxAt, typename Leaf, typename Prefetch>
     void walkAlone(const Test& test, const TMaxAt& tMaxAt, Leaf& leaf, Prefetch& prefetchLeaf) const;
-    // The box test's check of a ray against this tree's reach.
+    // The box test's check of rays (a Real or RealLanes at a time) against
+    // this tree's reach.
     auto reachTest() const {
-        return [this](double largestOrigin, double largestInverse) { return beyondReach(largestOrigin, largestInverse); };
+        return [this](auto largestOrigin, auto largestInverse) { return beyondReach(largestOrigin, largestInverse); };
     }
     // A ray's box distances in this tree, of up to (reach + |origin|) /
     // |direction|, would not stay far inside float's range (a far box would
-    // seem out of reach): the box test then counts every box as met.
-    bool beyondReach(double largestOrigin, double largestInverse) const {
-        constexpr double kLargestDistance = std::numeric_limits<float>::max() / 16.0;
-        return exceedsFloat_ || (reach_ + largestOrigin) * largestInverse > kLargestDistance;
+    // seem out of reach): the box test then counts every box as met. A bool
+    // for one Real, a mask for lanes.
+    template <typename R>
+    auto beyondReach(R largestOrigin, R largestInverse) const {
+        constexpr Real kLargestDistance = std::numeric_limits<float>::max() / 16;
+        const auto beyond = (Real(reach_) + largestOrigin) * largestInverse > kLargestDistance;
+        return exceedsFloat_ ? beyond == beyond : beyond;  // (every lane, or those beyond)
     }
 
     LargeVector<BvhNode> nodes_;

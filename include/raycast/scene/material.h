@@ -23,6 +23,12 @@ struct PhongMaterial {
     Vec3 shade(const Vec3& normal, const Vec3& toLight, const Vec3& toViewer, const Vec3& lightColor) const;
     // The factors shade() weighs the colours with (`raycast explain` prints them).
     PhongTerms terms(const Vec3& normal, const Vec3& toLight, const Vec3& toViewer) const;
+
+private:
+    // The terms but the specular factor.
+    static PhongTerms lobes(const Vec3& normal, const Vec3& toLight, const Vec3& toViewer);
+    // The specular term is 0 for this max(0, R.V), whatever its colour.
+    bool specularIsZero(Real cosine) const;
 };
 
 }  // namespace raycast
