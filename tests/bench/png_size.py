@@ -19,7 +19,7 @@ bench scene at 1920x1080 to PNG and to BMP, and compares
     tests/bench/png_size.py [RAYCAST] [BENCH_DIR] [RUNS]
     (defaults: build/raycast, /work/shared/bench, 5)
 
-Prints a Markdown table for README's Image formats section.
+Prints the Markdown table of docs/PERFORMANCE.md's PNG section.
 """
 import os
 import shutil
