@@ -195,21 +195,23 @@ std::vector<Vec3> replayAdaptive(const Scene& scene, const Object3D& objects, co
     }
 }
 
-}  // namespace
-
-PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const ExplainRequest& request) {
-    const PerspectiveCamera& camera = scene.camera;
+void checkPixel(const PerspectiveCamera& camera, const ExplainRequest& request) {
     if (request.x < 0 || request.x >= camera.width() || request.y < 0 || request.y >= camera.height())
         throw UsageError("pixel (" + std::to_string(request.x) + ", " + std::to_string(request.y) +
                          ") is outside the " + std::to_string(camera.width()) + "x" +
                          std::to_string(camera.height()) + " image");
-    std::vector<Vec3> adaptiveColours;
-    PixelExplanation e;
-    if (request.adaptive) adaptiveColours = replayAdaptive(scene, objects, request, e);
-    const int samples = request.adaptive ? static_cast<int>(adaptiveColours.size()) : std::max(1, request.samplesPerPixel);
+}
+
+void checkSample(const ExplainRequest& request, int samples) {
     if (request.sample && (*request.sample < 0 || *request.sample >= samples))
         throw UsageError("--sample " + std::to_string(*request.sample) + " is not one of the " +
                          std::to_string(samples) + " samples (0.." + std::to_string(samples - 1) + ")");
+}
+
+// What the explanation says of the pixel before its samples: the image, the
+// camera, the background and where the scene gave them.
+void describeSetting(const Scene& scene, const ExplainRequest& request, int samples, PixelExplanation& e) {
+    const PerspectiveCamera& camera = scene.camera;
     e.sceneFile = scene.sourceFiles.empty() ? std::string() : scene.sourceFiles.front();
     e.width = camera.width();
     e.height = camera.height();
@@ -227,6 +229,29 @@ PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const
     e.background = scene.background;
     e.backgroundLoc = scene.provenance.background;
     e.materialLocs = scene.provenance.materials;
+}
+
+// The hit of one sample's ray, as the renderer shades it.
+void describeHit(const Scene& scene, const Hit& hit, SampleReport& report) {
+    report.hit = hit.found();
+    if (!report.hit) return;
+    report.t = hit.t;
+    report.point = report.ray.at(hit.t);
+    report.worldNormal = hit.normal;
+    report.material = hit.material;
+    report.lights = lightTerms(scene, report.ray, hit);
+}
+
+}  // namespace
+
+PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const ExplainRequest& request) {
+    checkPixel(scene.camera, request);
+    std::vector<Vec3> adaptiveColours;
+    PixelExplanation e;
+    if (request.adaptive) adaptiveColours = replayAdaptive(scene, objects, request, e);
+    const int samples = request.adaptive ? static_cast<int>(adaptiveColours.size()) : std::max(1, request.samplesPerPixel);
+    checkSample(request, samples);
+    describeSetting(scene, request, samples, e);
 
     FaceLines faceLines;
     ObjectWalk walk(scene.provenance, faceLines);
@@ -240,19 +265,12 @@ PixelExplanation explainPixel(const Scene& scene, const Object3D& objects, const
             nested.position(nested.pixel(request.x, request.y), s, report.x, report.y);
         else
             sampler.position(request.x, request.y, s, report.x, report.y);
-        report.ray = camera.generateRay(report.x, report.y);
+        report.ray = scene.camera.generateRay(report.x, report.y);
         Hit hit;
         report.color = traceRay(scene, objects, report.ray, hit);
         mean = runningMean(mean, report.color, s);
         if (request.sample && *request.sample != s) continue;
-        report.hit = hit.found();
-        if (report.hit) {
-            report.t = hit.t;
-            report.point = report.ray.at(hit.t);
-            report.worldNormal = hit.normal;
-            report.material = hit.material;
-            report.lights = lightTerms(scene, report.ray, hit);
-        }
+        describeHit(scene, hit, report);
         report.objects = walk.run(*scene.group, report.ray);
         e.samples.push_back(std::move(report));
     }
