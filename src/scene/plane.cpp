@@ -1,8 +1,7 @@
 #include "raycast/scene/plane.h"
 
-#include <bit>
-
 #include "raycast/core/intersect.h"
+#include "scene/lanewise.h"
 
 namespace raycast {
 
@@ -15,23 +14,11 @@ bool Plane::intersect(const Ray& ray, Hit& hit) const {
 }
 
 PairLanes Plane::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
-    PairLanes found{};
-    for (int p = 0; p < 2; ++p) {
-        const PacketComponents rays(pair.packets[p]);
-        for (int g = 0; g < PacketComponents::kGroups; ++g) {
-            Hit* groupHits = hits[p] + g * kRealLanes;
-            RealLanes tMax, t;
-            for (int l = 0; l < kRealLanes; ++l) tMax[l] = groupHits[l].t;
-            const LaneMask met = laneBitsOf(intersectPlane(rays.origin[g], rays.direction[g], normal_, offset_, tMax, t)) &
-                                 (lanes[p] >> (g * kRealLanes));
-            for (LaneMask rest = met; rest != 0; rest &= rest - 1) {
-                const int l = std::countr_zero(rest);
-                groupHits[l] = {t[l], unitNormal_, material_, true};
-            }
-            found[p] |= met << (g * kRealLanes);
-        }
-    }
-    return found;
+    return intersectLanewise(
+        pair, lanes, hits,
+        [this](const std::array<RealLanes, 3>& origin, const std::array<RealLanes, 3>& direction, RealLanes tMax,
+               RealLanes& t) { return intersectPlane(origin, direction, normal_, offset_, tMax, t); },
+        [this](const Ray&, Real t) { return Hit{t, unitNormal_, material_, true}; });
 }
 
 }  // namespace raycast

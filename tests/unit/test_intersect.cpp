@@ -1,6 +1,9 @@
 // Ray/primitive intersection: Sphere, Plane, Triangle, Mesh, Group, Transform.
 // Every expected t, point and normal is derived by hand in the comments.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -157,6 +160,70 @@ TEST(sphere_normal_is_unit_length_seen_from_afar) {
         const Real length = std::sqrt(dot(h.normal, h.normal));
         CHECK_NEAR(length, 1, 4 * std::numeric_limits<Real>::epsilon());
     }
+}
+
+TEST(sphere_lanes_give_the_bits_of_single_rays) {
+    // Sphere::intersectPacket tests a register of rays at once; each lane must
+    // get exactly the Hit (t and normal, bit for bit) that intersect() gives
+    // its ray alone: tangent rays, origins on the surface and inside, b = +0
+    // and -0 (the root's sign comes from b's), zero and tiny directions, huge
+    // distances, a bound that cuts between the two roots.
+    const Sphere s({0.25, -0.5, 1}, Real(0.75), 3);
+    const Vec3 c{0.25, -0.5, 1};
+    const std::vector<Ray> rays = {
+        ray({0.25, -0.5, 5}, {0, 0, -1}),          ray({1, -0.5, 5}, {0, 0, -1}),  // through, tangent
+        ray(c + Vec3{0.75, 0, 0}, {-1, 0, 0}),     ray(c + Vec3{0.75, 0, 0}, {1, 0, 0}),  // on the surface
+        ray(c, {0.3, 0.4, 0.5}),                   ray(c + Vec3{0, 2, 0}, {1, 0, 0}),  // inside; b = +0
+        ray(c + Vec3{0, -0.5, 0}, {-1, 0, -0.0}),  ray(c + Vec3{0, 0.5, 0}, {-0.0, -0.0, 1}),  // b = -0
+        ray({0.25, -0.5, 5}, {0, 0, 0}),           ray({0.25, -0.5, 5}, {0, 1e-300 * kTiny, -1e-300 * kTiny}),
+        ray({1e15, 3e14, -2e15}, {-1e15, -3e14, 2e15}), ray({0.2, -0.4, -4}, {0.01, -0.02, 1}),
+        ray({-3, -2, -1}, {1, 0.5, 0.7}),          ray({0.25, -0.5, 5}, {0, 1e-9, -1}),
+        ray({0.9, 0.1, 1.2}, {-0.6, -0.5, -0.1}),  ray({0.25, 0.25, 1}, {0, -1, 0}),
+    };
+    std::vector<Ray> all = rays;  // and rays through the sphere's neighbourhood
+    std::uint64_t state = 7;
+    const auto next = [&state] {  // a fixed stream of values in [-1, 1)
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return Real(double(state >> 11) * 0x1p-52 - 1);
+    };
+    while (all.size() < 4 * kPacketSize) all.push_back(ray(c + Vec3{next(), next(), next()} * 2, {next(), next(), next()}));
+    const Real bounds[] = {std::numeric_limits<Real>::infinity(), Real(4.5), Real(0.5)};
+    int hits = 0;
+    // Pairs of packets over `all`, a ray per lane; lanes past the end unused.
+    for (const Real bound : bounds)
+        for (std::size_t from = 0; from < all.size(); from += 2 * kPacketSize) {
+            PacketPair pair{};
+            PacketPairHits packetHits;
+            PairLanes lanes{};
+            const std::size_t to = std::min(all.size(), from + 2 * kPacketSize);
+            const auto laneOf = [from](std::size_t k, int& p, int& l) {
+                p = int((k - from) / kPacketSize);
+                l = int((k - from) % kPacketSize);
+            };
+            for (std::size_t k = from; k < to; ++k) {
+                int p, l;
+                laneOf(k, p, l);
+                pair.packets[p].rays[l] = all[k];
+                packetHits[p][l].t = bound;
+                lanes[p] |= 1u << l;
+            }
+            const PairLanes found = s.intersectPacket(pair, lanes, packetHits);
+            for (std::size_t k = from; k < to; ++k) {
+                int p, l;
+                laneOf(k, p, l);
+                Hit alone;
+                alone.t = bound;
+                const bool expected = s.intersect(all[k], alone);
+                CHECK_EQ(bool((found[p] >> l) & 1u), expected);
+                if (!expected) continue;
+                ++hits;
+                const Hit& got = packetHits[p][l];
+                CHECK(std::memcmp(&got.t, &alone.t, sizeof(Real)) == 0);
+                CHECK(std::memcmp(&got.normal, &alone.normal, sizeof(Vec3)) == 0);
+                CHECK_EQ(got.material, 3);
+            }
+        }
+    CHECK(hits >= 20);
 }
 
 // ---------------------------------------------------------------- Group

@@ -17,23 +17,27 @@ namespace raycast {
 // Intersection" (Haines et al., Ray Tracing Gems, 2019, ch. 7): the discriminant
 // from the distance of the centre to the ray (no cancellation of two large
 // squares), and the roots from the cancellation-free pair q/a, c/q.
-// A tangent ray (discriminant exactly zero) counts as a hit.
-inline bool intersectSphere(const Ray& ray, const Vec3& center, Real radius, Real tMax, Real& t) {
-    const Vec3 f = ray.origin - center;
-    const Real a = dot(ray.direction, ray.direction);
-    const Real b = dot(f, ray.direction);  // half the textbook b
-    const Vec3 closest = f - ray.direction * (b / a);
-    const Real discriminant = a * (radius * radius - dot(closest, closest));
-    if (discriminant < 0) return false;
-    const Real q = -(b + std::copysign(std::sqrt(discriminant), b));
-    const Real c = dot(f, f) - radius * radius;
-    Real t0 = q / a;
-    Real t1 = q != 0 ? c / q : t0;
-    if (t0 > t1) std::swap(t0, t1);
-    const Real nearest = t0 > 0 ? t0 : t1;
-    if (!(nearest > 0 && nearest < tMax)) return false;
-    t = nearest;
-    return true;
+// A tangent ray (discriminant exactly zero) counts as a hit. For one ray (R =
+// Real, components as arrays) or lanes of rays (R = RealLanes), the same
+// operations in the same order, so the same bits.
+template <typename R>
+auto intersectSphere(const std::array<R, 3>& origin, const std::array<R, 3>& direction, const Vec3& center,
+                     Real radius, R tMax, R& t) {
+    const R fx = origin[0] - center.x, fy = origin[1] - center.y, fz = origin[2] - center.z;
+    const R dx = direction[0], dy = direction[1], dz = direction[2];
+    const R a = dx * dx + dy * dy + dz * dz;
+    const R b = fx * dx + fy * dy + fz * dz;  // half the textbook b
+    const R along = b / a;
+    const R cx = fx - dx * along, cy = fy - dy * along, cz = fz - dz * along;  // the closest point
+    const R discriminant = a * (radius * radius - (cx * cx + cy * cy + cz * cz));
+    const R q = -(b + withSignOf(squareRootOf(discriminant), b));
+    const R c = (fx * fx + fy * fy + fz * fz) - radius * radius;
+    const R first = q / a;
+    const R second = select(q != 0, c / q, first);
+    const auto swapped = first > second;
+    const R t0 = select(swapped, second, first), t1 = select(swapped, first, second);
+    t = select(t0 > 0, t0, t1);
+    return (discriminant >= 0) & (t > 0) & (t < tMax);  // (a NaN discriminant gives a NaN t)
 }
 
 // Plane dot(normal, x) = offset, for one ray (R = Real, components as

@@ -51,6 +51,19 @@ inline RealLanes magnitudeOf(RealLanes x) {
 // The larger, as std::max: `a` unless a < b.
 inline Real larger(Real a, Real b) { return a < b ? b : a; }
 inline RealLanes larger(RealLanes a, RealLanes b) { return a < b ? b : a; }
+// The square root, lane by lane (the loop becomes one instruction).
+inline Real squareRootOf(Real x) { return std::sqrt(x); }
+inline RealLanes squareRootOf(RealLanes x) {
+    RealLanes r;
+    for (int l = 0; l < kRealLanes; ++l) r[l] = std::sqrt(x[l]);
+    return r;
+}
+// |x| with the sign of s, as std::copysign.
+inline Real withSignOf(Real x, Real s) { return std::copysign(x, s); }
+inline RealLanes withSignOf(RealLanes x, RealLanes s) {
+    constexpr auto kSign = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
+    return reinterpret_cast<RealLanes>((reinterpret_cast<MaskLanes>(x) & ~kSign) | (reinterpret_cast<MaskLanes>(s) & kSign));
+}
 // Lane selection: `yes` where the flag is set.
 inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
 inline RealLanes select(MaskLanes flag, RealLanes yes, RealLanes no) { return flag ? yes : no; }

@@ -7,6 +7,8 @@ class Sphere final : public Object3D {
 public:
     Sphere(const Vec3& center, Real radius, int material) : center_(center), radius_(radius), material_(material) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
+    // Lane-wise: the very bits intersect() gives each ray.
+    PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     void handOver(PrimitiveSink& sink) const override {
         const Vec3 r{radius_, radius_, radius_};
         sink.bounded(*this, {center_ - r, center_ + r}, 0);
@@ -14,6 +16,8 @@ public:
     const char* kind() const override { return "Sphere"; }
 
 private:
+    Hit hitAt(const Ray& ray, Real t) const;
+
     Vec3 center_;
     Real radius_;
     int material_;

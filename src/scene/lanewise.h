@@ -1,0 +1,47 @@
+#pragma once
+// A shape's test over a register of rays at a time (Plane, Sphere): the
+// packets' rays side by side as components, each group of kRealLanes with a
+// ray in use tested at once, and the lanes met given their hits.
+#include <bit>
+
+#include "raycast/core/lanes.h"
+#include "raycast/scene/object3d.h"
+
+namespace raycast {
+
+// `test(origin, direction, tMax, t)` gives the lanes of one group that meet
+// the shape at 0 < t < tMax (a comparison's mask) and their t;
+// `hitAt(ray, t)` the Hit of a lane met.
+template <typename Test, typename HitAt>
+PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, const Test& test,
+                            const HitAt& hitAt) {
+    constexpr LaneMask kGroupLanes = kRealLanes >= 32 ? ~0u : (1u << kRealLanes) - 1;
+    PairLanes found{};
+    for (int p = 0; p < 2; ++p) {
+        if (lanes[p] == 0) continue;
+        for (int g = 0; g < PacketComponents::kGroups; ++g) {
+            const LaneMask inGroup = (lanes[p] >> (g * kRealLanes)) & kGroupLanes;
+            if (inGroup == 0) continue;
+            const Ray* groupRays = pair.packets[p].rays + g * kRealLanes;
+            Hit* groupHits = hits[p] + g * kRealLanes;
+            std::array<RealLanes, 3> origin, direction;
+            RealLanes tMax, t;
+            for (int l = 0; l < kRealLanes; ++l) {
+                for (int a = 0; a < 3; ++a) {
+                    origin[a][l] = groupRays[l].origin[a];
+                    direction[a][l] = groupRays[l].direction[a];
+                }
+                tMax[l] = groupHits[l].t;
+            }
+            const LaneMask met = laneBitsOf(test(origin, direction, tMax, t)) & inGroup;
+            for (LaneMask rest = met; rest != 0; rest &= rest - 1) {
+                const int l = std::countr_zero(rest);
+                groupHits[l] = hitAt(groupRays[l], t[l]);
+            }
+            found[p] |= met << (g * kRealLanes);
+        }
+    }
+    return found;
+}
+
+}  // namespace raycast
