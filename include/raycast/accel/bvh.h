@@ -55,9 +55,11 @@ struct SlabAxis {
         below = toFloat(origin - margin);
         above = toFloat(origin + margin);
         // Compared in Real, where the floats are exact: | and &, no branches.
+        // (The origin as it is: one that would round down to float's largest
+        // counts as beyond it, which only sends it to the exact tests.)
         const R magnitude = magnitudeOf(toReal(inverse));
         const Flag inverseInRange = (magnitude >= kLow) & (magnitude <= kHigh);
-        const Flag originInRange = magnitudeOf(toReal(toFloat(origin))) <= kHigh;
+        const Flag originInRange = magnitudeOf(origin) <= kHigh;
         outOfRange = ((!flat) & (!inverseInRange)) | (!originInRange);
     }
 };
