@@ -52,6 +52,7 @@ add_library(raycast_lib STATIC
   # accel
   src/accel/bvh.cpp
   src/accel/mesh_bvh.cpp
+  src/accel/morton_build.cpp
   src/accel/scene_bvh.cpp
   # render
   src/render/adaptive_tracer.cpp

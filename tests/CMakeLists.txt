@@ -36,6 +36,12 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mesh/shared_mesh.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/mesh)
 endif()
 
+# --accel lbvh (the Morton-built mesh trees) gives --accel none's bytes on a
+# generated mesh that stresses the build (tests/accel); the course testcases
+# are compared in tests/golden.
+add_test(NAME accel.lbvh_mesh
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accel/lbvh_same_bytes.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/accel)
+
 # The progress bar: on a terminal for long renders only (tests/progress).
 add_test(NAME progress.terminal_only
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress/progress.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/progress)

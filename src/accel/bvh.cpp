@@ -8,76 +8,19 @@
 
 #include "raycast/core/memory.h"
 #include "raycast/core/threads.h"
+#include "accel/bvh_build.h"
+#include "accel/morton_build.h"
 
 namespace raycast {
 
 namespace {
 
+using namespace bvh_build;
+
 constexpr int kBins = 16;
-constexpr std::uint32_t kMaxLeaf = 8;
-// What a split costs, in triangle tests: packets test each child box for all
-// their rays, while a leaf's triangles are tested only for the ray or two that
-// reach it. Against a cost of 1, 4 renders the largest meshes faster, builds
-// faster and leaves a third of the nodes (docs/PERFORMANCE.md has the figures).
-constexpr float kTraversalCost = 4;
-// Ranges this small become leaves without an SAH evaluation: as a leaf they
-// cost at most kTraversalCost, less than any split, so the SAH would make them
-// leaves anyway, and the build is spared the sweep.
-constexpr auto kSmallLeaf = static_cast<std::uint32_t>(kTraversalCost);
 // Below this depth the SAH decides; deeper ranges are halved at the median,
 // which bounds the depth by kMedianDepth + log2(count) < Bvh::kMaxDepth.
 constexpr int kMedianDepth = 48;
-// Subtrees this large are worth a thread of their own.
-constexpr std::uint32_t kParallelMin = 16384;
-
-// The binary tree the build makes, before it is collapsed into wide nodes.
-struct BinaryNode {
-    float lo[3], hi[3];
-    std::uint32_t first;  // inner: the first of two adjacent children; leaf: first slot
-    std::uint32_t count;  // 0 for an inner node
-};
-
-// The x, y and z lanes, the fourth set to zero by bits, not arithmetic: read
-// as a float, a PrimRef's index lane is mostly a denormal, and arithmetic on
-// denormals is slow on many CPUs (it cost the build a third of its time).
-Float4 xyz(Float4 v) { return reinterpret_cast<Float4>(reinterpret_cast<Mask4>(v) & Mask4{-1, -1, -1, 0}); }
-
-// A primitive's box in float, already rounded outward, with the primitive's
-// index in the unused fourth lane of `lo` (as Embree's PrimRef does): the
-// build moves these 32 bytes, not indices into another array. The fourth lane
-// of `hi` is zero.
-struct PrimRef {
-    Float4 lo, hi;
-    std::uint32_t index() const { return std::bit_cast<std::uint32_t>(lo[3]); }
-    // The centroid, halved before the sum so that boxes reaching the largest
-    // floats do not overflow.
-    // (The index lane is zeroed first: read as a float it is mostly a
-    // denormal, which would make every centroid slow on some CPUs.)
-    Float4 centroid() const { return xyz(lo) * 0.5f + hi * 0.5f; }
-};
-
-// The surface area of a box of extents dx, dy, dz: the SAH's cost measure.
-float surfaceArea(float dx, float dy, float dz) { return 2 * (dx * dy + dy * dz + dz * dx); }
-
-Float4 min4(Float4 a, Float4 b) { return a < b ? a : b; }
-Float4 max4(Float4 a, Float4 b) { return a > b ? a : b; }
-
-struct Box {
-    Float4 lo = Float4{} + INFINITY;
-    Float4 hi = Float4{} - INFINITY;
-
-    void extend(Float4 plo, Float4 phi) {
-        lo = min4(lo, plo);
-        hi = max4(hi, phi);
-    }
-    void extend(const Box& b) { extend(b.lo, b.hi); }
-    void extend(Float4 point) { extend(point, point); }
-    float area() const {
-        if (lo[0] > hi[0]) return 0;
-        const Float4 d = xyz(hi) - xyz(lo);
-        return surfaceArea(d[0], d[1], d[2]);
-    }
-};
 
 // A run of PrimRefs with the box around them and the box around their
 // centroids: a parent's split yields both for its children, so no level of
@@ -112,23 +55,9 @@ public:
         node.count = 0;
         nodes.resize(nodes.size() + 2);  // `node` is not used past this point
         if (depth < spawnDepth_ && first.size() >= kParallelMin && second.size() >= kParallelMin) {
-            // The second child grows in a vector of its own and is relocated
-            // after the first: the same layout as the serial order gives.
-            LargeVector<BinaryNode> secondNodes;
-            secondNodes.reserve(2 * second.size());
-            secondNodes.resize(1);
-            runOnThreads(2, [&](int half) {
-                if (half == 0) {
-                    build(nodes, children, first, depth + 1);
-                } else {
-                    build(secondNodes, 0, second, depth + 1);
-                }
-            });
-            const auto base = static_cast<std::uint32_t>(nodes.size());
-            for (BinaryNode& n : secondNodes)
-                if (n.count == 0) n.first = n.first - 1 + base;
-            nodes[children + 1] = secondNodes[0];
-            nodes.insert(nodes.end(), secondNodes.begin() + 1, secondNodes.end());
+            buildSiblingsAtOnce(
+                nodes, children, second.size(), [&](auto& own) { build(own, children, first, depth + 1); },
+                [&](auto& own) { build(own, 0, second, depth + 1); });
         } else {
             build(nodes, children, first, depth + 1);
             build(nodes, children + 1, second, depth + 1);
@@ -388,18 +317,20 @@ PrimRef primRefOf(std::size_t i, const Bounds3& b, bool& exceedsFloat) {
     return {lo, hi};
 }
 
-// Writes every PrimRef, in chunks on all threads (so their pages fault in on
-// all cores), and gathers the root's two boxes on the way.
-RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
-    const std::size_t count = prims.size();
+// Makes every PrimRef, in chunks on all threads, and gathers the root's two
+// boxes on the way; stores them in `prims` unless it is empty (then they are
+// only measured). Storing on all threads faults their pages in on all cores.
+RootRange makePrimRefs(std::size_t count, std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf,
+                       int threads) {
     const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
     std::vector<RootRange> results(chunks);
     runOnThreads(chunks, [&](int c) {
         RootRange& out = results[c];
         for (std::size_t i = count * c / chunks, end = count * (c + 1) / chunks; i < end; ++i) {
-            prims[i] = primRefOf(i, boundsOf(i), out.exceedsFloat);
-            out.whole.bounds.extend(prims[i].lo, prims[i].hi);
-            out.whole.centroids.extend(prims[i].centroid());
+            const PrimRef p = primRefOf(i, boundsOf(i), out.exceedsFloat);
+            if (!prims.empty()) prims[i] = p;
+            out.whole.bounds.extend(p.lo, p.hi);
+            out.whole.centroids.extend(p.centroid());
         }
         for (int a = 0; a < 3; ++a)
             out.reach = std::max(
@@ -413,14 +344,6 @@ RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std
         root.reach = std::max(root.reach, c.reach);
     }
     return root;
-}
-
-// How deep the build hands subtrees to new threads: a few subtrees per
-// thread, so that uneven splits still keep every core busy.
-int spawnDepthFor(int threads) {
-    int depth = 0;
-    while ((1 << depth) < threads) ++depth;
-    return threads > 1 ? depth + 2 : depth;
 }
 
 // A tree that is a single leaf: a wide root with one child.
@@ -438,7 +361,7 @@ BvhNode singleLeafRoot(const BinaryNode& leaf) {
 
 // The boxes of a one-leaf tree's slots (prims in slot order), each slot a
 // child of its own, four to a node.
-std::vector<BvhNode> slotBoxesOf(std::span<const PrimRef> prims) {
+std::vector<BvhNode> slotBoxesOf(const std::vector<PrimRef>& prims) {
     std::vector<BvhNode> nodes((prims.size() + BvhNode::kWidth - 1) / BvhNode::kWidth);
     for (BvhNode& node : nodes)
         for (int a = 0; a < 3; ++a) {
@@ -458,29 +381,58 @@ std::vector<BvhNode> slotBoxesOf(std::span<const PrimRef> prims) {
     return nodes;
 }
 
-}  // namespace
+// What a build gives the wide tree: the binary tree, the slots' primitives
+// and the extremes of their boxes.
+struct Built {
+    LargeVector<BinaryNode> binary;
+    LargeVector<std::uint32_t> order;
+    RootRange root;
+};
 
-Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
-    if (count == 0) return;
+Built buildBySah(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     // Not value-initialized: makePrimRefs writes every PrimRef first.
     const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
     const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
         static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
     const std::span<PrimRef> prims(primStorage.get(), count);
-    const RootRange root = makePrimRefs(prims, boundsOf, threads);
-    exceedsFloat_ = root.exceedsFloat;
-    reach_ = root.reach;
+    Built built{{}, {}, makePrimRefs(count, prims, boundsOf, threads)};
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
-    LargeVector<BinaryNode> binary;
-    binary.reserve(2 * count);
-    binary.resize(1);
-    Builder(prims, spawnDepthFor(threads)).build(binary, 0, root.whole, 0);
-    order_.reserve(count);
-    for (std::size_t i = 0; i < count; ++i) order_.push_back(prims[i].index());
+    built.binary.reserve(2 * count);
+    built.binary.resize(1);
+    Builder(prims, spawnDepthFor(threads)).build(built.binary, 0, built.root.whole, 0);
+    built.order.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) built.order.push_back(prims[i].index());
+    return built;
+}
+
+// The PrimRefs are made from the boxes where the build needs them, not stored.
+Built buildByMorton(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
+    const RootRange root = makePrimRefs(count, {}, boundsOf, threads);
+    const auto refOf = [&boundsOf](std::uint32_t i) {
+        bool exceedsFloat = false;  // (root knows)
+        return primRefOf(i, boundsOf(i), exceedsFloat);
+    };
+    MortonTree tree = buildMorton(count, refOf, root.whole.centroids, threads);
+    return {std::move(tree.nodes), std::move(tree.order), root};
+}
+
+}  // namespace
+
+Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads, BvhBuild build) {
+    if (count == 0) return;
+    Built built = build == BvhBuild::kMorton ? buildByMorton(count, boundsOf, threads) : buildBySah(count, boundsOf, threads);
+    exceedsFloat_ = built.root.exceedsFloat;
+    reach_ = built.root.reach;
+    order_ = std::move(built.order);
+    const LargeVector<BinaryNode>& binary = built.binary;
     if (binary[0].count > 0) {
         nodes_.push_back(singleLeafRoot(binary[0]));
         oneLeaf_ = true;
+        // A leaf holds at most kMaxLeaf primitives: their boxes made again.
+        std::vector<PrimRef> prims;
+        bool exceedsFloat = false;
+        for (const std::uint32_t i : order_) prims.push_back(primRefOf(i, boundsOf(i), exceedsFloat));
         slotBoxes_ = slotBoxesOf(prims);
         return;
     }

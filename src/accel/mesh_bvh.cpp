@@ -16,12 +16,12 @@ Bounds3 faceBounds(const MeshData& data, std::size_t face) {
     return b;
 }
 
-MeshBvh::MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces)
+MeshBvh::MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces, BvhBuild build)
     : data_(data),
       vertices_(data.vertices),
       bvh_(faces ? faces->size() : data.faces.size(),
            [&](std::size_t i) { return faceBounds(data, faces ? (*faces)[i] : i); },
-           threads) {
+           threads, build) {
     triangles_.reserve(bvh_.order().size());
     for (const std::uint32_t slot : bvh_.order()) {
         const std::uint32_t face = faces ? (*faces)[slot] : slot;

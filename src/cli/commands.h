@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "options.h"
+#include "raycast/accel/bvh.h"
 #include "raycast/render/renderer.h"
 
 namespace raycast::cli {
@@ -42,7 +43,8 @@ int runExplain(const Args& args);
 // Option values shared by the render and explain.
 std::uint64_t parseSeed(std::string_view value);
 std::pair<int, int> parseSize(const Args& values);  // --size W H
-bool parseAccel(std::string_view value);            // --accel bvh|none
+// --accel: the mesh trees' build (kSah for bvh, kMorton for lbvh), or none.
+std::optional<BvhBuild> parseAccel(std::string_view value);
 
 // --adaptive and its options, as the render and explain take them: rows for
 // a command's table, and the settings they make (checked together).

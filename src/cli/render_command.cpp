@@ -34,7 +34,8 @@ namespace {
 // Everything the command line asks of one render.
 struct RenderRequest {
     std::string scenePath, outPath;
-    bool quiet = false, stats = false, accelerate = true;
+    bool quiet = false, stats = false;
+    std::optional<BvhBuild> accel = BvhBuild::kSah;  // none: --accel none
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int samplesPerPixel = 1;
     AdaptiveArgs adaptiveArgs;
@@ -81,8 +82,8 @@ Command makeRenderCommand(RenderRequest& r) {
         {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
-            {"--accel", "bvh|none", 1, {}, "bvh (default): bounding volume hierarchies; none: test every\nprimitive (the reference path; the same image, slower)",
-             [&r](const Args& v) { r.accelerate = parseAccel(v[0]); }},
+            {"--accel", "bvh|lbvh|none", 1, {}, "bvh (default): bounding volume hierarchies by the SAH; lbvh: mesh\ntrees by a Morton sort (faster to build, slower to walk); none: test\nevery primitive (the reference path); the same image every way",
+             [&r](const Args& v) { r.accel = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) {
                  r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536");
@@ -324,9 +325,11 @@ std::pair<int, int> parseSize(const Args& v) {
     return {w, h};
 }
 
-bool parseAccel(std::string_view v) {
-    if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
-    return v == "bvh";
+std::optional<BvhBuild> parseAccel(std::string_view v) {
+    if (v == "bvh") return BvhBuild::kSah;
+    if (v == "lbvh") return BvhBuild::kMorton;
+    if (v != "none") throw UsageFailure{"--accel takes bvh, lbvh or none, not '" + std::string(v) + "'"};
+    return std::nullopt;
 }
 
 const Command& renderCommand() {
@@ -351,7 +354,7 @@ int runRender(const Args& args) {
     const auto buildStart = Clock::now();
     const std::optional<RayFrustum> region = tileRegion(scene, r);
     const std::unique_ptr<SceneBvh> bvh =
-        r.accelerate ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr) : nullptr;
+        r.accel ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, *r.accel) : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     t.build = secondsSince(buildStart);
 

@@ -76,6 +76,15 @@ foreach(name scene01_basic scene06_bunny_1k scene09_transforms)
   endforeach()
 endforeach()
 
+# --accel lbvh (mesh trees by the Morton build) gives --accel none's bytes.
+foreach(name scene01_basic scene05_bunny_200 scene06_bunny_1k scene09_transforms scene10_obj_forms)
+  add_test(NAME lbvh.${name}
+    COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${PROJECT_SOURCE_DIR}/testcases/${name}.txt
+            "-DARGS_A=--accel;lbvh;--threads;2" "-DARGS_B=--accel;none;--threads;1"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}.lbvh
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.cmake)
+endforeach()
+
 # --size W H renders exactly what the scene would with that width and height.
 add_test(NAME size.scene01_basic.100x60
   COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DSCENE=${PROJECT_SOURCE_DIR}/testcases/scene01_basic.txt

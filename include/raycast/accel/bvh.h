@@ -72,10 +72,18 @@ inline float boxSearchBound(Real tMax) {
     return t * grow;
 }
 
-// A bounding volume hierarchy over primitives given by their boxes, built with
-// the binned surface area heuristic (Wald, "On fast Construction of SAH-based
-// Bounding Volume Hierarchies", 2007). The layout depends only on the boxes,
-// never on the thread count.
+// How a Bvh is built. Both give conservative boxes, so a ray meets the same
+// primitives' exact tests either way (the same hits); they differ in time:
+// kSah: the binned surface area heuristic (Wald, "On fast Construction of
+//   SAH-based Bounding Volume Hierarchies", 2007): the tighter tree, which
+//   rays walk faster;
+// kMorton: a linear build along a Morton curve (accel/morton_build.h): a
+//   sort and a pass, several times cheaper to build, a little slower to walk.
+enum class BvhBuild { kSah, kMorton };
+
+// A bounding volume hierarchy over primitives given by their boxes. The
+// layout depends only on the boxes and the BvhBuild, never on the thread
+// count.
 class Bvh {
 public:
     static constexpr int kMaxDepth = 96;  // the build falls back to median splits long before
@@ -85,7 +93,8 @@ public:
     Bvh() = default;
     // `boundsOf(i)` is the box of primitive i < count; `threads` only sets how
     // many cores build, not the result.
-    Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads);
+    Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads,
+        BvhBuild build = BvhBuild::kSah);
 
     const LargeVector<BvhNode>& nodes() const { return nodes_; }
     // Slot -> primitive index: leaves cover runs of slots.

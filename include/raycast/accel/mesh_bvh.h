@@ -24,7 +24,8 @@ class MeshBvh {
 public:
     // Over all of the geometry's faces, or only those listed in `faces`
     // (ascending; the hits keep the faces' own indices for the tie-break).
-    MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces = nullptr);
+    MeshBvh(const MeshData& data, int threads, const std::vector<std::uint32_t>* faces = nullptr,
+            BvhBuild build = BvhBuild::kSah);
     // Object3D's two queries (object3d.h), hits given `material`.
     bool intersect(const Ray& ray, Hit& hit, int material) const;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, int material) const;

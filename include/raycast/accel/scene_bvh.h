@@ -23,8 +23,10 @@ class SceneBvh final : public Object3D {
 public:
     // With `region`, the view serves only rays inside it (primary rays of a
     // band of pixels: PerspectiveCamera::frustum): what none of them can
-    // reach is left out of the trees.
-    SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr);
+    // reach is left out of the trees. The mesh trees are built by `meshBuild`
+    // (the top tree, over few instances, always by the SAH).
+    SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr,
+             BvhBuild meshBuild = BvhBuild::kSah);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     // The view hands over what it views.

@@ -1,0 +1,32 @@
+#pragma once
+// The linear BVH build (Lauterbach et al., "Fast BVH Construction on GPUs",
+// 2009; Karras, "Maximizing Parallelism in the Construction of BVHs, Octrees,
+// and k-d Trees", 2012): the primitives sorted along a Morton curve through
+// their centroids, each range split where its codes first differ. It costs
+// a sort and a pass, against the SAH build's sweep of every level; its boxes
+// are looser, so rays cost more. Internal to the accel layer.
+#include <cstddef>
+#include <functional>
+
+#include "accel/bvh_build.h"
+#include "raycast/core/memory.h"
+
+namespace raycast::bvh_build {
+
+struct MortonTree {
+    LargeVector<BinaryNode> nodes;       // node 0 the root, depth first as bvh.cpp's Builder emits them
+    LargeVector<std::uint32_t> order;    // slot -> primitive index
+};
+
+// The binary tree over primitives 0 .. count - 1, `refOf(i)` giving
+// primitive i's PrimRef and `centroids` the box around their centroids.
+// The PrimRefs are made again where needed rather than stored: memory a
+// process touches for the first time costs more than making them (a page
+// fault and the kernel zeroing the page). Leaves hold at most kMaxLeaf
+// primitives and the depth stays below 32 + log2(count) (ranges of equal
+// codes are halved at the median). `threads` sets only how many cores
+// build, never the result.
+MortonTree buildMorton(std::size_t count, const std::function<PrimRef(std::uint32_t)>& refOf, const Box& centroids,
+                       int threads);
+
+}  // namespace raycast::bvh_build
