@@ -317,20 +317,18 @@ PrimRef primRefOf(std::size_t i, const Bounds3& b, bool& exceedsFloat) {
     return {lo, hi};
 }
 
-// Makes every PrimRef, in chunks on all threads, and gathers the root's two
-// boxes on the way; stores them in `prims` unless it is empty (then they are
-// only measured). Storing on all threads faults their pages in on all cores.
-RootRange makePrimRefs(std::size_t count, std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf,
-                       int threads) {
+// Writes every PrimRef, in chunks on all threads (so their pages fault in on
+// all cores), and gathers the root's two boxes on the way.
+RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
+    const std::size_t count = prims.size();
     const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
     std::vector<RootRange> results(chunks);
     runOnThreads(chunks, [&](int c) {
         RootRange& out = results[c];
         for (std::size_t i = count * c / chunks, end = count * (c + 1) / chunks; i < end; ++i) {
-            const PrimRef p = primRefOf(i, boundsOf(i), out.exceedsFloat);
-            if (!prims.empty()) prims[i] = p;
-            out.whole.bounds.extend(p.lo, p.hi);
-            out.whole.centroids.extend(p.centroid());
+            prims[i] = primRefOf(i, boundsOf(i), out.exceedsFloat);
+            out.whole.bounds.extend(prims[i].lo, prims[i].hi);
+            out.whole.centroids.extend(prims[i].centroid());
         }
         for (int a = 0; a < 3; ++a)
             out.reach = std::max(
@@ -381,59 +379,54 @@ std::vector<BvhNode> slotBoxesOf(const std::vector<PrimRef>& prims) {
     return nodes;
 }
 
-// What a build gives the wide tree: the binary tree, the slots' primitives
-// and the extremes of their boxes.
+// What a build gives the wide tree: the binary tree and the slots' primitives.
 struct Built {
     LargeVector<BinaryNode> binary;
     LargeVector<std::uint32_t> order;
-    RootRange root;
 };
 
-Built buildBySah(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
-    // Not value-initialized: makePrimRefs writes every PrimRef first.
-    const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
-    const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
-        static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
-    const std::span<PrimRef> prims(primStorage.get(), count);
-    Built built{{}, {}, makePrimRefs(count, prims, boundsOf, threads)};
+Built buildBySah(std::span<PrimRef> prims, const Range& whole, int threads) {
+    Built built;
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
-    built.binary.reserve(2 * count);
+    built.binary.reserve(2 * prims.size());
     built.binary.resize(1);
-    Builder(prims, spawnDepthFor(threads)).build(built.binary, 0, built.root.whole, 0);
-    built.order.reserve(count);
-    for (std::size_t i = 0; i < count; ++i) built.order.push_back(prims[i].index());
+    Builder(prims, spawnDepthFor(threads)).build(built.binary, 0, whole, 0);
+    built.order.reserve(prims.size());
+    for (const PrimRef& p : prims) built.order.push_back(p.index());
     return built;
-}
-
-// The PrimRefs are made from the boxes where the build needs them, not stored.
-Built buildByMorton(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
-    const RootRange root = makePrimRefs(count, {}, boundsOf, threads);
-    const auto refOf = [&boundsOf](std::uint32_t i) {
-        bool exceedsFloat = false;  // (root knows)
-        return primRefOf(i, boundsOf(i), exceedsFloat);
-    };
-    MortonTree tree = buildMorton(count, refOf, root.whole.centroids, threads);
-    return {std::move(tree.nodes), std::move(tree.order), root};
 }
 
 }  // namespace
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads, BvhBuild build) {
     if (count == 0) return;
-    Built built = build == BvhBuild::kMorton ? buildByMorton(count, boundsOf, threads) : buildBySah(count, boundsOf, threads);
-    exceedsFloat_ = built.root.exceedsFloat;
-    reach_ = built.root.reach;
+    // Not value-initialized: makePrimRefs writes every PrimRef first.
+    const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
+    const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
+        static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
+    const std::span<PrimRef> prims(primStorage.get(), count);
+    const RootRange root = makePrimRefs(prims, boundsOf, threads);
+    exceedsFloat_ = root.exceedsFloat;
+    reach_ = root.reach;
+    Built built;
+    if (build == BvhBuild::kMorton) {
+        MortonTree tree = buildMorton(prims, root.whole.centroids, threads);
+        built = {std::move(tree.nodes), std::move(tree.order)};
+    } else {
+        built = buildBySah(prims, root.whole, threads);
+    }
     order_ = std::move(built.order);
     const LargeVector<BinaryNode>& binary = built.binary;
     if (binary[0].count > 0) {
         nodes_.push_back(singleLeafRoot(binary[0]));
         oneLeaf_ = true;
-        // A leaf holds at most kMaxLeaf primitives: their boxes made again.
-        std::vector<PrimRef> prims;
-        bool exceedsFloat = false;
-        for (const std::uint32_t i : order_) prims.push_back(primRefOf(i, boundsOf(i), exceedsFloat));
-        slotBoxes_ = slotBoxesOf(prims);
+        // The SAH build sorts the PrimRefs into slot order, the Morton build
+        // leaves them in place.
+        std::vector<PrimRef> slots;
+        for (std::size_t slot = 0; slot < count; ++slot)
+            slots.push_back(build == BvhBuild::kMorton ? prims[order_[slot]] : prims[slot]);
+        slotBoxes_ = slotBoxesOf(slots);
         return;
     }
     nodes_.reserve(binary.size() / 3 + 1);

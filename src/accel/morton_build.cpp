@@ -20,8 +20,6 @@ constexpr int kRadixBits = 10;
 constexpr int kRadixPasses = 3 * kBitsPerAxis / kRadixBits;
 constexpr std::size_t kBuckets = std::size_t{1} << kRadixBits;
 
-using RefOf = std::function<PrimRef(std::uint32_t)>;
-
 // The ten low bits of v moved to bits 0, 3, 6, ..., 27: each step moves the
 // upper half of every group apart by shifting and masks off what it left
 // behind (the usual bit interleave by magic masks).
@@ -76,13 +74,14 @@ Chunks chunksFor(std::size_t count, int threads) {
 // Keys (code << 32 | primitive index) in code order, ties in index order:
 // a stable least-significant-digit radix sort of the codes, whose result
 // does not depend on how many chunks sort it.
-LargeVector<std::uint64_t> sortedKeys(std::size_t count, const RefOf& refOf, const Box& centroids, int threads) {
+LargeVector<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& centroids, int threads) {
+    const std::size_t count = prims.size();
     const Chunks chunks = chunksFor(count, threads);
     const Grid grid(centroids);
     LargeVector<std::uint64_t> keys(count), spare(count);
     runOnThreads(chunks.chunks, [&](int c) {
         for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i)
-            keys[i] = (std::uint64_t{grid.code(refOf(static_cast<std::uint32_t>(i)).centroid())} << 32) | i;
+            keys[i] = (std::uint64_t{grid.code(prims[i].centroid())} << 32) | i;
     });
     std::vector<std::array<std::size_t, kBuckets>> offsets(chunks.chunks);
     for (int pass = 0; pass < kRadixPasses; ++pass) {
@@ -110,8 +109,8 @@ LargeVector<std::uint64_t> sortedKeys(std::size_t count, const RefOf& refOf, con
 
 class Hierarchy {
 public:
-    Hierarchy(const RefOf& refOf, const LargeVector<std::uint64_t>& keys, int spawnDepth)
-        : refOf_(refOf), keys_(keys), spawnDepth_(spawnDepth) {}
+    Hierarchy(std::span<const PrimRef> prims, const LargeVector<std::uint64_t>& keys, int spawnDepth)
+        : prims_(prims), keys_(keys), spawnDepth_(spawnDepth) {}
 
     // Fills nodes[slot] with the subtree over slots [begin, end), appending
     // its descendants to `nodes` in depth-first order; returns its box.
@@ -171,7 +170,7 @@ private:
     Box leaf(BinaryNode& node, std::uint32_t begin, std::uint32_t end) const {
         Box box;
         for (std::uint32_t slot = begin; slot < end; ++slot) {
-            const PrimRef p = refOf_(static_cast<std::uint32_t>(keys_[slot]));
+            const PrimRef& p = prims_[static_cast<std::uint32_t>(keys_[slot])];
             box.extend(p.lo, p.hi);
         }
         store(node, box, begin, end - begin);
@@ -187,21 +186,22 @@ private:
         node.count = count;
     }
 
-    const RefOf& refOf_;
+    std::span<const PrimRef> prims_;
     const LargeVector<std::uint64_t>& keys_;
     int spawnDepth_;
 };
 
 }  // namespace
 
-MortonTree buildMorton(std::size_t count, const RefOf& refOf, const Box& centroids, int threads) {
-    const LargeVector<std::uint64_t> keys = sortedKeys(count, refOf, centroids, threads);
+MortonTree buildMorton(std::span<const PrimRef> prims, const Box& centroids, int threads) {
+    const std::size_t count = prims.size();
+    const LargeVector<std::uint64_t> keys = sortedKeys(prims, centroids, threads);
     MortonTree tree;
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
     tree.nodes.reserve(2 * count);
     tree.nodes.resize(1);
-    Hierarchy(refOf, keys, spawnDepthFor(threads)).build(tree.nodes, 0, 0, static_cast<std::uint32_t>(count), 0);
+    Hierarchy(prims, keys, spawnDepthFor(threads)).build(tree.nodes, 0, 0, static_cast<std::uint32_t>(count), 0);
     tree.order.resize(count);
     for (std::size_t slot = 0; slot < count; ++slot) tree.order[slot] = static_cast<std::uint32_t>(keys[slot]);
     return tree;

@@ -5,8 +5,7 @@
 // their centroids, each range split where its codes first differ. It costs
 // a sort and a pass, against the SAH build's sweep of every level; its boxes
 // are looser, so rays cost more. Internal to the accel layer.
-#include <cstddef>
-#include <functional>
+#include <span>
 
 #include "accel/bvh_build.h"
 #include "raycast/core/memory.h"
@@ -18,15 +17,11 @@ struct MortonTree {
     LargeVector<std::uint32_t> order;    // slot -> primitive index
 };
 
-// The binary tree over primitives 0 .. count - 1, `refOf(i)` giving
-// primitive i's PrimRef and `centroids` the box around their centroids.
-// The PrimRefs are made again where needed rather than stored: memory a
-// process touches for the first time costs more than making them (a page
-// fault and the kernel zeroing the page). Leaves hold at most kMaxLeaf
-// primitives and the depth stays below 32 + log2(count) (ranges of equal
-// codes are halved at the median). `threads` sets only how many cores
-// build, never the result.
-MortonTree buildMorton(std::size_t count, const std::function<PrimRef(std::uint32_t)>& refOf, const Box& centroids,
-                       int threads);
+// The binary tree over `prims` (primitive i's PrimRef at i, left in place:
+// the leaves reach them through `order`), `centroids` the box around their
+// centroids. Leaves hold at most kMaxLeaf primitives and the depth stays
+// below 32 + log2(count) (ranges of equal codes are halved at the median).
+// `threads` sets only how many cores build, never the result.
+MortonTree buildMorton(std::span<const PrimRef> prims, const Box& centroids, int threads);
 
 }  // namespace raycast::bvh_build

@@ -45,7 +45,7 @@ Box centroidsOf(const std::vector<PrimRef>& refs) {
 }
 
 MortonTree build(const std::vector<PrimRef>& refs, int threads) {
-    return buildMorton(refs.size(), [&refs](std::uint32_t i) { return refs[i]; }, centroidsOf(refs), threads);
+    return buildMorton(refs, centroidsOf(refs), threads);
 }
 
 bool contains(const BinaryNode& outer, Float4 lo, Float4 hi) {
