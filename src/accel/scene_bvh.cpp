@@ -16,7 +16,7 @@ namespace raycast {
 // coordinates the rays meet (a Transform's rounding is not bounded here).
 class SceneBvh::Flattener final : public PrimitiveSink {
 public:
-    Flattener(SceneBvh& bvh, int threads, const RayFrustum* region, BvhBuild build)
+    Flattener(SceneBvh& bvh, int threads, const RayFrustum* region, std::optional<BvhBuild> build)
         : bvh_(bvh), threads_(threads), region_(region), build_(build) {}
 
     std::vector<Instance> boundedInstances;
@@ -72,21 +72,23 @@ private:
         if (!all)
             for (std::size_t f = 0; f < data.faces.size(); ++f)
                 if (region_->mayHold(faceBounds(data, f))) faces.push_back(static_cast<std::uint32_t>(f));
-        bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces, build_));
+        bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces,
+                                                           build_.value_or(meshBuildFor(all ? data.faces.size() : faces.size()))));
         return bvh_.meshes_.back().get();
     }
 
     SceneBvh& bvh_;
     int threads_;
     const RayFrustum* region_;
-    BvhBuild build_;
+    std::optional<BvhBuild> build_;  // none: by meshBuildFor
     std::vector<const Transform*> chain_;
     int nextOrder_ = 0;
     std::vector<MeshUse> meshes_;
     std::unordered_map<const MeshData*, bool> underTransform_;  // some use of the geometry is under a Transform
 };
 
-SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, BvhBuild meshBuild) : root_(root) {
+SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std::optional<BvhBuild> meshBuild)
+    : root_(root) {
     Flattener flattener(*this, threads, region, meshBuild);
     root.handOver(flattener);
     flattener.addMeshes();

@@ -43,8 +43,13 @@ int runExplain(const Args& args);
 // Option values shared by the render and explain.
 std::uint64_t parseSeed(std::string_view value);
 std::pair<int, int> parseSize(const Args& values);  // --size W H
-// --accel: the mesh trees' build (kSah for bvh, kMorton for lbvh), or none.
-std::optional<BvhBuild> parseAccel(std::string_view value);
+// --accel auto|bvh|lbvh|none: whether to build trees, and how the mesh
+// trees are built (none: each by SceneBvh's rule, meshBuildFor).
+struct Accel {
+    bool trees = true;
+    std::optional<BvhBuild> meshBuild;
+};
+Accel parseAccel(std::string_view value);
 
 // --adaptive and its options, as the render and explain take them: rows for
 // a command's table, and the settings they make (checked together).

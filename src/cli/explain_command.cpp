@@ -17,7 +17,7 @@ struct ExplainArgs {
     AdaptiveArgs adaptive;
     int width = 0, height = 0;
     bool json = false;
-    std::optional<BvhBuild> accel = BvhBuild::kSah;  // none: --accel none
+    Accel accel;
 };
 
 Command makeExplainCommand(ExplainArgs& e) {
@@ -40,7 +40,7 @@ Command makeExplainCommand(ExplainArgs& e) {
                  e.width = w;
                  e.height = h;
              }},
-            {"--accel", "bvh|lbvh|none", 1, {}, "the render's --accel (the same bytes every way)",
+            {"--accel", "auto|bvh|lbvh|none", 1, {}, "the render's --accel (the same bytes every way)",
              [&e](const Args& v) { e.accel = parseAccel(v[0]); }},
             {"--json", "", 0, {}, "one JSON object instead of text (keys: README)",
              [&e](const Args&) { e.json = true; }},
@@ -74,7 +74,7 @@ int runExplain(const Args& args) {
     if (e.width > 0) scene.camera = scene.camera.withResolution(e.width, e.height);
     // The render's own intersection structure: its nearest hits are the image's.
     setStage("building the BVH");
-    const std::unique_ptr<SceneBvh> bvh = e.accel ? std::make_unique<SceneBvh>(*scene.group, 1, nullptr, *e.accel) : nullptr;
+    const std::unique_ptr<SceneBvh> bvh = e.accel.trees ? std::make_unique<SceneBvh>(*scene.group, 1, nullptr, e.accel.meshBuild) : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     setStage("explaining the pixel");
     const PixelExplanation explanation = explainPixel(scene, objects, e.request);

@@ -35,7 +35,7 @@ namespace {
 struct RenderRequest {
     std::string scenePath, outPath;
     bool quiet = false, stats = false;
-    std::optional<BvhBuild> accel = BvhBuild::kSah;  // none: --accel none
+    Accel accel;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int samplesPerPixel = 1;
     AdaptiveArgs adaptiveArgs;
@@ -82,7 +82,7 @@ Command makeRenderCommand(RenderRequest& r) {
         {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
-            {"--accel", "bvh|lbvh|none", 1, {}, "bvh (default): bounding volume hierarchies by the SAH; lbvh: mesh\ntrees by a Morton sort (faster to build, slower to walk); none: test\nevery primitive (the reference path); the same image every way",
+            {"--accel", "auto|bvh|lbvh|none", 1, {}, "auto (default): bounding volume hierarchies, a mesh's by a Morton\nsort from 500,000 triangles on, else by the SAH; bvh: all by the SAH\n(slower to build, faster to walk); lbvh: every mesh's by the Morton\nsort; none: test every primitive (the reference path); the same\nimage every way",
              [&r](const Args& v) { r.accel = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) {
@@ -325,11 +325,12 @@ std::pair<int, int> parseSize(const Args& v) {
     return {w, h};
 }
 
-std::optional<BvhBuild> parseAccel(std::string_view v) {
-    if (v == "bvh") return BvhBuild::kSah;
-    if (v == "lbvh") return BvhBuild::kMorton;
-    if (v != "none") throw UsageFailure{"--accel takes bvh, lbvh or none, not '" + std::string(v) + "'"};
-    return std::nullopt;
+Accel parseAccel(std::string_view v) {
+    if (v == "auto") return {};
+    if (v == "bvh") return {true, BvhBuild::kSah};
+    if (v == "lbvh") return {true, BvhBuild::kMorton};
+    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh or none, not '" + std::string(v) + "'"};
+    return {false, std::nullopt};
 }
 
 const Command& renderCommand() {
@@ -354,7 +355,8 @@ int runRender(const Args& args) {
     const auto buildStart = Clock::now();
     const std::optional<RayFrustum> region = tileRegion(scene, r);
     const std::unique_ptr<SceneBvh> bvh =
-        r.accel ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, *r.accel) : nullptr;
+        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild)
+                      : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     t.build = secondsSince(buildStart);
 

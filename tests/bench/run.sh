@@ -15,7 +15,7 @@ usage: tests/bench/run.sh [--quick] [--scenes "A B ..."] [--runs N] [--no-build]
 
 Builds raycast (Release, build/) and the Embree anchor (../shared/anchors), then
   * bench scenes (1920x1080), RUNS rounds of
-      raycast --threads 2 --accel bvh --stats --quiet SCENE OUT.bmp
+      raycast --threads 2 --accel auto --stats --quiet SCENE OUT.bmp
       embree_bench SCENE --quality medium --modes single,p16 --threads 2 --build-threads 2
     (and both with --threads 1 on bunny and synth4m, for thread scaling; one
     untimed --normals run per scene for the share of pixels that hit);
@@ -112,7 +112,7 @@ for s in $scenes; do
 done
 
 # ---------------------------------------------------------------- measuring
-rc_opts=(--accel bvh --stats --quiet) tc_opts=(--threads $THREADS --accel bvh --quiet)
+rc_opts=(--accel auto --stats --quiet) tc_opts=(--threads $THREADS --accel auto --quiet)
 em_opts=(--quality medium --modes single,p16 --build-threads $THREADS)
 git_desc=$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo "not a git checkout")
 [[ $RAYCAST == "$ROOT/build/raycast" ]] || git_desc="binary $RAYCAST"

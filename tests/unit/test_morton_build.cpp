@@ -2,7 +2,8 @@
 // tree must hold every primitive in exactly one leaf, every box must contain
 // what lies below it (the walk's only need: conservative boxes), leaves and
 // depth stay within their bounds, and the tree is the same for any thread
-// count. Boxes from a fixed-seed std::mt19937_64.
+// count. Boxes from a fixed-seed std::mt19937_64. And the rule by which the
+// default picks a mesh tree's build.
 #include <algorithm>
 #include <cstring>
 #include <random>
@@ -10,6 +11,9 @@
 
 #include "accel/morton_build.h"
 #include "check.h"
+#include "raycast/accel/scene_bvh.h"
+#include "raycast/scene/group.h"
+#include "raycast/scene/mesh.h"
 
 using namespace raycast;
 using namespace raycast::bvh_build;
@@ -144,6 +148,47 @@ TEST(morton_tree_does_not_depend_on_threads) {
     const MortonTree one = build(refs, 1);
     CHECK(sameTree(one, build(refs, 2)));
     CHECK(sameTree(one, build(refs, 7)));
+}
+
+// A bumpy grid of 2 n^2 triangles, its vertices jittered (a regular grid
+// gives both builds the same balanced tree).
+MeshData bumpyGrid(int n) {
+    MeshData m;
+    std::mt19937_64 rng(6);
+    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) m.vertices.push_back({i + jitter(rng), j + jitter(rng), jitter(rng)});
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+            m.faces.push_back({a, b, c});
+            m.faces.push_back({a, c, d});
+        }
+    return m;
+}
+
+// The default build of a mesh tree (no BvhBuild asked for) follows
+// meshBuildFor: the SAH below kMortonFromTriangles, the Morton build from
+// there on; told apart by their node counts.
+TEST(default_mesh_build_follows_the_triangle_rule) {
+    CHECK(meshBuildFor(0) == BvhBuild::kSah);
+    CHECK(meshBuildFor(kMortonFromTriangles - 1) == BvhBuild::kSah);
+    CHECK(meshBuildFor(kMortonFromTriangles) == BvhBuild::kMorton);
+    CHECK(meshBuildFor(std::size_t{4} << 20) == BvhBuild::kMorton);
+    // 2 x 500 x 500 triangles: the rule's bound, and one fewer.
+    static_assert(kMortonFromTriangles == 2 * 500 * 500);
+    MeshData atBound = bumpyGrid(500);
+    MeshData below = atBound;
+    below.faces.pop_back();
+    for (const MeshData* m : {&atBound, &below}) {
+        std::vector<std::unique_ptr<Object3D>> objects;
+        objects.push_back(std::make_unique<Mesh>(*m, 0));
+        const Group group(std::move(objects));
+        const std::size_t sah = SceneBvh(group, 2, nullptr, BvhBuild::kSah).nodeCount();
+        const std::size_t morton = SceneBvh(group, 2, nullptr, BvhBuild::kMorton).nodeCount();
+        CHECK(sah != morton);
+        CHECK_EQ(SceneBvh(group, 2).nodeCount(), meshBuildFor(m->faces.size()) == BvhBuild::kSah ? sah : morton);
+    }
 }
 
 CHECK_MAIN()

@@ -1,5 +1,7 @@
 #pragma once
+#include <cstddef>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "raycast/accel/bvh.h"
@@ -9,6 +11,15 @@
 #include "raycast/scene/transform.h"
 
 namespace raycast {
+
+// The build of a mesh tree over `triangles` triangles when none is asked
+// for: the Morton build from kMortonFromTriangles on, where for a frame its
+// build saves more than its looser boxes cost the rays (measured at 1920x1080,
+// one sample per pixel: docs/PERFORMANCE.md), else the SAH.
+constexpr std::size_t kMortonFromTriangles = 500000;
+constexpr BvhBuild meshBuildFor(std::size_t triangles) {
+    return triangles >= kMortonFromTriangles ? BvhBuild::kMorton : BvhBuild::kSah;
+}
 
 // The accelerated view of a scene's Group, two levels deep: nested Groups are
 // flattened into a list of instances (a primitive and the Transforms above
@@ -23,10 +34,11 @@ class SceneBvh final : public Object3D {
 public:
     // With `region`, the view serves only rays inside it (primary rays of a
     // band of pixels: PerspectiveCamera::frustum): what none of them can
-    // reach is left out of the trees. The mesh trees are built by `meshBuild`
-    // (the top tree, over few instances, always by the SAH).
+    // reach is left out of the trees. The mesh trees are built by `meshBuild`,
+    // or without it each by meshBuildFor its triangle count (the top tree,
+    // over few instances, always by the SAH).
     SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr,
-             BvhBuild meshBuild = BvhBuild::kSah);
+             std::optional<BvhBuild> meshBuild = std::nullopt);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     // The view hands over what it views.
