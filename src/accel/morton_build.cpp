@@ -67,8 +67,12 @@ struct Chunks {
     std::size_t end(int c) const { return count * (c + 1) / chunks; }
 };
 
+// A pass over fewer keys than this takes less time than starting a thread
+// for it on a busy machine: the sort of a smaller run stays on one thread.
+constexpr std::size_t kSortChunkMin = std::size_t{1} << 18;
+
 Chunks chunksFor(std::size_t count, int threads) {
-    return {count, static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)))};
+    return {count, static_cast<int>(std::clamp<std::size_t>(count / kSortChunkMin, 1, std::max(1, threads)))};
 }
 
 // Keys (code << 32 | primitive index) in code order, ties in index order:

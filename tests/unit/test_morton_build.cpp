@@ -142,12 +142,12 @@ TEST(morton_flat_and_degenerate_extents) {
 }
 
 TEST(morton_tree_does_not_depend_on_threads) {
-    // Large enough for the sort's chunks and the hierarchy's subtrees to go
-    // to threads of their own.
-    const std::vector<PrimRef> refs = randomRefs(120000, 90000, 5);
+    // Large enough for the sort to run in three chunks (of 2^18 keys at
+    // least) and the hierarchy's subtrees to go to threads of their own.
+    const std::vector<PrimRef> refs = randomRefs(800000, 600000, 5);
     const MortonTree one = build(refs, 1);
     CHECK(sameTree(one, build(refs, 2)));
-    CHECK(sameTree(one, build(refs, 7)));
+    CHECK(sameTree(one, build(refs, 3)));
 }
 
 // A bumpy grid of 2 n^2 triangles, its vertices jittered (a regular grid
