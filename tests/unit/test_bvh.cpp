@@ -219,8 +219,9 @@ struct Pair {
     std::unique_ptr<Group> group;
     std::unique_ptr<SceneBvh> bvh;
 
-    explicit Pair(Objects objects, int threads = 1)
-        : group(std::make_unique<Group>(std::move(objects))), bvh(std::make_unique<SceneBvh>(*group, threads)) {}
+    explicit Pair(Objects objects, int threads = 1, std::optional<BvhBuild> meshBuild = std::nullopt)
+        : group(std::make_unique<Group>(std::move(objects))),
+          bvh(std::make_unique<SceneBvh>(*group, threads, nullptr, meshBuild)) {}
 };
 
 std::unique_ptr<Object3D> mesh(MeshData data, int material) { return std::make_unique<Mesh>(std::move(data), material); }
@@ -350,24 +351,35 @@ std::vector<GridPoint> gridPoints(int n, Real x0, Real y0) {
 
 // ---------------------------------------------------------------- 1. soups
 
-TEST(bvh_random_soups_match_brute_force) {
-    Rng rng(0x5eed0001);
+// Random soups as one Mesh, its tree built by `build` (none: the default's
+// choice), against brute force: per soup, 700 random rays and rays aimed at
+// the vertices and edges of 180 triangles, both divided by `fewer`.
+static void checkMeshSoups(std::uint64_t seed, std::optional<BvhBuild> build, int fewer, const char* name) {
+    Rng rng(seed);
     const Real scales[] = {Real(1e-6), 1, Real(1e6)};
     const Real offsets[] = {0, Real(1e3), Real(1e6)};
     const int counts[] = {100, 5000, 1500, 3000, 300, 5000, 800, 2000, 4000};
     int config = 0;
-    Tally tally("soups as one Mesh");
+    Tally tally(name);
     for (const Real scale : scales)
         for (const Real offset : offsets) {
             const int count = scaled(counts[config++]);
             const MeshData m = soup(rng, std::max(count, 100), scale, offset);
             Objects objects;
             objects.push_back(mesh(m, 3));
-            const Pair pair(std::move(objects));
+            const Pair pair(std::move(objects), 1, build);
             CHECK_EQ(pair.bvh->triangleCount(), m.faces.size());
-            checkSoup(rng, m, *pair.group, *pair.bvh, scale, offset, scaled(700), scaled(180), tally);
+            checkSoup(rng, m, *pair.group, *pair.bvh, scale, offset, scaled(700 / fewer), scaled(180 / fewer), tally);
         }
     CHECK(tally.hits > tally.rays / 10);
+}
+
+TEST(bvh_random_soups_match_brute_force) { checkMeshSoups(0x5eed0001, std::nullopt, 1, "soups as one Mesh"); }
+
+// The Morton build's looser boxes still bound every triangle: the same hits
+// (a fifth of the rays: the walk is the same code as for the SAH's trees).
+TEST(bvh_random_soups_in_morton_trees_match_brute_force) {
+    checkMeshSoups(0x5eed0101, BvhBuild::kMorton, 5, "soups as one Mesh, Morton tree");
 }
 
 TEST(bvh_random_soups_as_triangles_and_split_meshes_match_brute_force) {
