@@ -72,8 +72,8 @@ private:
         if (!all)
             for (std::size_t f = 0; f < data.faces.size(); ++f)
                 if (region_->mayHold(faceBounds(data, f))) faces.push_back(static_cast<std::uint32_t>(f));
-        bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces,
-                                                           build_.value_or(meshBuildFor(all ? data.faces.size() : faces.size()))));
+        const BvhBuild build = build_.value_or(meshBuildFor(all ? data.faces.size() : faces.size()));
+        bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces, build));
         return bvh_.meshes_.back().get();
     }
 

@@ -74,7 +74,8 @@ int runExplain(const Args& args) {
     if (e.width > 0) scene.camera = scene.camera.withResolution(e.width, e.height);
     // The render's own intersection structure: its nearest hits are the image's.
     setStage("building the BVH");
-    const std::unique_ptr<SceneBvh> bvh = e.accel.trees ? std::make_unique<SceneBvh>(*scene.group, 1, nullptr, e.accel.meshBuild) : nullptr;
+    const std::unique_ptr<SceneBvh> bvh =
+        e.accel.trees ? std::make_unique<SceneBvh>(*scene.group, 1, nullptr, e.accel.meshBuild) : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     setStage("explaining the pixel");
     const PixelExplanation explanation = explainPixel(scene, objects, e.request);

@@ -78,7 +78,7 @@ inline float boxSearchBound(Real tMax) {
 //   SAH-based Bounding Volume Hierarchies", 2007): the tighter tree, which
 //   rays walk faster;
 // kMorton: a linear build along a Morton curve (accel/morton_build.h): a
-//   sort and a pass, several times cheaper to build, a little slower to walk.
+//   sort and a pass, half the SAH's time over a large mesh, a looser tree.
 enum class BvhBuild { kSah, kMorton };
 
 // A bounding volume hierarchy over primitives given by their boxes. The
