@@ -34,7 +34,8 @@ namespace {
 // Everything the command line asks of one render.
 struct RenderRequest {
     std::string scenePath, outPath;
-    bool quiet = false, stats = false, accelerate = true;
+    bool quiet = false, stats = false;
+    Accel accel;
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int samplesPerPixel = 1;
     AdaptiveArgs adaptiveArgs;
@@ -81,8 +82,8 @@ Command makeRenderCommand(RenderRequest& r) {
         {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
-            {"--accel", "bvh|none", 1, {}, "bvh (default): bounding volume hierarchies; none: test every\nprimitive (the reference path; the same image, slower)",
-             [&r](const Args& v) { r.accelerate = parseAccel(v[0]); }},
+            {"--accel", "auto|bvh|lbvh|none", 1, {}, "auto (default): bounding volume hierarchies, a mesh's by a Morton\nsort from 500,000 triangles on, else by the SAH; bvh: all by the SAH\n(slower to build, faster to walk); lbvh: every mesh's by the Morton\nsort; none: test every primitive (the reference path); the same\nimage every way",
+             [&r](const Args& v) { r.accel = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) {
                  r.samplesPerPixel = intValue("--spp", v[0], 1, 65536, "a count 1..65536");
@@ -324,9 +325,12 @@ std::pair<int, int> parseSize(const Args& v) {
     return {w, h};
 }
 
-bool parseAccel(std::string_view v) {
-    if (v != "bvh" && v != "none") throw UsageFailure{"--accel takes bvh or none, not '" + std::string(v) + "'"};
-    return v == "bvh";
+Accel parseAccel(std::string_view v) {
+    if (v == "auto") return {};
+    if (v == "bvh") return {true, BvhBuild::kSah};
+    if (v == "lbvh") return {true, BvhBuild::kMorton};
+    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh or none, not '" + std::string(v) + "'"};
+    return {false, std::nullopt};
 }
 
 const Command& renderCommand() {
@@ -351,7 +355,8 @@ int runRender(const Args& args) {
     const auto buildStart = Clock::now();
     const std::optional<RayFrustum> region = tileRegion(scene, r);
     const std::unique_ptr<SceneBvh> bvh =
-        r.accelerate ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr) : nullptr;
+        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild)
+                      : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     t.build = secondsSince(buildStart);
 
