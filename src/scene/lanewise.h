@@ -19,21 +19,17 @@ PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairH
     PairLanes found{};
     for (int p = 0; p < 2; ++p) {
         if (lanes[p] == 0) continue;
+        // The whole packet at once: gathering a group at a time compiled to
+        // slower code for 16-ray packets.
+        const PacketComponents rays(pair.packets[p]);
         for (int g = 0; g < PacketComponents::kGroups; ++g) {
             const LaneMask inGroup = (lanes[p] >> (g * kRealLanes)) & kGroupLanes;
             if (inGroup == 0) continue;
             const Ray* groupRays = pair.packets[p].rays + g * kRealLanes;
             Hit* groupHits = hits[p] + g * kRealLanes;
-            std::array<RealLanes, 3> origin, direction;
             RealLanes tMax, t;
-            for (int l = 0; l < kRealLanes; ++l) {
-                for (int a = 0; a < 3; ++a) {
-                    origin[a][l] = groupRays[l].origin[a];
-                    direction[a][l] = groupRays[l].direction[a];
-                }
-                tMax[l] = groupHits[l].t;
-            }
-            const LaneMask met = laneBitsOf(test(origin, direction, tMax, t)) & inGroup;
+            for (int l = 0; l < kRealLanes; ++l) tMax[l] = groupHits[l].t;
+            const LaneMask met = laneBitsOf(test(rays.origin[g], rays.direction[g], tMax, t)) & inGroup;
             for (LaneMask rest = met; rest != 0; rest &= rest - 1) {
                 const int l = std::countr_zero(rest);
                 groupHits[l] = hitAt(groupRays[l], t[l]);
