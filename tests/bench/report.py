@@ -180,6 +180,35 @@ def multi_table(raw, bench):
             '|---|---|---:|---:|---:|---:|'] + rows
 
 
+def pipeline_seconds(run):
+    """The Embree anchor's time to image: its OBJ parse, its build and one 16-ray frame (no process
+    start, no image write)."""
+    parts = [num(run.get('parse_s')), num(run.get('build_ms')), num(run.get('p16_ms'))]
+    if None in parts:
+        return None
+    return parts[0] + parts[1] / 1000 + parts[2] / 1000
+
+
+def pipeline_table(raw, bench):
+    """Issue 18's figure: raycast's whole process against the anchor's pipeline, run k against run k."""
+    rows = []
+    for s in bench:
+        rc, em = raw.select('bench', s, 'raycast', raw.threads), raw.select('bench', s, 'embree', raw.threads)
+        if not (rc and em):
+            continue
+        rows.append('| %s | %s | %s | %s | %s |' % (
+            s, fmt(median(col(rc, 'wall_s')), 's'), fmt(median([pipeline_seconds(r) for r in em.values()]), 's'),
+            fmt(paired(rc, em, field('wall_s'), pipeline_seconds), 'ratio'),
+            fmt(paired(rc, em, field('mrays'), field('p16_mrays')), 'ratio')))
+    if not rows:
+        return []
+    return ['', 'Time to image: raycast\'s whole process (wall s) against the Embree pipeline (its OBJ parse, its '
+            'MEDIUM build and one 16-ray-packet frame, which leave out its process start and image write), '
+            'medians; ratio = median of the per-run ratios.', '',
+            '| scene | raycast whole process s | Embree pipeline s | ratio | render Mrays/s / Embree 16-ray |',
+            '|---|---:|---:|---:|---:|'] + rows
+
+
 def scaling_table(raw, bench):
     rows = []
     for s in bench:
@@ -234,14 +263,17 @@ def testcase_table(raw):
              'one extra warm-up run under `/usr/bin/time` gives the peak RSS). Starting a process at all '
              '(`/bin/true`, measured the same way) costs %s ms here.' % (
                  m.get('testcase_cmd', '?'), nruns(m.get('testcase_runs')), m.get('process_start_ms', '?')),
-             '', '| testcase | wall ms | peak RSS MiB |', '|---|---:|---:|']
+             '', '| testcase | wall ms | x process start | peak RSS MiB |', '|---|---:|---:|---:|']
+    start = num(m.get('process_start_ms'))
     for s in tcs:
         rs = raw.select('testcase', s, 'raycast')
         walls = [num(r.get('wall_s')) * 1000 for k, r in rs.items() if k > 0]
         rss = [num(r.get('rss_mib')) for k, r in rs.items() if k == 0]
         failed = ', '.join(sorted(set(r['status'] for r in raw.select('testcase', s, 'raycast', ok=False).values())))
-        lines.append('| %s | %s | %s |' % (s, fmt(median(walls), 'ms') if walls else failed or 'n/a',
-                                          fmt(median(rss), 'mib')))
+        wall = median(walls) if walls else None
+        lines.append('| %s | %s | %s | %s |' % (s, fmt(wall, 'ms') if walls else failed or 'n/a',
+                                               fmt(wall / start if wall and start else None, 'ratio'),
+                                               fmt(median(rss), 'mib')))
     return lines
 
 
@@ -269,7 +301,7 @@ def report(raw):
                                                       m.get('embree', 'not run')))
     bench = raw.scenes('bench')
     if bench:
-        for section in (bench_table, embree_table, multi_table, scaling_table):
+        for section in (bench_table, embree_table, pipeline_table, multi_table, scaling_table):
             lines += section(raw, bench)
         lines += growth(raw)
     lines += testcase_table(raw) + failure_notes(raw)

@@ -13,24 +13,33 @@ import report  # noqa: E402
 # Embree's 1-ray 10, 10, 40 (per-run ratios 1, 4, 0.5: median 1.00, while the
 # ratio of the medians would be 2.00), bunny_multi 9, 32, 19 (against bunny
 # 0.9, 0.8, 0.95: median 0.90, ratio of medians 0.95). A failed fourth run of
-# bunny_multi must count nowhere but in the notes.
+# bunny_multi must count nowhere but in the notes. The anchor's pipeline (parse
+# + build + one 16-ray frame) is 0.05, 0.03, 0.08 s against raycast's whole
+# process 0.3, 0.1, 0.2 s: per-run ratios 6, 3.33, 2.5, median 3.33 (ratio of
+# the medians: 4.00). A testcase's wall times 8, 12, 10 ms (the warm-up run
+# k=0 left out: median 10.0) against a process start of 4 ms: x2.50.
 RAW = """\
 # date: today
 # machine: test CPU
 # threads: 2
 # runs: 3
 # raycast_cmd: raycast --threads 2 SCENE OUT.bmp
+# process_start_ms: 4.0
 kind=bench scene=bunny prog=raycast threads=2 k=1 status=ok triangles=100 render_s=0.2 wall_s=0.3 mrays=10 build_s=0.010
-kind=bench scene=bunny prog=embree threads=2 k=1 status=ok triangles=100 single_mrays=10 build_ms=20
+kind=bench scene=bunny prog=embree threads=2 k=1 status=ok triangles=100 single_mrays=10 build_ms=20 parse_s=0.01 p16_ms=20
 kind=bench scene=bunny_multi prog=raycast threads=2 k=1 status=ok triangles=100 render_s=0.3 mrays=9
 kind=bench scene=bunny prog=raycast threads=2 k=2 status=ok triangles=100 render_s=0.05 wall_s=0.1 mrays=40 build_s=0.030
-kind=bench scene=bunny prog=embree threads=2 k=2 status=ok triangles=100 single_mrays=10 build_ms=10
+kind=bench scene=bunny prog=embree threads=2 k=2 status=ok triangles=100 single_mrays=10 build_ms=10 parse_s=0.01 p16_ms=10
 kind=bench scene=bunny_multi prog=raycast threads=2 k=2 status=ok triangles=100 render_s=0.1 mrays=32
 kind=bench scene=bunny prog=raycast threads=2 k=3 status=ok triangles=100 render_s=0.1 wall_s=0.2 mrays=20 build_s=0.020
-kind=bench scene=bunny prog=embree threads=2 k=3 status=ok triangles=100 single_mrays=40 build_ms=40
+kind=bench scene=bunny prog=embree threads=2 k=3 status=ok triangles=100 single_mrays=40 build_ms=40 parse_s=0.01 p16_ms=30
 kind=bench scene=bunny_multi prog=raycast threads=2 k=3 status=ok triangles=100 render_s=0.2 mrays=19
 kind=bench scene=bunny_multi prog=raycast threads=2 k=4 status=fail rc=1 mrays=1000 log=logs/x
 kind=coverage scene=bunny hit_share=0.232
+kind=testcase scene=scene01 prog=raycast k=0 status=ok wall_s=0.050 rss_mib=3
+kind=testcase scene=scene01 prog=raycast k=1 status=ok wall_s=0.008
+kind=testcase scene=scene01 prog=raycast k=2 status=ok wall_s=0.012
+kind=testcase scene=scene01 prog=raycast k=3 status=ok wall_s=0.010
 kind=coverage scene=bunny_multi hit_share=0.355
 """
 
@@ -64,6 +73,14 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(len(rows), 2)       # the main table and the comparison
         self.assertEqual(rows[0][8], '19.0')   # the failed run's 1000 Mrays/s is left out
         self.assertEqual(rows[1], ['bunny_multi', 'bunny', '35.5%', '19.0', '20.0', '0.90'])
+
+    def test_time_to_image_against_the_anchors_pipeline(self):
+        rows = cells(self.text, 'bunny')
+        pipeline = [r for r in rows if len(r) == 5]
+        self.assertEqual(pipeline, [['bunny', '0.200', '0.050', '3.33', 'n/a']])
+
+    def test_testcases_against_process_start(self):
+        self.assertEqual(cells(self.text, 'scene01'), [['scene01', '10.0', '2.50', '3']])
 
     def test_failed_run_noted(self):
         self.assertIn('- bunny_multi: raycast --threads 2 run 4 failed with exit status 1 (log logs/x.err)',
