@@ -6,12 +6,7 @@
 # spans the scene; framed directly (the frustum-culled tree) and under a
 # Transform (the whole tree), with one and with four samples per pixel.
 # Usage: lbvh_same_bytes.sh RAYCAST WORKDIR
-set -u
-raycast=$1
-work=$2
-rm -rf "$work" && mkdir -p "$work"
-trap 'rm -rf "$work"' EXIT
-status=0
+source "$(dirname "$0")/../input/setup.sh"  # raycast, work, status, fail
 
 python3 - "$work" <<'PY'
 import math, sys
@@ -55,9 +50,9 @@ PY
 same() {  # same NAME SCENE ARGS...: --accel lbvh and --accel none give the same file
     local name=$1 scene=$2
     shift 2
-    "$raycast" --quiet --accel lbvh --threads 2 "$@" "$scene" "$work/$name.lbvh.bmp" || { echo "FAIL: $name: lbvh run"; status=1; return; }
-    "$raycast" --quiet --accel none --threads 2 "$@" "$scene" "$work/$name.none.bmp" || { echo "FAIL: $name: none run"; status=1; return; }
-    cmp -s "$work/$name.lbvh.bmp" "$work/$name.none.bmp" || { echo "FAIL: $name: --accel lbvh differs from --accel none"; status=1; }
+    "$raycast" --quiet --accel lbvh --threads 2 "$@" "$scene" "$work/$name.lbvh.bmp" || { fail "$name: lbvh run"; return; }
+    "$raycast" --quiet --accel none --threads 2 "$@" "$scene" "$work/$name.none.bmp" || { fail "$name: none run"; return; }
+    cmp -s "$work/$name.lbvh.bmp" "$work/$name.none.bmp" || fail "$name: --accel lbvh differs from --accel none"
 }
 same direct "$work/direct.txt"
 same direct_spp4 "$work/direct.txt" --spp 4 --seed 2

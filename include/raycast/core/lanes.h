@@ -42,11 +42,12 @@ inline float toFloat(Real x) { return static_cast<float>(x); }
 inline FloatLanes toFloat(RealLanes x) { return __builtin_convertvector(x, FloatLanes); }
 inline Real toReal(float x) { return x; }
 inline RealLanes toReal(FloatLanes x) { return __builtin_convertvector(x, RealLanes); }
+// A Real's sign bit, in a lane of MaskLanes.
+constexpr auto kRealSignBit = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
 // |x|, by clearing the sign bit as std::abs does.
 inline Real magnitudeOf(Real x) { return std::abs(x); }
 inline RealLanes magnitudeOf(RealLanes x) {
-    constexpr auto kSign = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
-    return reinterpret_cast<RealLanes>(reinterpret_cast<MaskLanes>(x) & ~kSign);
+    return reinterpret_cast<RealLanes>(reinterpret_cast<MaskLanes>(x) & ~kRealSignBit);
 }
 // The larger, as std::max: `a` unless a < b.
 inline Real larger(Real a, Real b) { return a < b ? b : a; }
@@ -61,8 +62,8 @@ inline RealLanes squareRootOf(RealLanes x) {
 // |x| with the sign of s, as std::copysign.
 inline Real withSignOf(Real x, Real s) { return std::copysign(x, s); }
 inline RealLanes withSignOf(RealLanes x, RealLanes s) {
-    constexpr auto kSign = static_cast<decltype(MaskLanes{}[0])>(1) << (8 * sizeof(Real) - 1);
-    return reinterpret_cast<RealLanes>((reinterpret_cast<MaskLanes>(x) & ~kSign) | (reinterpret_cast<MaskLanes>(s) & kSign));
+    return reinterpret_cast<RealLanes>((reinterpret_cast<MaskLanes>(x) & ~kRealSignBit) |
+                                       (reinterpret_cast<MaskLanes>(s) & kRealSignBit));
 }
 // Lane selection: `yes` where the flag is set.
 inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
