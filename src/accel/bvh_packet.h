@@ -390,4 +390,39 @@ void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA,
     });
 }
 
+template <typename MayHold, typename Leaf>
+void Bvh::visitMeeting(const MayHold& mayHold, Leaf&& leaf) const {
+    if (nodes_.empty()) return;
+    if (oneLeaf_ && nodes_[0].count[0] == 1) {
+        leaf(nodes_[0].child[0], 1u);
+        return;
+    }
+    // Boxes clamped to float's range bound nothing: each is then met.
+    const auto met = [&](const BvhNode& node, int c) {
+        const auto at = [&](int side) {
+            return Vec3{node.bounds[side][0][c], node.bounds[side][1][c], node.bounds[side][2][c]};
+        };
+        return exceedsFloat_ || mayHold(Bounds3{at(0), at(1)});
+    };
+    if (oneLeaf_) {
+        for (const BvhNode& node : slotBoxes_)
+            for (int c = 0; c < BvhNode::kWidth && node.count[c] != 0; ++c)
+                if (met(node, c)) leaf(node.child[c], 1u);
+        return;
+    }
+    std::uint32_t stack[kStackSize];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const BvhNode& node = nodes_[stack[--top]];
+        for (int c = 0; c < BvhNode::kWidth; ++c) {
+            if (!(node.bounds[0][0][c] <= node.bounds[1][0][c]) || !met(node, c)) continue;  // empty, or out
+            if (node.count[c] == 0)
+                stack[top++] = node.child[c];
+            else
+                leaf(node.child[c], node.count[c]);
+        }
+    }
+}
+
 }  // namespace raycast

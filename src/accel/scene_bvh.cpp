@@ -25,10 +25,10 @@ public:
         const int order = nextOrder_++;
         if (!reachable(box)) return;
         bvh_.triangles_ += triangles;
-        boundedInstances.push_back({&primitive, chain_, order, box});
+        boundedInstances.push_back({&primitive, chain_, order, box, {}});
     }
     void unbounded(const Object3D& primitive) override {
-        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}});
+        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}});
     }
     // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
@@ -50,7 +50,7 @@ public:
             if (it->second->triangleCount() == 0) continue;
             bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(*it->second, use.material));
             bvh_.triangles_ += it->second->triangleCount();
-            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds()});
+            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}});
         }
     }
 
@@ -93,8 +93,13 @@ SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std
     root.handOver(flattener);
     flattener.addMeshes();
     const std::vector<Instance>& bounded = flattener.boundedInstances;
-    top_ = Bvh(bounded.size(), [&](std::size_t i) { return worldBounds(bounded[i]); }, threads);
-    for (const std::uint32_t i : top_.order()) instances_.push_back(bounded[i]);
+    std::vector<Bounds3> boxes(bounded.size());
+    for (std::size_t i = 0; i < bounded.size(); ++i) boxes[i] = worldBounds(bounded[i]);
+    top_ = Bvh(bounded.size(), [&](std::size_t i) { return boxes[i]; }, threads);
+    for (const std::uint32_t i : top_.order()) {
+        instances_.push_back(bounded[i]);
+        instances_.back().worldBox = boxes[i];
+    }
 }
 
 Bounds3 SceneBvh::worldBounds(const Instance& instance) {
@@ -170,6 +175,23 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
     PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
     for (const Instance& plane : planes_) testPacket(plane, pair, lanes, hits, bestOrder);
+    walkTop(pair, lanes, hits, bestOrder);
+    return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
+}
+
+void SceneBvh::walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const {
+    if (pair.region) {
+        // Each instance the region may reach gets every lane: its own tests
+        // (a mesh's walk, a sphere's quadratic) cull the rays.
+        const RayFrustum& region = *pair.region;
+        top_.visitMeeting([&](const Bounds3& box) { return region.mayHold(box); },
+                          [&](std::uint32_t first, std::uint32_t count) {
+                              for (std::uint32_t slot = first; slot < first + count; ++slot)
+                                  if (count == 1 || region.mayHold(instances_[slot].worldBox))
+                                      testPacket(instances_[slot], pair, lanes, hits, bestOrder);
+                          });
+        return;
+    }
     // The two packets walk the top tree in turn; each instance is handed the
     // lanes of both that meet it (both at once in a tree of one leaf, so that
     // a mesh then walks its own tree with the two in turn).
@@ -182,7 +204,6 @@ PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pac
                 testPacket(instances_[slot], pair, {inA, inB}, hits, bestOrder);
         },
         [](std::uint32_t, std::uint32_t) {});
-    return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
 }
 
 }  // namespace raycast

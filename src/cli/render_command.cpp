@@ -183,13 +183,13 @@ std::string renderSettings(const RenderRequest& r) {
 
 // Every primary ray a tile casts: its band of rows across the whole width,
 // widened by the half pixel a sample may lie from its pixel's position
-// (sampler.h), by the ring of neighbours whose first samples --adaptive
-// reads, and by a whole pixel more, which dwarfs the rounding of the rays'
-// directions; a tile's trees then hold only what that band can see.
+// (sampler.h) and by the ring of neighbours whose first samples --adaptive
+// reads (the frustum itself covers the rays' rounding); a tile's trees then
+// hold only what that band can see.
 std::optional<RayFrustum> tileRegion(const Scene& scene, const RenderRequest& r) {
     if (!r.tile) return std::nullopt;
-    constexpr Real kSampleReach = 0.5, kMargin = 1;
-    const Real kWiden = kSampleReach + (r.adaptive ? 1 : 0) + kMargin;
+    constexpr Real kSampleReach = 0.5;
+    const Real kWiden = kSampleReach + (r.adaptive ? 1 : 0);
     const PerspectiveCamera& camera = scene.camera;
     const RowRange rows = tileRows(camera.height(), *r.tile);
     return camera.frustum(-kWiden, rows.begin - kWiden, camera.width() - 1 + kWiden, rows.end - 1 + kWiden);

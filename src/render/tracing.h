@@ -74,12 +74,14 @@ using PairColours = Vec3[2][kPacketSize];
 // points too (they are traced and ignored). `hits` must come cleared.
 class PairShader {
 public:
-    PairShader(const Scene& scene, const Object3D& objects) : scene_(scene), objects_(objects) {}
+    PairShader(const Scene& scene, const Object3D& objects)
+        : scene_(scene), objects_(objects), withRegion_(objects.usesRegion()) {}
 
     template <int N>
     void trace(const PairPoints& points, PairLanes lanes, PacketPairHits& hits, PairColours& colours) const {
         PacketPair pair{};
         for (int p = 0; p < N; ++p) scene_.camera.generatePacket(points.x[p], points.y[p], pair.packets[p]);
+        if (withRegion_) pair.region = regionOf<N>(points);
         const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
         for (int p = 0; p < N; ++p)
             for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
@@ -92,8 +94,21 @@ public:
     Vec3 shade(const Ray& ray, const Hit& hit) const;
 
 private:
+    // The frustum of the rays through the points of N packets.
+    template <int N>
+    RayFrustum regionOf(const PairPoints& points) const {
+        Real x0 = points.x[0][0], x1 = x0, y0 = points.y[0][0], y1 = y0;
+        for (int p = 0; p < N; ++p)
+            for (int k = 0; k < kPacketSize; ++k) {
+                x0 = std::min(x0, points.x[p][k]), x1 = std::max(x1, points.x[p][k]);
+                y0 = std::min(y0, points.y[p][k]), y1 = std::max(y1, points.y[p][k]);
+            }
+        return scene_.camera.frustum(x0, y0, x1, y1);
+    }
+
     const Scene& scene_;
     const Object3D& objects_;
+    bool withRegion_;
 };
 
 }  // namespace raycast

@@ -1,5 +1,6 @@
 #include "raycast/scene/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -67,11 +68,18 @@ void PerspectiveCamera::generatePacket(const Real (&x)[kPacketSize], const Real 
 RayFrustum PerspectiveCamera::frustum(Real x0, Real y0, Real x1, Real y1) const {
     // A direction a h + b u + c w (c > 0) passes through the image-plane point
     // (a / c, b / c) in focal units, so each side is a linear inequality in
-    // it; the basis is orthonormal up to rounding, which callers' margins of
-    // a pixel dwarf.
+    // it. The rays' directions carry rounding (through(): a few products and
+    // sums; an orthonormal basis only up to rounding), and so do the sides'
+    // normals: a side's dot product with a ray's direction is off by at most
+    // a few gamma(n) (1 + |edge|) (1 + |a / c| + |b / c|) (pbrt-v4's error
+    // bounds, section 6.8); each side moves out by gamma(64) (1 + extent)^2,
+    // well beyond that, where extent bounds every |edge| and point.
     const Real left = (x0 - Real(width_) / 2) / focal_, right = (x1 - Real(width_) / 2) / focal_;
     const Real bottom = (y0 - Real(height_) / 2) / focal_, top = (y1 - Real(height_) / 2) / focal_;
-    return {center_, {h_ - w_ * left, w_ * right - h_, u_ - w_ * bottom, w_ * top - u_, w_}};
+    const Real extent = std::max(std::abs(left), std::abs(right)) + std::max(std::abs(bottom), std::abs(top));
+    const Real pad = gamma(64) * (1 + extent) * (1 + extent);
+    return {center_,
+            {h_ - w_ * (left - pad), w_ * (right + pad) - h_, u_ - w_ * (bottom - pad), w_ * (top + pad) - u_, w_}};
 }
 
 }  // namespace raycast

@@ -26,6 +26,7 @@
 #include "check.h"
 #include "raycast/accel/bvh.h"
 #include "raycast/core/error.h"
+#include "raycast/scene/camera.h"
 #include "raycast/scene/group.h"
 #include "raycast/core/mat4.h"
 #include "raycast/scene/mesh.h"
@@ -163,11 +164,11 @@ void comparePacket(const Object3D& accelerated, const Ray& ray, Tally& tally) {
     if (tally.rays % 4 != 0) return;  // each ray still rides in four packets
     LaneMask lanes = ring.filled;
     if (tally.rays % 3 == 0) lanes &= ~(1u << ((lane + 1 + tally.rays / 3) % kPacketSize));
-    checkPair(accelerated, {{ring.packet}}, {lanes, 0}, tally, "a packet");
+    checkPair(accelerated, {{ring.packet}, {}}, {lanes, 0}, tally, "a packet");
     if (ring.previousLanes != 0)
-        checkPair(accelerated, {{ring.previous, ring.packet}}, {ring.previousLanes, lanes}, tally, "a pair");
+        checkPair(accelerated, {{ring.previous, ring.packet}, {}}, {ring.previousLanes, lanes}, tally, "a pair");
     const LaneMask lessLast = lanes & ~(1u << (31 - std::countl_zero(lanes)));
-    if (lessLast != 0) checkPair(accelerated, {{ring.packet, ring.packet}}, {lanes, lessLast}, tally, "a pair with itself");
+    if (lessLast != 0) checkPair(accelerated, {{ring.packet, ring.packet}, {}}, {lanes, lessLast}, tally, "a pair with itself");
     ring.previous = ring.packet;
     ring.previousLanes = lanes;
 }
@@ -418,6 +419,99 @@ TEST(bvh_random_soups_as_triangles_and_split_meshes_match_brute_force) {
             }
         }
     CHECK(tally.hits > tally.rays / 10);
+}
+
+// Packet pairs of a camera's rays with their frustum (PacketPair::region), as
+// the renderer casts them, against several instances (Triangles, a mesh under
+// a Transform, spheres along the frustum's sides), framed at sizes from 1e-6
+// to 1e6 and far from the origin, through narrow and wide fields of view: the
+// region culls by boxes, and must never cull a hit of one of its rays.
+TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
+    Rng rng(0x5eed0003);
+    const Real scales[] = {Real(1e-6), 1, Real(1e6)};
+    const Real offsets[] = {0, Real(1e3), Real(1e6)};
+    const Real angles[] = {Real(0.5), 30, 120};
+    long lanes = 0, hits = 0, tinyHits = 0, mismatches = 0;
+    for (const Real scale : scales)
+        for (const Real offset : offsets) {
+            const MeshData m = soup(rng, scaled(400), scale, offset);
+            const Vec3 o{offset, offset, offset};
+            Objects objects = triangles(m, 1);
+            objects.push_back(placed(Mat4::translation(Vec3{scale, 0, 0} * Real(0.3)), mesh(m, 2)));
+            // Spheres far smaller than a pixel: a box that a side of the
+            // region halves lies nearly all outside the sides' lines.
+            std::vector<Vec3> tiny;
+            for (int k = 0; k < 40; ++k) {
+                tiny.push_back(o + uniformVec(rng, -1, 1) * scale);
+                objects.push_back(std::make_unique<Sphere>(tiny.back(), scale * uniform(rng, 1e-7, 1e-5), 3));
+            }
+            for (int k = 0; k < 10; ++k)
+                objects.push_back(std::make_unique<Sphere>(o + uniformVec(rng, -1, 1) * scale,
+                                                           scale * uniform(rng, 1e-4, 0.1), 4));
+            const Pair scene(std::move(objects));
+            CHECK(scene.bvh->usesRegion());
+            for (const Real angle : angles) {
+                const int width = 1 + pick(rng, 300), height = 1 + pick(rng, 300);
+                const Vec3 eye = o + Vec3{Real(0.2), Real(0.1), Real(2.5)} * scale;
+                const PerspectiveCamera camera(eye, o - eye, {0, 1, 0}, degreesToRadians(angle), width, height);
+                for (int n = 0; n < scaled(400); ++n) {
+                    PacketPair pair{};
+                    Real x[2][kPacketSize], y[2][kPacketSize];
+                    Real i = uniform(rng, -1, width), j = uniform(rng, -1, height);
+                    // Every other pair has its first ray through a tiny
+                    // sphere's centre and the others to one side of it and
+                    // above or below: the region's corner is at the centre.
+                    const bool aimed = n % 2 == 1;
+                    const Real sx = pick(rng, 2) ? 1 : -1, sy = pick(rng, 2) ? 1 : -1;
+                    if (aimed) {
+                        const Vec3 v = tiny[pick(rng, static_cast<int>(tiny.size()))] - eye;
+                        i = dot(v, camera.h()) / dot(v, camera.w()) * camera.focal() + Real(width) / 2;
+                        j = dot(v, camera.u()) / dot(v, camera.w()) * camera.focal() + Real(height) / 2;
+                    }
+                    Real x0 = i, x1 = i, y0 = j, y1 = j;
+                    for (int p = 0; p < 2; ++p) {
+                        for (int k = 0; k < kPacketSize; ++k) {
+                            const Real dx = p * kPacketWidth + k % kPacketWidth, dy = k / kPacketWidth;
+                            if (aimed) {
+                                const bool first = p == 0 && k == 0;
+                                x[p][k] = first ? i : i + sx * (dx + uniform(rng, 0, 0.5));
+                                y[p][k] = first ? j : j + sy * (dy + uniform(rng, 0, 0.5));
+                            } else {
+                                x[p][k] = i + dx + uniform(rng, -0.5, 0.5);
+                                y[p][k] = j + dy + uniform(rng, -0.5, 0.5);
+                            }
+                            x0 = std::min(x0, x[p][k]), x1 = std::max(x1, x[p][k]);
+                            y0 = std::min(y0, y[p][k]), y1 = std::max(y1, y[p][k]);
+                        }
+                        camera.generatePacket(x[p], y[p], pair.packets[p]);
+                    }
+                    pair.region = camera.frustum(x0, y0, x1, y1);
+                    PacketPairHits found;
+                    const PairLanes met = scene.bvh->intersectPacket(pair, {~0u >> (32 - kPacketSize), ~0u >> (32 - kPacketSize)}, found);
+                    for (int p = 0; p < 2; ++p)
+                        for (int k = 0; k < kPacketSize; ++k) {
+                            Hit alone;
+                            const bool expected = scene.group->intersect(pair.packets[p].rays[k], alone);
+                            const bool hit = (met[p] >> k) & 1u;
+                            ++lanes;
+                            hits += expected;
+                            tinyHits += expected && alone.material == 3;
+                            if (hit != expected || (hit && !sameHit(alone, found[p][k]))) {
+                                if (mismatches++ < kPrintLimit)
+                                    check::fail(__FILE__, __LINE__,
+                                                "a region's lane differs from brute force: ray " +
+                                                    str(pair.packets[p].rays[k].origin) + " " +
+                                                    str(pair.packets[p].rays[k].direction));
+                            }
+                        }
+                }
+            }
+        }
+    std::printf("      pair regions: %ld lanes, %ld hits (%ld on tiny spheres), %ld mismatches\n", lanes, hits,
+                tinyHits, mismatches);
+    CHECK_EQ(mismatches, 0);
+    CHECK(hits > lanes / 20);
+    CHECK(tinyHits > scaled(400) * 9 / 4);  // most aimed rays hit their sphere
 }
 
 // ---------------------------------------------------------------- 2. grid

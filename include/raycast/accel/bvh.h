@@ -125,6 +125,14 @@ public:
     void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
                       LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
 
+    // Visits, in no particular order, every leaf whose box `mayHold(box)`
+    // (a Bounds3) does not rule out, once: `leaf(firstSlot, count)`; in a
+    // tree of one leaf, each slot whose own box it does not rule out (the
+    // leaf of a lone primitive without asking: its own test culls as well).
+    // For a query that bounds all its rays at once (a frustum).
+    template <typename MayHold, typename Leaf>
+    void visitMeeting(const MayHold& mayHold, Leaf&& leaf) const;
+
 private:
     // A tree of one leaf of several slots, walked by a pair: its slots, runs
     // of them at a time, each with the lanes of both packets that meet the

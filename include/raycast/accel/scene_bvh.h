@@ -41,6 +41,8 @@ public:
              std::optional<BvhBuild> meshBuild = std::nullopt);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
+    // The top tree is walked by the region unless it is one primitive alone.
+    bool usesRegion() const override { return instances_.size() > 1; }
     // The view hands over what it views.
     void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }
     const char* kind() const override { return root_.kind(); }
@@ -55,6 +57,7 @@ private:
         std::vector<const Transform*> chain;    // outermost first
         int fileOrder;                          // position in a depth-first walk of the Group
         Bounds3 box;                            // in the object's space; unused for unbounded ones
+        Bounds3 worldBox;                       // around it in the world (worldBounds)
     };
     // Collects the instances from the objects' hand-over (scene_bvh.cpp).
     class Flattener;
@@ -68,6 +71,9 @@ private:
     // object's space.
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
+    // The top tree's walk: by the pair's region when it has one (a test a
+    // box), else ray by ray.
+    void walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const;
     // The rays under the instance's Transforms, in its object's space (all
     // lanes: those not in use hold rays too, and cost nothing more).
     static PacketPair inObjectSpace(const Instance& instance, const PacketPair& pair);

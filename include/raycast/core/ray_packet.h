@@ -1,7 +1,9 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 
+#include "raycast/core/frustum.h"
 #include "raycast/core/lanes.h"
 #include "raycast/core/ray.h"
 
@@ -47,8 +49,11 @@ struct PacketComponents {
 // The packet the renderer traces: two rectangles side by side, each of
 // kPacketSize rays, with a LaneMask each (PairLanes) for the rays in use.
 // How an object walks them (two walks in turn, or one) is its own affair.
+// `region`, where the caller knows one, holds every ray of both packets
+// (every lane): one test of a box against it stands for all the rays'.
 struct PacketPair {
     RayPacket packets[2];
+    std::optional<RayFrustum> region;
 };
 using PairLanes = std::array<LaneMask, 2>;
 

@@ -20,8 +20,9 @@ public:
     void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
 
     // The half-spaces that hold every ray generateRay(x, y) makes for
-    // x0 <= x <= x1, y0 <= y <= y1: the side planes through the centre and
-    // those image-plane lines, and the plane facing w.
+    // x0 <= x <= x1, y0 <= y <= y1, rounding and all: the side planes through
+    // the centre and those image-plane lines, moved out by a bound on the
+    // rounding, and the plane facing w.
     RayFrustum frustum(Real x0, Real y0, Real x1, Real y1) const;
 
     // The basis and focal length the rays are made of (camera.h's header).

@@ -23,6 +23,9 @@ public:
     // intersect() gives each ray alone; acceleration structures override it
     // to walk their trees once per packet.
     virtual PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const;
+    // Whether intersectPacket reads a pair's region (PacketPair::region):
+    // callers that would have to compute one may leave it out otherwise.
+    virtual bool usesRegion() const { return false; }
     // Hands this object's primitives over to `sink` (primitive_sink.h): all
     // that walks of the scene need to know of an object's type.
     virtual void handOver(PrimitiveSink& sink) const = 0;
