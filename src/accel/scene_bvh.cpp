@@ -25,10 +25,10 @@ public:
         const int order = nextOrder_++;
         if (!reachable(box)) return;
         bvh_.triangles_ += triangles;
-        boundedInstances.push_back({&primitive, chain_, order, box, {}});
+        boundedInstances.push_back({&primitive, chain_, order, box, {}, {}});
     }
     void unbounded(const Object3D& primitive) override {
-        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}});
+        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}, {}});
     }
     // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
@@ -50,7 +50,7 @@ public:
             if (it->second->triangleCount() == 0) continue;
             bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(*it->second, use.material));
             bvh_.triangles_ += it->second->triangleCount();
-            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}});
+            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}, {}});
         }
     }
 
@@ -99,6 +99,7 @@ SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std
     for (const std::uint32_t i : top_.order()) {
         instances_.push_back(bounded[i]);
         instances_.back().worldBox = boxes[i];
+        if (!bounded[i].chain.empty()) instances_.back().carried = carriedToWorld(bounded[i]);
     }
 }
 
@@ -107,6 +108,17 @@ Bounds3 SceneBvh::worldBounds(const Instance& instance) {
     // Innermost Transform first, as the object reaches the world.
     for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t) b = b.transformed((*t)->objectToWorld());
     return b;
+}
+
+CarriedBox SceneBvh::carriedToWorld(const Instance& instance) {
+    CarriedBox b(instance.box);
+    for (auto t = instance.chain.rbegin(); t != instance.chain.rend(); ++t) b = b.carried((*t)->objectToWorld());
+    return b;
+}
+
+bool SceneBvh::mayReach(const RayFrustum& region, const Instance& instance, bool boxTested) {
+    if (instance.carried) return region.mayHold(*instance.carried);
+    return boxTested || region.mayHold(instance.worldBox);
 }
 
 std::size_t SceneBvh::nodeCount() const {
@@ -187,7 +199,7 @@ void SceneBvh::walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& 
         top_.visitMeeting([&](const Bounds3& box) { return region.mayHold(box); },
                           [&](std::uint32_t first, std::uint32_t count) {
                               for (std::uint32_t slot = first; slot < first + count; ++slot)
-                                  if (count == 1 || region.mayHold(instances_[slot].worldBox))
+                                  if (mayReach(region, instances_[slot], count == 1))
                                       testPacket(instances_[slot], pair, lanes, hits, bestOrder);
                           });
         return;

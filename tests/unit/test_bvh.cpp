@@ -437,13 +437,27 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
             const MeshData m = soup(rng, scaled(400), scale, offset);
             const Vec3 o{offset, offset, offset};
             Objects objects = triangles(m, 1);
-            objects.push_back(placed(Mat4::translation(Vec3{scale, 0, 0} * Real(0.3)), mesh(m, 2)));
-            // Spheres far smaller than a pixel: a box that a side of the
-            // region halves lies nearly all outside the sides' lines.
+            // Rotations about o: a box carried through one (CarriedBox) is
+            // no longer axis-aligned.
+            const auto turned = [&]() {
+                return Mat4::translation(o) * Mat4::rotation(randomUnit(rng), uniform(rng, 0.2, 3)) *
+                       Mat4::scaling(Vec3{1, 1, 1} * uniform(rng, 0.5, 2)) * Mat4::translation(o * Real(-1));
+            };
+            objects.push_back(placed(Mat4::translation(Vec3{scale, 0, 0} * Real(0.3)) * turned(), mesh(m, 2)));
+            // Spheres far smaller than a pixel, half of them under Transforms:
+            // a box that a side of the region halves lies nearly all outside
+            // the sides' lines.
             std::vector<Vec3> tiny;
             for (int k = 0; k < 40; ++k) {
                 tiny.push_back(o + uniformVec(rng, -1, 1) * scale);
-                objects.push_back(std::make_unique<Sphere>(tiny.back(), scale * uniform(rng, 1e-7, 1e-5), 3));
+                const Real radius = scale * uniform(rng, 1e-7, 1e-5);
+                if (k % 2 == 0) {
+                    objects.push_back(std::make_unique<Sphere>(tiny.back(), radius, 3));
+                    continue;
+                }
+                const Mat4 m = turned(), inverse = *m.inverse();
+                auto sphere = std::make_unique<Sphere>(inverse.transformPoint(tiny.back()), radius, 3);
+                objects.push_back(std::make_unique<Transform>(m, inverse, std::move(sphere)));
             }
             for (int k = 0; k < 10; ++k)
                 objects.push_back(std::make_unique<Sphere>(o + uniformVec(rng, -1, 1) * scale,

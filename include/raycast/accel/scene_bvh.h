@@ -41,8 +41,11 @@ public:
              std::optional<BvhBuild> meshBuild = std::nullopt);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
-    // The top tree is walked by the region unless it is one primitive alone.
-    bool usesRegion() const override { return instances_.size() > 1; }
+    // The top tree is walked by the region unless it is one primitive alone
+    // (which is still tested by the region under a Transform).
+    bool usesRegion() const override {
+        return instances_.size() > 1 || (instances_.size() == 1 && instances_[0].carried);
+    }
     // The view hands over what it views.
     void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }
     const char* kind() const override { return root_.kind(); }
@@ -58,11 +61,16 @@ private:
         int fileOrder;                          // position in a depth-first walk of the Group
         Bounds3 box;                            // in the object's space; unused for unbounded ones
         Bounds3 worldBox;                       // around it in the world (worldBounds)
+        std::optional<CarriedBox> carried;      // under Transforms: its box carried to the world
     };
     // Collects the instances from the objects' hand-over (scene_bvh.cpp).
     class Flattener;
 
     static Bounds3 worldBounds(const Instance& instance);
+    static CarriedBox carriedToWorld(const Instance& instance);
+    // The region may reach the instance: by its box carried to the world
+    // where Transforms rotate it, else by its world box (unless `boxTested`).
+    static bool mayReach(const RayFrustum& region, const Instance& instance, bool boxTested);
     // Per lane, the file order of the instance that holds the best hit (-1: none).
     using PacketOrders = Lanes<std::int32_t, kPacketSize>;
     using PairOrders = PacketOrders[2];

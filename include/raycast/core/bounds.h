@@ -1,8 +1,10 @@
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
+#include "raycast/core/lanes.h"
 #include "raycast/core/mat4.h"
 #include "raycast/core/robust.h"
 
@@ -45,6 +47,54 @@ struct Bounds3 {
             out.extend(q + slack);
         }
         return out;
+    }
+};
+
+// A box carried through affine maps without boxing it again at each step: its
+// eight corners where the maps take them, a lane each, with per-component
+// bounds on the rounding of getting there (the same bound as
+// Bounds3::transformed's, carried through each later map's absolute values).
+// Under a rotation it stays the box it was, where Bounds3::transformed grows
+// to the box around it.
+struct CarriedBox {
+    using Corners = Lanes<Real, 8>;
+    Corners x{}, y{}, z{};     // the corners
+    Corners sx{}, sy{}, sz{};  // their rounding bounds
+    Vec3 reach;                // per axis, the largest 2 |corner| + bound
+
+    explicit CarriedBox(const Bounds3& box) {
+        for (int c = 0; c < 8; ++c) {
+            x[c] = c & 1 ? box.hi.x : box.lo.x;
+            y[c] = c & 2 ? box.hi.y : box.lo.y;
+            z[c] = c & 4 ? box.hi.z : box.lo.z;
+        }
+        reach = reachOf(*this);
+    }
+    CarriedBox carried(const Mat4& m) const {
+        CarriedBox out = *this;
+        for (int c = 0; c < 8; ++c) {
+            const Vec3 p{x[c], y[c], z[c]};
+            const auto bound = [&](int i) {
+                return std::abs(m.m[i][0]) * sx[c] + std::abs(m.m[i][1]) * sy[c] + std::abs(m.m[i][2]) * sz[c] +
+                       2 * gamma(3) *
+                           (std::abs(m.m[i][0] * p.x) + std::abs(m.m[i][1] * p.y) + std::abs(m.m[i][2] * p.z) +
+                            std::abs(m.m[i][3]));
+            };
+            const Vec3 q = m.transformPoint(p);
+            out.x[c] = q.x, out.y[c] = q.y, out.z[c] = q.z;
+            out.sx[c] = bound(0), out.sy[c] = bound(1), out.sz[c] = bound(2);
+        }
+        out.reach = reachOf(out);
+        return out;
+    }
+
+private:
+    static Vec3 reachOf(const CarriedBox& b) {
+        Vec3 r;
+        for (int c = 0; c < 8; ++c)
+            r = {std::max(r.x, 2 * std::abs(b.x[c]) + b.sx[c]), std::max(r.y, 2 * std::abs(b.y[c]) + b.sy[c]),
+                 std::max(r.z, 2 * std::abs(b.z[c]) + b.sz[c])};
+        return r;
     }
 };
 

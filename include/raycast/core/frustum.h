@@ -1,6 +1,7 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "raycast/core/bounds.h"
 #include "raycast/core/robust.h"
@@ -30,6 +31,24 @@ struct RayFrustum {
                 scale += std::abs(n[a]) * (std::abs(box.lo[a]) + std::abs(box.hi[a]) + 2 * std::abs(apex[a]));
             }
             if (largest < -gamma(8) * scale) return false;
+        }
+        return true;
+    }
+
+    // The same for a box carried through maps (bounds.h), its corners side
+    // by side: false only when every corner's box of rounding lies outside
+    // one half-space for certain (gamma(12): the rounding boxes add a
+    // product and a sum per axis; the apex's side is taken apart, its
+    // magnitude counted in the scale).
+    bool mayHold(const CarriedBox& box) const {
+        for (const Vec3& n : normals) {
+            const Real offset = n.x * apex.x + n.y * apex.y + n.z * apex.z;
+            const Vec3 m{std::abs(n.x), std::abs(n.y), std::abs(n.z)};
+            const Real scale = m.x * (box.reach.x + 2 * std::abs(apex.x)) + m.y * (box.reach.y + 2 * std::abs(apex.y)) +
+                               m.z * (box.reach.z + 2 * std::abs(apex.z));
+            const CarriedBox::Corners at =
+                box.x * n.x + box.y * n.y + box.z * n.z + box.sx * m.x + box.sy * m.y + box.sz * m.z;
+            if (laneBitsOf(at < offset - gamma(12) * scale) == 0xFFu) return false;
         }
         return true;
     }
