@@ -393,8 +393,8 @@ void Bvh::traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA,
 template <typename MayHold, typename Leaf>
 void Bvh::visitMeeting(const MayHold& mayHold, Leaf&& leaf) const {
     if (nodes_.empty()) return;
-    if (oneLeaf_ && nodes_[0].count[0] == 1) {
-        leaf(nodes_[0].child[0], 1u);
+    if (oneLeaf_) {
+        leaf(nodes_[0].child[0], nodes_[0].count[0]);
         return;
     }
     // Boxes clamped to float's range bound nothing: each is then met.
@@ -404,12 +404,6 @@ void Bvh::visitMeeting(const MayHold& mayHold, Leaf&& leaf) const {
         };
         return exceedsFloat_ || mayHold(Bounds3{at(0), at(1)});
     };
-    if (oneLeaf_) {
-        for (const BvhNode& node : slotBoxes_)
-            for (int c = 0; c < BvhNode::kWidth && node.count[c] != 0; ++c)
-                if (met(node, c)) leaf(node.child[c], 1u);
-        return;
-    }
     std::uint32_t stack[kStackSize];
     int top = 0;
     stack[top++] = 0;

@@ -198,6 +198,7 @@ void SceneBvh::walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& 
         const RayFrustum& region = *pair.region;
         top_.visitMeeting([&](const Bounds3& box) { return region.mayHold(box); },
                           [&](std::uint32_t first, std::uint32_t count) {
+                              // A leaf of one was tested by its box, or is the lone one.
                               for (std::uint32_t slot = first; slot < first + count; ++slot)
                                   if (mayReach(region, instances_[slot], count == 1))
                                       testPacket(instances_[slot], pair, lanes, hits, bestOrder);

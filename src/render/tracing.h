@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 
 #include "raycast/core/image.h"
 #include "raycast/core/ray_packet.h"
@@ -94,16 +95,27 @@ public:
     Vec3 shade(const Ray& ray, const Hit& hit) const;
 
 private:
-    // The frustum of the rays through the points of N packets.
+    // The frustum of the rays through the points of N packets (their
+    // extremes a register of points at a time).
     template <int N>
     RayFrustum regionOf(const PairPoints& points) const {
-        Real x0 = points.x[0][0], x1 = x0, y0 = points.y[0][0], y1 = y0;
+        RealLanes x0, x1, y0, y1;
+        std::memcpy(&x0, points.x[0], sizeof x0);
+        std::memcpy(&y0, points.y[0], sizeof y0);
+        x1 = x0, y1 = y0;
         for (int p = 0; p < N; ++p)
-            for (int k = 0; k < kPacketSize; ++k) {
-                x0 = std::min(x0, points.x[p][k]), x1 = std::max(x1, points.x[p][k]);
-                y0 = std::min(y0, points.y[p][k]), y1 = std::max(y1, points.y[p][k]);
+            for (int g = 0; g < kPacketSize / kRealLanes; ++g) {
+                RealLanes x, y;
+                std::memcpy(&x, points.x[p] + g * kRealLanes, sizeof x);
+                std::memcpy(&y, points.y[p] + g * kRealLanes, sizeof y);
+                x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
+                y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
             }
-        return scene_.camera.frustum(x0, y0, x1, y1);
+        for (int l = 1; l < kRealLanes; ++l) {
+            x0[0] = std::min(x0[0], x0[l]), x1[0] = std::max(x1[0], x1[l]);
+            y0[0] = std::min(y0[0], y0[l]), y1[0] = std::max(y1[0], y1[l]);
+        }
+        return scene_.camera.frustum(x0[0], y0[0], x1[0], y1[0]);
     }
 
     const Scene& scene_;

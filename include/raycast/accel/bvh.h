@@ -126,10 +126,9 @@ public:
                       LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
 
     // Visits, in no particular order, every leaf whose box `mayHold(box)`
-    // (a Bounds3) does not rule out, once: `leaf(firstSlot, count)`; in a
-    // tree of one leaf, each slot whose own box it does not rule out (the
-    // leaf of a lone primitive without asking: its own test culls as well).
-    // For a query that bounds all its rays at once (a frustum).
+    // (a Bounds3) does not rule out, once: `leaf(firstSlot, count)`; a tree
+    // of one leaf, that leaf without asking (its few slots are the caller's
+    // to test). For a query that bounds all its rays at once (a frustum).
     template <typename MayHold, typename Leaf>
     void visitMeeting(const MayHold& mayHold, Leaf&& leaf) const;
 
