@@ -186,7 +186,10 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 
 PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
     PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
-    for (const Instance& plane : planes_) testPacket(plane, pair, lanes, hits, bestOrder);
+    // The region is the world's: it speaks for planes under no Transform.
+    for (const Instance& plane : planes_)
+        if (!pair.region || !plane.chain.empty() || plane.object->mayMeet(*pair.region))
+            testPacket(plane, pair, lanes, hits, bestOrder);
     walkTop(pair, lanes, hits, bestOrder);
     return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
 }

@@ -1,5 +1,7 @@
 #include "raycast/scene/plane.h"
 
+#include <cmath>
+
 #include "raycast/core/intersect.h"
 #include "scene/lanewise.h"
 
@@ -11,6 +13,26 @@ bool Plane::intersect(const Ray& ray, Hit& hit) const {
     if (!intersectPlane<Real>({o.x, o.y, o.z}, {d.x, d.y, d.z}, normal_, offset_, hit.t, t)) return false;
     hit = {t, unitNormal_, material_, true};
     return true;
+}
+
+bool Plane::mayMeet(const RayFrustum& region) const {
+    // intersectPlane's t = (offset - n.o) / n.d is positive when the two
+    // signs agree. Each sign is taken only beyond its rounding (pbrt-v4's
+    // gamma bounds, with room for any order of the sums): a numerator near 0
+    // may be either; a direction's n.d, a combination of the edges' with
+    // weights >= 0, keeps the sign all edges share by more than theirs.
+    const Vec3& o = region.apex;
+    const Real toPlane = offset_ - dot(normal_, o);
+    const Real toPlaneBound =
+        gamma(8) * (std::abs(offset_) + std::abs(normal_.x * o.x) + std::abs(normal_.y * o.y) + std::abs(normal_.z * o.z));
+    if (!(std::abs(toPlane) > toPlaneBound)) return true;
+    for (const Vec3& e : region.edges) {
+        const Real along = dot(normal_, e) * (toPlane > 0 ? 1 : -1);
+        const Real bound =
+            gamma(16) * (std::abs(normal_.x * e.x) + std::abs(normal_.y * e.y) + std::abs(normal_.z * e.z));
+        if (!(along < -bound)) return true;
+    }
+    return false;
 }
 
 PairLanes Plane::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {

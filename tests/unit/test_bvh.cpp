@@ -431,7 +431,8 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     const Real scales[] = {Real(1e-6), 1, Real(1e6)};
     const Real offsets[] = {0, Real(1e3), Real(1e6)};
     const Real angles[] = {Real(0.5), 30, 120};
-    long lanes = 0, hits = 0, tinyHits = 0, mismatches = 0;
+    long lanes = 0, hits = 0, tinyHits = 0, planeHits = 0, mismatches = 0;
+    int config = 0;
     for (const Real scale : scales)
         for (const Real offset : offsets) {
             const MeshData m = soup(rng, scaled(400), scale, offset);
@@ -462,11 +463,22 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
             for (int k = 0; k < 10; ++k)
                 objects.push_back(std::make_unique<Sphere>(o + uniformVec(rng, -1, 1) * scale,
                                                            scale * uniform(rng, 1e-4, 0.1), 4));
+            // Planes (Plane::mayMeet): behind the soup at a tilt, seen in part
+            // of the frame, and one through the camera's centre but for a
+            // rounding's width.
+            const Vec3 eye = o + Vec3{Real(0.2), Real(0.1), Real(2.5)} * scale;
+            for (int k = 0; k < 2; ++k) {
+                const Vec3 n = normalize(Vec3{0, 0, 1} + uniformVec(rng, -1.5, 1.5));
+                objects.push_back(std::make_unique<Plane>(n, dot(n, o - Vec3{0, 0, scale * Real(1.5)}), 5));
+            }
+            // (It hides half the frame at a tiny t: in every other scene only.)
+            const Vec3 grazing = normalize(Vec3{1, 0, 0} + uniformVec(rng, -0.2, 0.2));
+            if (config++ % 2 == 1)
+                objects.push_back(std::make_unique<Plane>(grazing, dot(grazing, eye) * (1 + 4 * gamma(1)), 6));
             const Pair scene(std::move(objects));
             CHECK(scene.bvh->usesRegion());
             for (const Real angle : angles) {
                 const int width = 1 + pick(rng, 300), height = 1 + pick(rng, 300);
-                const Vec3 eye = o + Vec3{Real(0.2), Real(0.1), Real(2.5)} * scale;
                 const PerspectiveCamera camera(eye, o - eye, {0, 1, 0}, degreesToRadians(angle), width, height);
                 for (int n = 0; n < scaled(400); ++n) {
                     PacketPair pair{};
@@ -510,6 +522,7 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
                             ++lanes;
                             hits += expected;
                             tinyHits += expected && alone.material == 3;
+                            planeHits += expected && alone.material >= 5;
                             if (hit != expected || (hit && !sameHit(alone, found[p][k]))) {
                                 if (mismatches++ < kPrintLimit)
                                     check::fail(__FILE__, __LINE__,
@@ -521,11 +534,52 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
                 }
             }
         }
-    std::printf("      pair regions: %ld lanes, %ld hits (%ld on tiny spheres), %ld mismatches\n", lanes, hits,
-                tinyHits, mismatches);
+    std::printf("      pair regions: %ld lanes, %ld hits (%ld on tiny spheres, %ld on planes), %ld mismatches\n",
+                lanes, hits, tinyHits, planeHits, mismatches);
     CHECK_EQ(mismatches, 0);
     CHECK(hits > lanes / 20);
     CHECK(tinyHits > scaled(400) * 9 / 4);  // most aimed rays hit their sphere
+    CHECK(planeHits > lanes / 20 && planeHits < lanes * 3 / 4);
+}
+
+// Plane::mayMeet against the plane's own test: planes nearly parallel to a
+// region's corner ray (tilted by nothing to 1e-9), on either side of the
+// camera; whenever the region is said not to meet one, neither its corner
+// rays nor rays inside it do.
+TEST(plane_region_test_never_rules_out_a_hit) {
+    Rng rng(0x5eed0004);
+    long culled = 0, kept = 0, wrong = 0;
+    const Real tilts[] = {0, Real(1e-15), Real(-1e-15), Real(1e-12), Real(-1e-12), Real(1e-9), Real(-1e-9)};
+    for (int n = 0; n < scaled(3000); ++n) {
+        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
+        const Vec3 eye = uniformVec(rng, -1, 1) * scale * Real(pick(rng, 2) ? 1 : 1e6);
+        const int width = 1 + pick(rng, 2000), height = 1 + pick(rng, 2000);
+        const PerspectiveCamera camera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)),
+                                       width, height);
+        const Real x0 = uniform(rng, -1, width), y0 = uniform(rng, -1, height);
+        const Real x1 = x0 + pick(rng, 9), y1 = y0 + pick(rng, 5);
+        const RayFrustum region = camera.frustum(x0, y0, x1, y1);
+        const Vec3 corner = camera.generateRay(pick(rng, 2) ? x0 : x1, pick(rng, 2) ? y0 : y1).direction;
+        const Vec3 across = normalize(cross(corner, randomUnit(rng)));
+        const Vec3 normal = normalize(across + corner * tilts[pick(rng, 7)]);
+        const Vec3 onPlane = eye + normal * (scale * uniform(rng, -2, 2));
+        const Plane plane(normal, dot(normal, onPlane), 1);
+        if (plane.mayMeet(region)) {
+            ++kept;
+            continue;
+        }
+        ++culled;
+        for (int k = 0; k < 36; ++k) {
+            const Real x = k < 4 ? (k & 1 ? x1 : x0) : uniform(rng, x0, x1);
+            const Real y = k < 4 ? (k & 2 ? y1 : y0) : uniform(rng, y0, y1);
+            Hit hit;
+            if (plane.intersect(camera.generateRay(x, y), hit) && wrong++ < kPrintLimit)
+                check::fail(__FILE__, __LINE__, "a plane the region rules out is hit at t " + std::to_string(hit.t));
+        }
+    }
+    std::printf("      plane regions: %ld ruled out, %ld kept, %ld hits in ruled-out regions\n", culled, kept, wrong);
+    CHECK_EQ(wrong, 0);
+    CHECK(culled > scaled(3000) / 20 && kept > scaled(3000) / 5);
 }
 
 // ---------------------------------------------------------------- 2. grid

@@ -42,9 +42,10 @@ public:
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     // The top tree is walked by the region unless it is one primitive alone
-    // (which is still tested by the region under a Transform).
+    // (which is still tested by the region under a Transform); planes are
+    // tested by it too.
     bool usesRegion() const override {
-        return instances_.size() > 1 || (instances_.size() == 1 && instances_[0].carried);
+        return instances_.size() > 1 || (instances_.size() == 1 && instances_[0].carried) || !planes_.empty();
     }
     // The view hands over what it views.
     void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }

@@ -15,6 +15,9 @@ namespace raycast {
 struct RayFrustum {
     Vec3 apex;
     std::array<Vec3, 5> normals;  // inside: dot(n, p - apex) >= 0 for all five
+    // The directions of the pyramid's four edges: every direction inside is
+    // a combination of them with weights >= 0 (how a plane sees the rays).
+    std::array<Vec3, 4> edges;
 
     // False only when `box` lies outside for certain: the largest dot product
     // over its corners is negative by more than its rounding error (after

@@ -26,6 +26,9 @@ public:
     // Whether intersectPacket reads a pair's region (PacketPair::region):
     // callers that would have to compute one may leave it out otherwise.
     virtual bool usesRegion() const { return false; }
+    // False only when no ray of `region` (core/frustum.h) can meet the
+    // object, for a shape whose box cannot tell (a plane).
+    virtual bool mayMeet(const RayFrustum&) const { return true; }
     // Hands this object's primitives over to `sink` (primitive_sink.h): all
     // that walks of the scene need to know of an object's type.
     virtual void handOver(PrimitiveSink& sink) const = 0;

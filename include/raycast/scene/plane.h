@@ -12,6 +12,9 @@ public:
     bool intersect(const Ray& ray, Hit& hit) const override;
     // The same test, a register of rays at a time.
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
+    // A ray from the apex meets the plane at t > 0 only when it runs toward
+    // the plane's side away from the apex: no ray does when no edge does.
+    bool mayMeet(const RayFrustum& region) const override;
     void handOver(PrimitiveSink& sink) const override { sink.unbounded(*this); }
     const char* kind() const override { return "Plane"; }
 
