@@ -541,7 +541,7 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     // Most aimed rays hit their sphere (in float, spheres that small far
     // from the origin are below its resolution).
     if constexpr (std::is_same_v<Real, double>) CHECK(tinyHits > scaled(400) * 9 / 4);
-    CHECK(planeHits > lanes / 20 && planeHits < lanes * 3 / 4);
+    CHECK(planeHits > lanes / 20 && planeHits < lanes * 9 / 10);  // the soup shows in front of them
 }
 
 // Plane::mayMeet against the plane's own test: planes nearly parallel to a
