@@ -431,13 +431,18 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     const Real scales[] = {Real(1e-6), 1, Real(1e6)};
     const Real offsets[] = {0, Real(1e3), Real(1e6)};
     const Real angles[] = {Real(0.5), 30, 120};
-    long lanes = 0, hits = 0, tinyHits = 0, planeHits = 0, mismatches = 0;
+    long lanes = 0, hits = 0, tinyHits = 0, planeHits = 0, laterTwins = 0, mismatches = 0;
     int config = 0;
     for (const Real scale : scales)
         for (const Real offset : offsets) {
             const MeshData m = soup(rng, scaled(400), scale, offset);
             const Vec3 o{offset, offset, offset};
             Objects objects = triangles(m, 1);
+            // The first faces again, later in the file: among equal t the
+            // first object wins, whatever order the region's walk takes.
+            MeshData again = m;
+            again.faces.resize(std::min<std::size_t>(again.faces.size(), 60));
+            for (auto& t : triangles(again, 7)) objects.push_back(std::move(t));
             // Rotations about o: a box carried through one (CarriedBox) is
             // no longer axis-aligned.
             const auto turned = [&]() {
@@ -522,7 +527,8 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
                             ++lanes;
                             hits += expected;
                             tinyHits += expected && alone.material == 3;
-                            planeHits += expected && alone.material >= 5;
+                            planeHits += expected && alone.material >= 5 && alone.material != 7;
+                            laterTwins += hit && found[p][k].material == 7;
                             if (hit != expected || (hit && !sameHit(alone, found[p][k]))) {
                                 if (mismatches++ < kPrintLimit)
                                     check::fail(__FILE__, __LINE__,
@@ -537,6 +543,7 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     std::printf("      pair regions: %ld lanes, %ld hits (%ld on tiny spheres, %ld on planes), %ld mismatches\n",
                 lanes, hits, tinyHits, planeHits, mismatches);
     CHECK_EQ(mismatches, 0);
+    CHECK_EQ(laterTwins, 0);
     CHECK(hits > lanes / 20);
     // Most aimed rays hit their sphere (in float, spheres that small far
     // from the origin are below its resolution).
