@@ -80,8 +80,8 @@ private:
     // object's space.
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
-    // The top tree's walk: by the pair's region when it has one (a test a
-    // box), else ray by ray.
+    // The top tree's walk: by the pair's region when it has one (one test a
+    // box for all its rays), else ray by ray.
     void walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const;
     // The rays under the instance's Transforms, in its object's space (all
     // lanes: those not in use hold rays too, and cost nothing more).
