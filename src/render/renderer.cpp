@@ -23,14 +23,55 @@ PixelRect renderedRect(const Scene& scene, const RenderOptions& options) {
     return {0, rows.begin, scene.camera.width(), rows.end};
 }
 
+namespace {
+
+// The sum over the scene's lights of phongTerm() at a point, for one ray
+// (V = Vec3) or a register of them (V = Vec3Lanes), lanes of `lit` in use.
+template <typename V, typename T>
+V sumOfLights(const Scene& scene, const V& kd, const V& ks, const T& shininess, const V& point, const V& normal,
+              const V& toViewer, unsigned lit) {
+    V color{};
+    for (const auto& light : scene.lights)
+        color += phongTerm(kd, ks, shininess, normal, light->directionFrom(point), toViewer, V(light->color()), lit);
+    return color;
+}
+
+}  // namespace
+
 Vec3 PairShader::shade(const Ray& ray, const Hit& hit) const {
     const PhongMaterial& material = scene_.materials[hit.material];
-    const Vec3 point = ray.at(hit.t);
-    const Vec3 toViewer = -normalize(ray.direction);
-    Vec3 color;
-    for (const auto& light : scene_.lights)
-        color += material.shade(hit.normal, light->directionFrom(point), toViewer, light->color());
-    return color;
+    return sumOfLights(scene_, material.diffuseColor, material.specularColor, material.shininess, ray.at(hit.t),
+                       hit.normal, -normalize(ray.direction), 1u);
+}
+
+Vec3Lanes PairShader::shadeRegister(const Ray* rays, const Hit* hits, unsigned lit) const {
+    // Lanes out of `lit` keep t = 0 and a black material: finite values,
+    // no pow, their colours ignored.
+    Vec3Lanes origin, direction, normal, kd, ks;
+    RealLanes t{}, shininess{};
+    for (int l = 0; l < kRealLanes; ++l) origin.setLane(l, rays[l].origin), direction.setLane(l, rays[l].direction);
+    for (unsigned rest = lit; rest != 0; rest &= rest - 1) {
+        const int l = std::countr_zero(rest);
+        const PhongMaterial& material = scene_.materials[hits[l].material];
+        t[l] = hits[l].t, shininess[l] = material.shininess;
+        normal.setLane(l, hits[l].normal);
+        kd.setLane(l, material.diffuseColor), ks.setLane(l, material.specularColor);
+    }
+    return sumOfLights(scene_, kd, ks, shininess, origin + direction * t, normal, -normalize(direction), lit);
+}
+
+void PairShader::shadePacket(const RayPacket& packet, const Hit (&hits)[kPacketSize], LaneMask lanes,
+                             LaneMask found, Vec3 (&colours)[kPacketSize]) const {
+    constexpr LaneMask kRegisterLanes = kRealLanes >= 32 ? ~0u : (1u << kRealLanes) - 1;
+    for (int first = 0; first < kPacketSize; first += kRealLanes) {
+        const LaneMask inUse = (lanes >> first) & kRegisterLanes, lit = (found >> first) & inUse;
+        if (inUse == 0) continue;
+        const Vec3Lanes shaded = lit != 0 ? shadeRegister(packet.rays + first, hits + first, lit) : Vec3Lanes{};
+        for (LaneMask rest = inUse; rest != 0; rest &= rest - 1) {
+            const int l = std::countr_zero(rest);
+            colours[first + l] = (lit >> l) & 1u ? shaded.lane(l) : scene_.background;
+        }
+    }
 }
 
 Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray) {

@@ -84,17 +84,20 @@ public:
         for (int p = 0; p < N; ++p) scene_.camera.generatePacket(points.x[p], points.y[p], pair.packets[p]);
         if (withRegion_) pair.region = regionOf<N>(points);
         const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
-        for (int p = 0; p < N; ++p)
-            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-                const int k = std::countr_zero(rest);
-                colours[p][k] = (found[p] >> k) & 1u ? shade(pair.packets[p].rays[k], hits[p][k]) : scene_.background;
-            }
+        for (int p = 0; p < N; ++p) shadePacket(pair.packets[p], hits[p], lanes[p], found[p], colours[p]);
     }
 
     // The course's Phong sum over all lights at a found hit (no shadows).
     Vec3 shade(const Ray& ray, const Hit& hit) const;
 
 private:
+    // The colours of a packet's lanes of `lanes`: shade()'s, a register of
+    // lanes at a time, where `found` has a hit; the background elsewhere.
+    void shadePacket(const RayPacket& packet, const Hit (&hits)[kPacketSize], LaneMask lanes, LaneMask found,
+                     Vec3 (&colours)[kPacketSize]) const;
+    // shade() for the kRealLanes rays from `rays` on, in the lanes of `lit`.
+    Vec3Lanes shadeRegister(const Ray* rays, const Hit* hits, unsigned lit) const;
+
     // The frustum of the rays through the points of N packets (their
     // extremes a register of points at a time).
     template <int N>

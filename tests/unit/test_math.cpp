@@ -2,6 +2,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "raycast/core/mat4.h"
 #include "raycast/core/robust.h"
 #include "raycast/core/vec3.h"
+#include "raycast/core/vec3_lanes.h"
 #include "unit_helpers.h"
 
 using namespace raycast;
@@ -135,6 +137,33 @@ TEST(vectors_of_any_finite_size_normalize_and_compare_by_direction) {
     CHECK(parallelWithinRounding({big, big, -big}, {-1, -1, 1}));
     CHECK(parallelWithinRounding({tiny, 0, 0}, {big, 0, 0}));
     CHECK(parallelWithinRounding({0, 0, 0}, {0, 1, 0}));
+}
+
+TEST(normalize_of_lanes_gives_each_lane_the_bits_of_one_vector) {
+    // Lanes of every kind side by side: ordinary, beyond |a|^2's range either
+    // way, subnormal, zero, infinite, NaN; each lane as normalize() alone.
+    constexpr Real big = std::numeric_limits<Real>::max() / 2, tiny = std::numeric_limits<Real>::denorm_min() * 8;
+    const Real inf = std::numeric_limits<Real>::infinity(), nan = std::numeric_limits<Real>::quiet_NaN();
+    // Just beyond the range of |a|^2: its square root times 2, or over 2.
+    const Real over = std::sqrt(std::numeric_limits<Real>::max()) * 2;
+    const Real under = std::sqrt(std::numeric_limits<Real>::min()) / 2;
+    const Vec3 kinds[] = {{3, 0, 4},   {big, big, -big}, {tiny, 0, -tiny}, {0, tiny, 0},  {0, 0, 0},    {-0.0, 0, 0},
+                          {inf, 1, 0}, {nan, 0, 1},      {under, 0, 0},    {over, 1, 0}, {under, 1, 0}, {0.1, -7, 2e3}};
+    constexpr int kKinds = sizeof kinds / sizeof kinds[0];
+    int lanes = 0, scaled = 0;
+    for (int first = 0; first < kKinds; ++first) {
+        Vec3Lanes a;
+        for (int l = 0; l < kRealLanes; ++l) a.setLane(l, kinds[(first + l) % kKinds]);
+        const Vec3Lanes unit = normalize(a);
+        for (int l = 0; l < kRealLanes; ++l) {
+            const Vec3 want = normalize(a.lane(l)), got = unit.lane(l);
+            CHECK(std::memcmp(&want, &got, sizeof want) == 0);
+            ++lanes;
+            scaled += isFinite(want) && !(want == a.lane(l) / std::sqrt(dot(a.lane(l), a.lane(l))));
+        }
+    }
+    CHECK_EQ(lanes, kKinds * kRealLanes);
+    CHECK(scaled > 0);  // lanes that the plain formula gets wrong are among them
 }
 
 TEST(mat4_from_column_major_reads_columns) {

@@ -1,13 +1,17 @@
 // The course's Phong sum, lights, traceRay and render, against hand-computed colours:
 // sum over lights of lightColor * (kd max(0, N.L) + ks max(0, R.V)^shininess),
 // R = 2 (N.L) N - L, V = -unit ray direction, pow(0, 0) = 1.
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "raycast/scene/light.h"
 #include "raycast/scene/material.h"
 #include "raycast/render/renderer.h"
 #include "raycast/io/scene_parser.h"
+#include "render/tracing.h"
 #include "unit_helpers.h"
 
 using namespace raycast;
@@ -106,6 +110,92 @@ TEST(shade_leaves_out_only_specular_terms_that_are_zero) {
     CHECK(nans > 0);  // the case that must not be skipped is among them
 }
 
+namespace {
+
+// Hits made up from a ray's bits alone, the same for it in a packet and
+// alone: a quarter missed, the rest at some t with some normal (unit, tiny,
+// huge, zero or backwards) and one of `materials` materials.
+class MadeUpHits final : public Object3D {
+public:
+    explicit MadeUpHits(int materials) : materials_(materials) {}
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        std::uint64_t h = std::bit_cast<std::uint64_t>(double(ray.direction.x)) * 0x9E3779B97F4A7C15ull ^
+                          std::bit_cast<std::uint64_t>(double(ray.direction.y));
+        h ^= h >> 29;
+        const auto take = [&h](int n) { const int v = int(h % unsigned(n)); h /= unsigned(n); return v; };
+        if (take(4) == 0) return false;
+        const Real ts[] = {0, Real(1e-3), 1, 7, Real(1e6)};
+        const Vec3 normals[] = {{0, 0, 1}, {0.6, 0, 0.8}, {0, -1, 0}, {Real(1e-30), 0, 0}, {0, 0, 0},
+                                normalize(ray.direction), -normalize(ray.direction), {3, 4, 12}};
+        hit.t = ts[take(5)];
+        hit.normal = normals[take(8)];
+        hit.material = take(materials_);
+        return true;
+    }
+    void handOver(PrimitiveSink&) const override {}
+    const char* kind() const override { return "MadeUpHits"; }
+
+private:
+    int materials_;
+};
+
+bool sameBits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST(packet_shading_gives_every_lane_the_bits_of_one_ray) {
+    // The renderer shades a register of lanes at once; each lane must get
+    // what shade() gives its ray alone: materials that skip the pow and that
+    // need it (a NaN among them), a point light at the camera (t = 0 puts
+    // the point on it), misses, lanes out of use.
+    const std::string text =
+        "PerspectiveCamera { center 0.5 1 3 direction 0 -0.2 -1 up 0 1 0 angle 60 width 64 height 48 }\n"
+        "Lights { numLights 3\n"
+        "  DirectionalLight { direction -0.5 -0.5 -1 color 0.6 0.6 0.6 }\n"
+        "  PointLight { position 0.5 1 3 color 0.7 0.7 0.5 }\n"
+        "  PointLight { position -2 5 1 color 0.3 0.2 0.1 }\n"
+        "}\n"
+        "Background { color 0.1 0.2 0.3 }\n"
+        "Materials { numMaterials 6\n"
+        "  PhongMaterial { diffuseColor 0.6 0.6 0.6 specularColor 0.4 0.4 0.4 shininess 20 }\n"
+        "  PhongMaterial { diffuseColor 0.3 0.4 0.5 }\n"
+        "  PhongMaterial { diffuseColor 0.1 0.2 0.3 specularColor 0.4 0.4 0.4 shininess 0 }\n"
+        "  PhongMaterial { diffuseColor -0.5 0 1 specularColor -1 0 0.25 shininess 1e12 }\n"
+        "  PhongMaterial { diffuseColor 0.2 0.4 0.6 specularColor 0.5 0 0 shininess 3 }\n"
+        "  PhongMaterial { diffuseColor 0.9 0.1 0.1 specularColor 0 0 0 shininess 0.5 }\n"
+        "}\n"
+        "Group { numObjects 1 MaterialIndex 0 Sphere { center 0 0 0 radius 1 } }\n";
+    const Scene scene = parseText(text);
+    const MadeUpHits objects(static_cast<int>(scene.materials.size()));
+    const PairShader shader(scene, objects);
+    int lanesChecked = 0, hitsChecked = 0, nans = 0;
+    for (int round = 0; round < 64; ++round) {
+        PairPoints points;
+        for (int p = 0; p < 2; ++p)
+            for (int k = 0; k < kPacketSize; ++k)
+                points.x[p][k] = Real(0.37) * (round * 31 + p * 17 + k * 5) - 3, points.y[p][k] = Real(0.59) * k;
+        const LaneMask all = kPacketSize >= 32 ? ~0u : (1u << kPacketSize) - 1;
+        const PairLanes lanes = {all & ~(1u << (round % kPacketSize)), round % 3 == 0 ? 0u : all};
+        PacketPairHits hits{};
+        PairColours colours{};
+        shader.trace<2>(points, lanes, hits, colours);
+        for (int p = 0; p < 2; ++p)
+            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                const Ray ray = scene.camera.generateRay(points.x[p][k], points.y[p][k]);
+                Hit hit;
+                const Vec3 alone = objects.intersect(ray, hit) ? shader.shade(ray, hit) : scene.background;
+                CHECK(sameBits(colours[p][k], alone));
+                ++lanesChecked;
+                hitsChecked += hit.found();
+                nans += std::isnan(alone.x) || std::isnan(alone.y) || std::isnan(alone.z);
+            }
+    }
+    CHECK(lanesChecked > 64 * kPacketSize);
+    CHECK(hitsChecked > lanesChecked / 2 && hitsChecked < lanesChecked);
+    CHECK(nans > 0);
+}
+
 TEST(lights_point_toward_the_light) {
     const DirectionalLight d({0, -2, 0}, {1, 1, 1});  // travels down
     CHECK_VEC_NEAR(d.directionFrom({3, 4, 5}), Vec3(0, 1, 0), kTol);
@@ -114,6 +204,9 @@ TEST(lights_point_toward_the_light) {
     const PointLight p({0, 3, 4}, {0.5, 0.5, 0.5});
     CHECK_VEC_NEAR(p.directionFrom({0, 0, 0}), Vec3(0, 0.6, 0.8), kTol);
     CHECK_VEC_NEAR(p.directionFrom({3, 3, 0}), Vec3(-0.6, 0, 0.8), kTol);
+    // A point at the light has no direction to it, and gets no light.
+    CHECK(p.directionFrom({0, 3, 4}) == Vec3(0, 0, 0));
+    CHECK(p.directionFrom(Vec3Lanes(Vec3{0, 3, 4})).lane(kRealLanes - 1) == Vec3(0, 0, 0));
     CHECK(p.color() == Vec3(0.5, 0.5, 0.5));
 }
 

@@ -5,6 +5,7 @@
 // Real (one ray) and for lanes of Reals computes the very same bits lane by
 // lane. The target's register width is the root of every other width: the
 // packet of rays (ray_packet.h) holds a float lane per ray of one register.
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -103,6 +104,20 @@ inline unsigned laneBitsOf(const Mask& flag) {
     unsigned bits = 0;
     for (std::size_t l = 0; l < kBytes / kLane; ++l) bits |= (flag[l] ? 1u : 0u) << l;
     return bits;
+}
+// Which lanes a flag sets, as bits (bit 0 for one Real).
+inline unsigned laneBitsOf(bool flag) { return flag ? 1u : 0u; }
+// pow(base, exponent) in the lanes of `lanes` (bit l for lane l), 0
+// elsewhere: pow is a library call a lane, so lanes that need no power are
+// left out.
+inline Real powerIn(unsigned lanes, Real base, Real exponent) { return lanes != 0 ? std::pow(base, exponent) : 0; }
+inline RealLanes powerIn(unsigned lanes, RealLanes base, RealLanes exponent) {
+    RealLanes power{};
+    for (; lanes != 0; lanes &= lanes - 1) {
+        const int l = std::countr_zero(lanes);
+        power[l] = std::pow(base[l], exponent[l]);
+    }
+    return power;
 }
 inline bool noLane(bool flag) { return !flag; }
 inline bool noLane(MaskLanes flag) { return laneBitsOf(flag) == 0; }

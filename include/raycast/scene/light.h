@@ -1,5 +1,6 @@
 #pragma once
 #include "raycast/core/vec3.h"
+#include "raycast/core/vec3_lanes.h"
 
 namespace raycast {
 
@@ -10,8 +11,10 @@ public:
     virtual ~Light() = default;
 
     const Vec3& color() const { return color_; }
-    // Unit vector from `point` toward the light.
+    // Unit vector from `point` toward the light: for one point, and for a
+    // register of points (each lane's the bits of its own point's).
     virtual Vec3 directionFrom(const Vec3& point) const = 0;
+    virtual Vec3Lanes directionFrom(const Vec3Lanes& points) const = 0;
     // The scene file's keyword for it.
     virtual const char* kind() const = 0;
 
@@ -24,6 +27,7 @@ public:
     // `direction` is where the light travels; the parser refuses a zero one.
     DirectionalLight(const Vec3& direction, const Vec3& color) : Light(color), toLight_(-normalize(direction)) {}
     Vec3 directionFrom(const Vec3&) const override { return toLight_; }
+    Vec3Lanes directionFrom(const Vec3Lanes&) const override { return Vec3Lanes(toLight_); }
     const char* kind() const override { return "DirectionalLight"; }
 
 private:
@@ -34,14 +38,19 @@ class PointLight final : public Light {
 public:
     PointLight(const Vec3& position, const Vec3& color) : Light(color), position_(position) {}
     const char* kind() const override { return "PointLight"; }
-    // A point exactly at the light has no direction to it; it gets no light.
-    Vec3 directionFrom(const Vec3& point) const override {
-        const Vec3 d = position_ - point;
-        const Real len = length(d);
-        return len > 0 ? d / len : Vec3{};
-    }
+    Vec3 directionFrom(const Vec3& point) const override { return towardLight(point); }
+    Vec3Lanes directionFrom(const Vec3Lanes& points) const override { return towardLight(points); }
 
 private:
+    // d / |d| for d = position - point; a point exactly at the light has no
+    // direction to it and gets no light.
+    template <typename V>
+    V towardLight(const V& point) const {
+        const V d = V(position_) - point;
+        const auto len = squareRootOf(dot(d, d));
+        return select(len > 0, d / len, V{});
+    }
+
     Vec3 position_;
 };
 
