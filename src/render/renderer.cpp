@@ -62,7 +62,6 @@ Vec3Lanes PairShader::shadeRegister(const Ray* rays, const Hit* hits, unsigned l
 
 void PairShader::shadePacket(const RayPacket& packet, const Hit (&hits)[kPacketSize], LaneMask lanes,
                              LaneMask found, Vec3 (&colours)[kPacketSize]) const {
-    constexpr LaneMask kRegisterLanes = kRealLanes >= 32 ? ~0u : (1u << kRealLanes) - 1;
     for (int first = 0; first < kPacketSize; first += kRealLanes) {
         const LaneMask inUse = (lanes >> first) & kRegisterLanes, lit = (found >> first) & inUse;
         if (inUse == 0) continue;

@@ -15,7 +15,6 @@ namespace raycast {
 template <typename Test, typename HitAt>
 PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, const Test& test,
                             const HitAt& hitAt) {
-    constexpr LaneMask kGroupLanes = kRealLanes >= 32 ? ~0u : (1u << kRealLanes) - 1;
     PairLanes found{};
     for (int p = 0; p < 2; ++p) {
         if (lanes[p] == 0) continue;
@@ -23,7 +22,7 @@ PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairH
         // slower code for 16-ray packets.
         const PacketComponents rays(pair.packets[p]);
         for (int g = 0; g < PacketComponents::kGroups; ++g) {
-            const LaneMask inGroup = (lanes[p] >> (g * kRealLanes)) & kGroupLanes;
+            const LaneMask inGroup = (lanes[p] >> (g * kRealLanes)) & kRegisterLanes;
             if (inGroup == 0) continue;
             const Ray* groupRays = pair.packets[p].rays + g * kRealLanes;
             Hit* groupHits = hits[p] + g * kRealLanes;

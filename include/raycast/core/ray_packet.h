@@ -19,6 +19,11 @@ constexpr int kPacketSize = kVectorBytes / sizeof(float);
 constexpr int kPacketWidth = kPacketSize >= 8 ? 4 : 2, kPacketHeight = kPacketSize / kPacketWidth;
 using LaneMask = std::uint32_t;  // bit k: lane k
 static_assert(kPacketSize <= 32, "a LaneMask holds a bit per lane");
+// The lanes of one register of Reals (kRealLanes divides kPacketSize): a
+// packet's LaneMask shifted down by a multiple of kRealLanes, masked by it,
+// names the lanes of that register.
+constexpr LaneMask kRegisterLanes = kRealLanes >= 32 ? ~0u : (1u << kRealLanes) - 1;
+static_assert(kPacketSize % kRealLanes == 0, "a packet is whole registers of Reals");
 
 struct RayPacket {
     Ray rays[kPacketSize];
