@@ -223,19 +223,12 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
                 const Timings& t) {
     const PrimitiveCounts counts = countPrimitives(*scene.group);
     const double rays = double(samples.rays);
-    std::uint64_t taken = 0;
-    std::uint32_t most = 0;
-    for (const std::uint32_t n : samples.count) {
-        taken += n;
-        most = std::max(most, n);
-    }
     std::fprintf(stderr,
                  "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
                  "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
                  "spp_mean: %.4f\nspp_max: %u\nthreads: %d\npeak_rss_mb: %.1f\n",
                  counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
-                 t.total, rays, rays / t.render / 1e6, double(taken) / double(std::max<std::size_t>(1, samples.count.size())),
-                 most, r.threads, peakRssMb());
+                 t.total, rays, rays / t.render / 1e6, samples.mean(), samples.most(), r.threads, peakRssMb());
     if (!r.depthPath.empty()) {
         const auto [nearest, farthest] = *r.depthRange;
         std::fprintf(stderr, "depth_near: %.9g\ndepth_far: %.9g\n", double(nearest), double(farthest));
@@ -374,7 +367,7 @@ int runRender(const Args& args) {
     if (r.crop && !r.depthPath.empty() && !r.depthRange) r.depthRange = fullFrameDepthRange(scene, objects, options);
     PixelHits hits;
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
-    // The counts cost 4 bytes a pixel: kept only when asked for.
+    // Adaptive counts cost 4 bytes a pixel: kept only when asked for.
     PixelSamples samples;
     const bool wantSamples = r.stats || !r.adaptiveArgs.samplesMapPath.empty();
     const RgbImage image =

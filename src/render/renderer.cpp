@@ -260,8 +260,11 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
     }
     std::uint32_t* counts = nullptr;
     if (samples) {
-        samples->count.assign(pixels, 0);
-        counts = samples->count.data();
+        samples->uniform = options.adaptive ? 0 : std::max(1, options.samplesPerPixel);
+        if (options.adaptive) {
+            samples->count.assign(pixels, 0);
+            counts = samples->count.data();
+        }
     }
     // By value, like renderPixels' own state: the helper threads read it for every pixel.
     std::uint8_t* const rgb = image.rgb.data();
@@ -282,6 +285,17 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
         });
     if (samples) samples->rays = rays;
     return image;
+}
+
+double PixelSamples::mean() const {
+    if (count.empty()) return uniform;
+    std::uint64_t taken = 0;
+    for (const std::uint32_t n : count) taken += n;
+    return double(taken) / double(count.size());
+}
+
+std::uint32_t PixelSamples::most() const {
+    return count.empty() ? static_cast<std::uint32_t>(uniform) : *std::max_element(count.begin(), count.end());
 }
 
 RgbImage samplesImage(const PixelSamples& samples, int width, int height, int low, int high) {

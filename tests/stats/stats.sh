@@ -55,4 +55,19 @@ check bunny_none_spp4 "$bunny_faces" $((w * h * 4)) 1 no --threads 1 --accel non
 check bunny_quiet "$bunny_faces" $((w * h)) 3 yes --threads 3 --quiet scene06_bunny_1k.txt
 # Without --threads, every online processor (what std::thread::hardware_concurrency counts).
 check bunny_default_threads "$bunny_faces" $((w * h)) "$(getconf _NPROCESSORS_ONLN)" yes scene06_bunny_1k.txt
+
+# --stats costs no memory per pixel: a uniform render keeps no sample counts
+# (4 bytes a pixel). From 2048x2048 to 4096x4096 the peak grows by the image
+# and its BMP, 3 bytes a pixel each (6: measured 6.0); the counts made it 10.
+peak_at() {
+    "$raycast" --quiet --stats --size "$1" "$1" --threads 2 "$testcases/scene03_sphere.txt" "$work/big.bmp" 2>&1 |
+        awk '$1 == "peak_rss_mb:" { print $2 }'
+    rm -f "$work/big.bmp"
+}
+small=$(peak_at 2048) large=$(peak_at 4096)
+awk -v small="$small" -v large="$large" 'BEGIN {
+    if (small == "" || large == "") { print "FAIL: big: no peak_rss_mb"; exit 1 }
+    per = (large - small) * 1048576 / (4096 * 4096 - 2048 * 2048)
+    printf "big: peak %s MiB at 2048^2, %s MiB at 4096^2: %.2f bytes a pixel\n", small, large, per
+    if (per > 8) { print "FAIL: big: --stats keeps more than the image per pixel"; exit 1 } }' || status=1
 exit $status

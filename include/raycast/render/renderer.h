@@ -69,9 +69,16 @@ struct PixelHits {
 // How many samples each pixel took (row 0 the bottom), and every ray cast:
 // those samples, and with --adaptive the first samples of the pixels around
 // each block, cast again there for the decisions of its border pixels.
+// A uniform render keeps no count per pixel (every pixel took `uniform`): a
+// 1080p frame's counts alone would be 8 MB of fresh pages.
 struct PixelSamples {
-    std::vector<std::uint32_t> count;
+    LargeVector<std::uint32_t> count;  // --adaptive only
+    int uniform = 0;                    // a uniform render's samples per pixel; 0 with --adaptive
     std::uint64_t rays = 0;
+
+    // The samples a pixel took, on average and at most.
+    double mean() const;
+    std::uint32_t most() const;
 };
 
 // The same pixels, quantized as they are computed: what the command line
