@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "raycast/core/image.h"
+#include "raycast/core/memory.h"
 #include "raycast/scene/scene.h"
 
 namespace raycast {

@@ -26,7 +26,7 @@ BasicPhongTerms<T> phongLobes(const V& normal, const V& toLight, const V& toView
     return t;
 }
 
-// Where the specular term is 0 for this max(0, R.V), whatever its colour:
+// Where the specular term is 0 for certain, for this max(0, R.V) and material:
 // pow(0, s) is +0 for s > 0; for s >= 0 and a cosine in [0, 1] it lies in
 // [0, 1], so a black specular colour makes the term 0 as well. (Its sign may
 // differ from the product's, but a colour sums its lights from +0, where +0
