@@ -60,11 +60,12 @@ Image render(const Scene& scene, const Object3D& objects, const RenderOptions& o
 
 // What the rays of a render met, per pixel (row 0 the bottom): the hit
 // distance (infinity for a miss) and the unit world normal, from the pixel's
-// first sample, the one ray of the default --spp 1.
+// first sample, the one ray of the default --spp 1. In huge pages: 33 bytes a
+// pixel in 4 KiB pages cost a 1080p frame some 17,000 page faults.
 struct PixelHits {
-    std::vector<Real> distance;
-    std::vector<Vec3> normal;
-    std::vector<char> unbounded;  // the hit is on a Plane
+    LargeVector<Real> distance;
+    LargeVector<Vec3> normal;
+    LargeVector<char> unbounded;  // the hit is on a Plane
 };
 
 // How many samples each pixel took (row 0 the bottom), and every ray cast:
