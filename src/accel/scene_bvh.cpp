@@ -165,6 +165,17 @@ void SceneBvh::testPacket(const Instance& instance, const PacketPair& pair, Pair
 
 PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& pair) {
     PacketPair local;
+    if (pair.region) {
+        // Every ray leaves the region's apex: its origin is carried once.
+        Vec3 origin = pair.region->apex;
+        for (const Transform* t : instance.chain) origin = t->pointToObject(origin);
+        for (int p = 0; p < 2; ++p)
+            for (int k = 0; k < kPacketSize; ++k) local.packets[p].rays[k] = {origin, pair.packets[p].rays[k].direction};
+        for (const Transform* t : instance.chain)
+            for (RayPacket& packet : local.packets)
+                for (Ray& ray : packet.rays) ray.direction = t->directionToObject(ray.direction);
+        return local;
+    }
     for (int p = 0; p < 2; ++p) {
         PacketComponents rays(pair.packets[p]);
         for (const Transform* t : instance.chain) t->toObject(rays);

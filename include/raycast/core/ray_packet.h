@@ -55,7 +55,8 @@ struct PacketComponents {
 // kPacketSize rays, with a LaneMask each (PairLanes) for the rays in use.
 // How an object walks them (two walks in turn, or one) is its own affair.
 // `region`, where the caller knows one, holds every ray of both packets
-// (every lane): one test of a box against it stands for all the rays'.
+// (every lane): one test of a box against it stands for all the rays', and
+// every ray's origin is the region's apex, bit for bit.
 struct PacketPair {
     RayPacket packets[2];
     std::optional<RayFrustum> region;

@@ -23,9 +23,9 @@ public:
 
     // The two halves of intersect(), for acceleration structures that must
     // reproduce its arithmetic exactly.
-    Ray toObject(const Ray& ray) const {
-        return {worldToObject_.transformPoint(ray.origin), worldToObject_.transformDirection(ray.direction)};
-    }
+    Ray toObject(const Ray& ray) const { return {pointToObject(ray.origin), directionToObject(ray.direction)}; }
+    Vec3 pointToObject(const Vec3& point) const { return worldToObject_.transformPoint(point); }
+    Vec3 directionToObject(const Vec3& direction) const { return worldToObject_.transformDirection(direction); }
     // toObject() for every ray of a packet at once, lane by lane.
     void toObject(PacketComponents& rays) const {
         for (int g = 0; g < PacketComponents::kGroups; ++g) {
