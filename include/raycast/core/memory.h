@@ -12,8 +12,9 @@ namespace raycast {
 // mesh of millions of triangles, or one frame's image, would spend more time
 // faulting pages in than computing. Blocks of 1 MiB and more are therefore
 // 2 MiB-aligned, rounded up to whole huge pages and advised as such (Linux's
-// transparent huge pages in "madvise" mode); smaller ones, and other systems,
-// get plain operator new. Throws std::bad_alloc.
+// transparent huge pages in "madvise" mode); blocks from 64 KiB have their
+// pages populated on arrival, one system call for all their faults; smaller
+// ones, and other systems, get plain operator new. Throws std::bad_alloc.
 void* allocateLarge(std::size_t bytes);
 void freeLarge(void* block, std::size_t bytes) noexcept;
 
