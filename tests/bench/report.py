@@ -161,23 +161,27 @@ def embree_table(raw, bench):
 
 
 def multi_table(raw, bench):
-    """Scenes named BASE_multi (several objects around BASE's mesh) against BASE alone."""
+    """Scenes named BASE_multi (several objects around BASE's mesh) against BASE alone, at each thread
+    count measured for both (the run's, and one thread, whose figures swing less on a shared machine)."""
     rows = []
     for s in bench:
         base = s[:-len('_multi')] if s.endswith('_multi') else None
         if base not in bench:
             continue
-        a = raw.select('bench', s, 'raycast', raw.threads)
-        b = raw.select('bench', base, 'raycast', raw.threads)
-        rows.append('| %s | %s | %s | %s | %s | %s |' % (
-            s, base, fmt(raw.hit_share(s), 'share'), fmt(median(col(a, 'mrays')), 'rate'),
-            fmt(median(col(b, 'mrays')), 'rate'), fmt(paired(a, b, field('mrays'), field('mrays')), 'ratio')))
+        for threads in dict.fromkeys([raw.threads, '1']):
+            a = raw.select('bench', s, 'raycast', threads)
+            b = raw.select('bench', base, 'raycast', threads)
+            if not (a and b):
+                continue
+            rows.append('| %s | %s | %s | %s | %s | %s | %s |' % (
+                s, base, threads, fmt(raw.hit_share(s), 'share'), fmt(median(col(a, 'mrays')), 'rate'),
+                fmt(median(col(b, 'mrays')), 'rate'), fmt(paired(a, b, field('mrays'), field('mrays')), 'ratio')))
     if not rows:
         return []
     return ['', 'Several objects against the lone mesh: Mrays/s of each, and the median of the per-run ratios '
             '(run k of both from the same round):', '',
-            '| scene | against | hit pixels | Mrays/s | its Mrays/s | ratio |',
-            '|---|---|---:|---:|---:|---:|'] + rows
+            '| scene | against | threads | hit pixels | Mrays/s | its Mrays/s | ratio |',
+            '|---|---|---:|---:|---:|---:|---:|'] + rows
 
 
 def pipeline_seconds(run):

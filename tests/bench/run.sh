@@ -17,8 +17,9 @@ Builds raycast (Release, build/) and the Embree anchor (../shared/anchors), then
   * bench scenes (1920x1080), RUNS rounds of
       raycast --threads 2 --accel auto --stats --quiet SCENE OUT.bmp
       embree_bench SCENE --quality medium --modes single,p16 --threads 2 --build-threads 2
-    (and both with --threads 1 on bunny and synth4m, for thread scaling; one
-    untimed --normals run per scene for the share of pixels that hit);
+    (and both with --threads 1 on bunny, bunny_multi and synth4m, for thread
+    scaling and the several objects' ratio at one thread; one untimed
+    --normals run per scene for the share of pixels that hit);
   * the course testcases: whole-process wall time, 11 runs each.
 The tables go to stdout and build/bench/results.md, the per-run figures to
 build/bench/raw.txt (format: tests/bench/report.py), program output to build/bench/logs/.
@@ -152,8 +153,8 @@ run() {
 for ((k = 1; k <= RUNS; k++)); do
     for s in "${bench[@]}"; do
         sf=$OUT/scenes/bench_$s.txt
-        for t in $THREADS 1; do   # --threads 1 for the thread scaling, on two scenes
-            [[ $t == "$THREADS" || " bunny synth4m " == *" $s "* ]] || continue
+        for t in $THREADS 1; do   # --threads 1 for the thread scaling and the several objects' ratio
+            [[ $t == "$THREADS" || " bunny bunny_multi synth4m " == *" $s "* ]] || continue
             run "$s.raycast-t$t" "$sf" kind=bench scene="$s" prog=raycast threads=$t -- \
                 "$OUT/raycast" --threads $t "${rc_opts[@]}" "$sf" "$OUT/out/$s.bmp"
             ((anchored[$s])) || continue

@@ -17,7 +17,8 @@ import report  # noqa: E402
 # + build + one 16-ray frame) is 0.05, 0.03, 0.08 s against raycast's whole
 # process 0.3, 0.1, 0.2 s: per-run ratios 6, 3.33, 2.5, median 3.33 (ratio of
 # the medians: 4.00). A testcase's wall times 8, 12, 10 ms (the warm-up run
-# k=0 left out: median 10.0) against a process start of 4 ms: x2.50.
+# k=0 left out: median 10.0) against a process start of 4 ms: x2.50. With one
+# thread, bunny 5, 8, 6 and bunny_multi 4.75, 7.6, 5.7 Mrays/s: 0.95 each run.
 RAW = """\
 # date: today
 # machine: test CPU
@@ -35,6 +36,12 @@ kind=bench scene=bunny prog=raycast threads=2 k=3 status=ok triangles=100 render
 kind=bench scene=bunny prog=embree threads=2 k=3 status=ok triangles=100 single_mrays=40 build_ms=40 parse_s=0.01 p16_ms=30
 kind=bench scene=bunny_multi prog=raycast threads=2 k=3 status=ok triangles=100 render_s=0.2 mrays=19
 kind=bench scene=bunny_multi prog=raycast threads=2 k=4 status=fail rc=1 mrays=1000 log=logs/x
+kind=bench scene=bunny prog=raycast threads=1 k=1 status=ok triangles=100 render_s=0.4 mrays=5
+kind=bench scene=bunny_multi prog=raycast threads=1 k=1 status=ok triangles=100 render_s=0.4 mrays=4.75
+kind=bench scene=bunny prog=raycast threads=1 k=2 status=ok triangles=100 render_s=0.1 mrays=8
+kind=bench scene=bunny_multi prog=raycast threads=1 k=2 status=ok triangles=100 render_s=0.1 mrays=7.6
+kind=bench scene=bunny prog=raycast threads=1 k=3 status=ok triangles=100 render_s=0.2 mrays=6
+kind=bench scene=bunny_multi prog=raycast threads=1 k=3 status=ok triangles=100 render_s=0.2 mrays=5.7
 kind=coverage scene=bunny hit_share=0.232
 kind=testcase scene=scene01 prog=raycast k=0 status=ok wall_s=0.050 rss_mib=3
 kind=testcase scene=scene01 prog=raycast k=1 status=ok wall_s=0.008
@@ -69,10 +76,11 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(main[12], 'n/a')    # no 16-ray figures
 
     def test_several_objects_against_the_lone_mesh(self):
-        rows = cells(self.text, 'bunny_multi')
-        self.assertEqual(len(rows), 2)       # the main table and the comparison
-        self.assertEqual(rows[0][8], '19.0')   # the failed run's 1000 Mrays/s is left out
-        self.assertEqual(rows[1], ['bunny_multi', 'bunny', '35.5%', '19.0', '20.0', '0.90'])
+        rows = [r for r in cells(self.text, 'bunny_multi') if len(r) == 7]
+        main = cells(self.text, 'bunny_multi')[0]
+        self.assertEqual(main[8], '19.0')   # the failed run's 1000 Mrays/s is left out
+        self.assertEqual(rows, [['bunny_multi', 'bunny', '2', '35.5%', '19.0', '20.0', '0.90'],
+                                ['bunny_multi', 'bunny', '1', '35.5%', '5.70', '6.00', '0.95']])
 
     def test_time_to_image_against_the_anchors_pipeline(self):
         rows = cells(self.text, 'bunny')
