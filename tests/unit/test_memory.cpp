@@ -2,6 +2,7 @@
 // it, and the mid-sized ones arrive with their pages already in memory.
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "check.h"
@@ -17,19 +18,34 @@ using namespace raycast;
 namespace {
 
 // Sizes on both sides of each class's bounds (plain, populated, huge pages).
-const std::vector<std::size_t> kSizes = {1,        4095,          std::size_t{64} << 10, (std::size_t{64} << 10) - 1,
-                                         300000,   (std::size_t{1} << 20) - 1, std::size_t{1} << 20,
-                                         std::size_t{3} << 20};
+const std::vector<std::size_t> kSizes = {
+    1, 4095, (std::size_t{64} << 10) - 1, std::size_t{64} << 10, 300000, (std::size_t{1} << 20) - 1,
+    std::size_t{1} << 20, std::size_t{3} << 20};
 
 std::uint8_t patternAt(std::size_t i, std::size_t size) { return static_cast<std::uint8_t>(i * 31 + size); }
 
 }  // namespace
 
-#if defined(__linux__)
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+// Whether this kernel populates pages on request (Linux 5.14 on): older ones
+// refuse the advice, and the blocks are then faulted in as they are touched.
+bool kernelPopulates() {
+    const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    void* probe = ::mmap(nullptr, page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (probe == MAP_FAILED) return false;
+    const bool populates = ::madvise(probe, page, MADV_POPULATE_WRITE) == 0;
+    ::munmap(probe, page);
+    return populates;
+}
+
 TEST(mid_sized_blocks_arrive_with_every_page_in_memory) {
     // A fresh 4 KiB page costs a fault at its first touch; these blocks are
     // faulted in by the allocation, all at once. (First in the file, largest
     // first: a plain malloc would map the largest afresh, its pages out.)
+    if (!kernelPopulates()) {
+        std::printf("skipped: this kernel does not populate pages on request\n");
+        return;
+    }
     const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
     for (const std::size_t size : {(std::size_t{1} << 20) - 1, std::size_t{200000}, std::size_t{64} << 10}) {
         void* block = allocateLarge(size);
@@ -60,6 +76,5 @@ TEST(blocks_of_every_size_class_keep_their_bytes_as_they_grow_and_shrink) {
         }
     }
 }
-
 
 CHECK_MAIN()
