@@ -11,20 +11,13 @@
 
 namespace raycast {
 
-// Every lane of a register set to `value`.
-inline RealLanes broadcast(Real value) {
-    RealLanes lanes;
-    for (int l = 0; l < kRealLanes; ++l) lanes[l] = value;
-    return lanes;
-}
-
 struct Vec3Lanes {
     RealLanes x{}, y{}, z{};
 
     Vec3Lanes() = default;
     Vec3Lanes(const RealLanes& x_, const RealLanes& y_, const RealLanes& z_) : x(x_), y(y_), z(z_) {}
     // `v` in every lane.
-    explicit Vec3Lanes(const Vec3& v) : x(broadcast(v.x)), y(broadcast(v.y)), z(broadcast(v.z)) {}
+    explicit Vec3Lanes(const Vec3& v) : x(RealLanes{} + v.x), y(RealLanes{} + v.y), z(RealLanes{} + v.z) {}
 
     Vec3 lane(int l) const { return {x[l], y[l], z[l]}; }
     void setLane(int l, const Vec3& v) { x[l] = v.x, y[l] = v.y, z[l] = v.z; }
