@@ -15,6 +15,7 @@ add_library(raycast_lib STATIC
   # core
   src/core/error.cpp
   src/core/file_reader.cpp
+  src/core/frustum.cpp
   src/core/image.cpp
   src/core/mat4.cpp
   src/core/memory.cpp

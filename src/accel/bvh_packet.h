@@ -398,19 +398,17 @@ void Bvh::visitMeeting(const MayHold& mayHold, Leaf&& leaf) const {
         return;
     }
     // Boxes clamped to float's range bound nothing: each is then met.
-    const auto met = [&](const BvhNode& node, int c) {
-        const auto at = [&](int side) {
-            return Vec3{node.bounds[side][0][c], node.bounds[side][1][c], node.bounds[side][2][c]};
-        };
-        return exceedsFloat_ || mayHold(Bounds3{at(0), at(1)});
+    const auto met = [&](std::uint32_t n, int c) {
+        return exceedsFloat_ || mayHold(std::size_t(n) * BvhNode::kWidth + c, nodes_[n].childBox(c));
     };
     std::uint32_t stack[kStackSize];
     int top = 0;
     stack[top++] = 0;
     while (top > 0) {
-        const BvhNode& node = nodes_[stack[--top]];
+        const std::uint32_t n = stack[--top];
+        const BvhNode& node = nodes_[n];
         for (int c = 0; c < BvhNode::kWidth; ++c) {
-            if (!(node.bounds[0][0][c] <= node.bounds[1][0][c]) || !met(node, c)) continue;  // empty, or out
+            if (!(node.bounds[0][0][c] <= node.bounds[1][0][c]) || !met(n, c)) continue;  // empty, or out
             if (node.count[c] == 0)
                 stack[top++] = node.child[c];
             else

@@ -25,10 +25,10 @@ public:
         const int order = nextOrder_++;
         if (!reachable(box)) return;
         bvh_.triangles_ += triangles;
-        boundedInstances.push_back({&primitive, chain_, order, box, {}, {}});
+        boundedInstances.push_back({&primitive, chain_, order, box, {}, {}, {}});
     }
     void unbounded(const Object3D& primitive) override {
-        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}, {}});
+        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}, {}, {}});
     }
     // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
@@ -50,7 +50,7 @@ public:
             if (it->second->triangleCount() == 0) continue;
             bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(*it->second, use.material));
             bvh_.triangles_ += it->second->triangleCount();
-            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}, {}});
+            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}, {}, {}});
         }
     }
 
@@ -87,7 +87,8 @@ private:
     std::unordered_map<const MeshData*, bool> underTransform_;  // some use of the geometry is under a Transform
 };
 
-SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std::optional<BvhBuild> meshBuild)
+SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std::optional<BvhBuild> meshBuild,
+                   std::optional<PinholeFrame> view)
     : root_(root) {
     Flattener flattener(*this, threads, region, meshBuild);
     root.handOver(flattener);
@@ -101,6 +102,18 @@ SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std
         instances_.back().worldBox = boxes[i];
         if (!bounded[i].chain.empty()) instances_.back().carried = carriedToWorld(bounded[i]);
     }
+    if (view) project(*view);
+}
+
+void SceneBvh::project(const PinholeFrame& view) {
+    view_ = view;
+    for (Instance& instance : instances_)
+        instance.window = instance.carried ? view.windowOf(*instance.carried) : view.windowOf(instance.worldBox);
+    const LargeVector<BvhNode>& nodes = top_.nodes();
+    topWindows_.resize(nodes.size() * BvhNode::kWidth);
+    for (std::size_t n = 0; n < nodes.size(); ++n)
+        for (int c = 0; c < BvhNode::kWidth; ++c)
+            topWindows_[n * BvhNode::kWidth + c] = view.windowOf(nodes[n].childBox(c));
 }
 
 Bounds3 SceneBvh::worldBounds(const Instance& instance) {
@@ -116,9 +129,10 @@ CarriedBox SceneBvh::carriedToWorld(const Instance& instance) {
     return b;
 }
 
-bool SceneBvh::mayReach(const RayFrustum& region, const Instance& instance, bool boxTested) {
-    if (instance.carried) return region.mayHold(*instance.carried);
-    return boxTested || region.mayHold(instance.worldBox);
+bool SceneBvh::mayReach(const RayFrustum& region, const Instance& instance, bool boxTested, bool byWindow) {
+    const ImageWindow* window = byWindow && instance.window ? &*instance.window : nullptr;
+    if (instance.carried) return region.mayHold(*instance.carried, window);
+    return boxTested || region.mayHold(instance.worldBox, window);
 }
 
 std::size_t SceneBvh::nodeCount() const {
@@ -167,7 +181,7 @@ PacketPair SceneBvh::inObjectSpace(const Instance& instance, const PacketPair& p
     PacketPair local;
     if (pair.region) {
         // Every ray leaves the region's apex: its origin is carried once.
-        Vec3 origin = pair.region->apex;
+        Vec3 origin = pair.region->apex();
         for (const Transform* t : instance.chain) origin = t->pointToObject(origin);
         for (int p = 0; p < 2; ++p)
             for (int k = 0; k < kPacketSize; ++k) local.packets[p].rays[k] = {origin, pair.packets[p].rays[k].direction};
@@ -201,20 +215,23 @@ PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, Pac
     for (const Instance& plane : planes_)
         if (!pair.region || !plane.chain.empty() || plane.object->mayMeet(*pair.region))
             testPacket(plane, pair, lanes, hits, bestOrder);
-    walkTop(pair, lanes, hits, bestOrder);
+    walkTop(pair, pair.region && view_ && pair.region->frame == *view_, lanes, hits, bestOrder);
     return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
 }
 
-void SceneBvh::walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const {
+void SceneBvh::walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, PacketPairHits& hits,
+                       PairOrders& bestOrder) const {
     if (pair.region) {
         // Each instance the region may reach gets every lane: its own tests
         // (a mesh's walk, a sphere's quadratic) cull the rays.
         const RayFrustum& region = *pair.region;
-        top_.visitMeeting([&](const Bounds3& box) { return region.mayHold(box); },
-                          [&](std::uint32_t first, std::uint32_t count) {
+        const auto mayHold = [&](std::size_t child, const Bounds3& box) {
+            return region.mayHold(box, byWindow && topWindows_[child] ? &*topWindows_[child] : nullptr);
+        };
+        top_.visitMeeting(mayHold, [&](std::uint32_t first, std::uint32_t count) {
                               // A leaf of one was tested by its box, or is the lone one.
                               for (std::uint32_t slot = first; slot < first + count; ++slot)
-                                  if (mayReach(region, instances_[slot], count == 1))
+                                  if (mayReach(region, instances_[slot], count == 1, byWindow))
                                       testPacket(instances_[slot], pair, lanes, hits, bestOrder);
                           });
         return;

@@ -348,7 +348,8 @@ int runRender(const Args& args) {
     const auto buildStart = Clock::now();
     const std::optional<RayFrustum> region = tileRegion(scene, r);
     const std::unique_ptr<SceneBvh> bvh =
-        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild)
+        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild,
+                                                     scene.camera.frame())
                       : nullptr;
     const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
     t.build = secondsSince(buildStart);

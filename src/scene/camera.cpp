@@ -78,10 +78,7 @@ RayFrustum PerspectiveCamera::frustum(Real x0, Real y0, Real x1, Real y1) const 
     const Real bottom = (y0 - Real(height_) / 2) / focal_, top = (y1 - Real(height_) / 2) / focal_;
     const Real extent = std::max(std::abs(left), std::abs(right)) + std::max(std::abs(bottom), std::abs(top));
     const Real pad = gamma(64) * (1 + extent) * (1 + extent);
-    const Real l = left - pad, r = right + pad, b = bottom - pad, t = top + pad;
-    return {center_,
-            {h_ - w_ * l, w_ * r - h_, u_ - w_ * b, w_ * t - u_, w_},
-            {h_ * l + u_ * b + w_, h_ * r + u_ * b + w_, h_ * l + u_ * t + w_, h_ * r + u_ * t + w_}};
+    return {frame(), {left - pad, right + pad, bottom - pad, top + pad}};
 }
 
 }  // namespace raycast

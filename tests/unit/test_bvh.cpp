@@ -220,9 +220,10 @@ struct Pair {
     std::unique_ptr<Group> group;
     std::unique_ptr<SceneBvh> bvh;
 
-    explicit Pair(Objects objects, int threads = 1, std::optional<BvhBuild> meshBuild = std::nullopt)
+    explicit Pair(Objects objects, int threads = 1, std::optional<BvhBuild> meshBuild = std::nullopt,
+                  std::optional<PinholeFrame> view = std::nullopt)
         : group(std::make_unique<Group>(std::move(objects))),
-          bvh(std::make_unique<SceneBvh>(*group, threads, nullptr, meshBuild)) {}
+          bvh(std::make_unique<SceneBvh>(*group, threads, nullptr, meshBuild, view)) {}
 };
 
 std::unique_ptr<Object3D> mesh(MeshData data, int material) { return std::make_unique<Mesh>(std::move(data), material); }
@@ -480,11 +481,24 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
             const Vec3 grazing = normalize(Vec3{1, 0, 0} + uniformVec(rng, -0.2, 0.2));
             if (config++ % 2 == 1)
                 objects.push_back(std::make_unique<Plane>(grazing, dot(grazing, eye) * (1 + 4 * gamma(1)), 6));
-            const Pair scene(std::move(objects));
+            // Spheres beside the camera, across the plane through its centre:
+            // boxes with no window (PinholeFrame::windowOf), tested by the
+            // region's sides.
+            for (const Real side : {Real(-1), Real(1)})
+                objects.push_back(std::make_unique<Sphere>(eye + Vec3{side * scale, 0, 0}, scale * Real(0.3), 4));
+            // The top tree's boxes and the instances are tested by their
+            // windows in the cameras' frame (which the angle and size leave
+            // alone) in every other scene, by the sides in the others.
+            const PinholeFrame view = PerspectiveCamera(eye, o - eye, {0, 1, 0}, 1, 1, 1).frame();
+            const bool byWindow = config % 4 < 2;
+            const Pair scene(std::move(objects), 1, std::nullopt, byWindow ? std::optional(view) : std::nullopt);
             CHECK(scene.bvh->usesRegion());
             for (const Real angle : angles) {
                 const int width = 1 + pick(rng, 300), height = 1 + pick(rng, 300);
                 const PerspectiveCamera camera(eye, o - eye, {0, 1, 0}, degreesToRadians(angle), width, height);
+                // (In float the eye 1e-6 from 1e6 is o itself: no direction,
+                // a frame of NaNs, equal to none, and no windows.)
+                CHECK(camera.frame() == view || !(view == view));
                 for (int n = 0; n < scaled(400); ++n) {
                     PacketPair pair{};
                     Real x[2][kPacketSize], y[2][kPacketSize];
@@ -549,6 +563,73 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     // from the origin are below its resolution).
     if constexpr (std::is_same_v<Real, double>) CHECK(tinyHits > scaled(400) * 9 / 4);
     CHECK(planeHits > lanes / 20 && planeHits < lanes * 9 / 10);  // the soup shows in front of them
+}
+
+// PinholeFrame::windowOf against the projections of points of the box,
+// computed in long double: boxes and boxes carried through rotations, from
+// 1e-6 to 1e6 in size and up to 1e6 from the origin, seen from near and far
+// and at grazing angles: every point of a box (its corners, points inside and
+// on its faces; a carried box's corners' rounding boxes) projects into its
+// window, and a box that reaches the plane through the apex gets none.
+TEST(pinhole_windows_hold_every_point_of_their_boxes) {
+    using Long = long double;
+    Rng rng(0x5eed0005);
+    long windows = 0, none = 0, outside = 0, wrongNone = 0;
+    const auto project = [](const PinholeFrame& f, const Vec3& p, Long& a, Long& b, Long& c) {
+        const Long d[3] = {Long(p.x) - f.apex.x, Long(p.y) - f.apex.y, Long(p.z) - f.apex.z};
+        const auto along = [&](const Vec3& v) { return Long(v.x) * d[0] + Long(v.y) * d[1] + Long(v.z) * d[2]; };
+        a = along(f.h), b = along(f.u), c = along(f.w);
+    };
+    for (int n = 0; n < scaled(4000); ++n) {
+        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
+        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
+        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
+        const PinholeFrame frame =
+            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        // A box ahead, to one side, or astride the plane through the apex.
+        const Real ahead = scale * uniform(rng, -0.5, 4), across = scale * uniform(rng, -3, 3);
+        const Vec3 centre = eye + frame.w * ahead + frame.h * across + frame.u * (scale * uniform(rng, -3, 3));
+        const Vec3 half = Vec3{uniform(rng, 0, 1), uniform(rng, 0, 1), uniform(rng, 0, 1)} *
+                          (scale * (pick(rng, 3) == 0 ? Real(1e-6) : Real(0.4)));
+        const Bounds3 box{centre - half, centre + half};
+        const bool carry = pick(rng, 2);
+        const Vec3 pivot = centre;
+        const Mat4 turn = Mat4::translation(pivot) * Mat4::rotation(randomUnit(rng), uniform(rng, 0, 3)) *
+                          Mat4::translation(pivot * Real(-1));
+        const CarriedBox carried = CarriedBox(box).carried(turn);
+        const std::optional<ImageWindow> window = carry ? frame.windowOf(carried) : frame.windowOf(box);
+        // Points of the solid: each of a corner's box of rounding, or mixes of corners.
+        const auto pointOf = [&](int k) {
+            if (carry) {
+                const int corner = k % 8, sub = (k / 8) % 8;
+                const Real t[3] = {sub & 1 ? Real(1) : Real(-1), sub & 2 ? Real(1) : Real(-1), sub & 4 ? Real(1) : Real(-1)};
+                return Vec3{carried.x[corner] + t[0] * carried.sx[corner], carried.y[corner] + t[1] * carried.sy[corner],
+                            carried.z[corner] + t[2] * carried.sz[corner]};
+            }
+            if (k < 8) return Vec3{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z};
+            const Vec3 p{uniform(rng, box.lo.x, box.hi.x), uniform(rng, box.lo.y, box.hi.y), uniform(rng, box.lo.z, box.hi.z)};
+            // On a face, half of the time.
+            return k % 2 ? Vec3{k % 4 == 1 ? box.lo.x : box.hi.x, p.y, p.z} : p;
+        };
+        bool behind = false;
+        for (int k = 0; k < 64; ++k) {
+            Long a, b, c;
+            project(frame, pointOf(k), a, b, c);
+            behind |= c <= 0;
+            if (!window || c <= 0) continue;
+            if ((a / c < window->left || a / c > window->right || b / c < window->bottom || b / c > window->top) &&
+                outside++ < kPrintLimit)
+                check::fail(__FILE__, __LINE__, "a point projects outside its box's window: " + str(pointOf(k)));
+        }
+        windows += window.has_value();
+        none += !window;
+        if (window && behind && wrongNone++ < kPrintLimit)
+            check::fail(__FILE__, __LINE__, "a box reaching behind the apex has a window");
+    }
+    std::printf("      windows: %ld, none: %ld, points outside: %ld\n", windows, none, outside);
+    CHECK_EQ(outside, 0);
+    CHECK_EQ(wrongNone, 0);
+    CHECK(windows > scaled(4000) / 2 && none > scaled(4000) / 20);
 }
 
 // Plane::mayMeet against the plane's own test: planes nearly parallel to a

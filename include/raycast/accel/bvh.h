@@ -27,6 +27,10 @@ struct alignas(16) BvhNode {
     Float4 bounds[2][3];  // [0]: the low faces, [1]: the high faces, per axis
     std::uint32_t child[kWidth];  // inner: node index; leaf: first slot
     std::uint32_t count[kWidth];  // primitives in a leaf child; 0 for an inner child
+
+    Bounds3 childBox(int c) const {
+        return {{bounds[0][0][c], bounds[0][1][c], bounds[0][2][c]}, {bounds[1][0][c], bounds[1][1][c], bounds[1][2][c]}};
+    }
 };
 
 // One axis of a ray's set-up for slab tests in float (BoxTest, bvh_packet.h), for
@@ -125,10 +129,13 @@ public:
     void traversePair(const RayAt& raysA, LaneMask lanesA, const TMaxAt& tMaxA, const RayAt& raysB,
                       LaneMask lanesB, const TMaxAt& tMaxB, Leaf&& leaf, Prefetch&& prefetchLeaf) const;
 
-    // Visits, in no particular order, every leaf whose box `mayHold(box)`
-    // (a Bounds3) does not rule out, once: `leaf(firstSlot, count)`; a tree
-    // of one leaf, that leaf without asking (its few slots are the caller's
-    // to test). For a query that bounds all its rays at once (a frustum).
+    // Visits, in no particular order, every leaf whose box `mayHold(child,
+    // box)` does not rule out, once: `leaf(firstSlot, count)`; a tree of one
+    // leaf, that leaf without asking (its few slots are the caller's to
+    // test). `child` numbers the boxes as node index * kWidth + child, for
+    // what a caller keeps beside them; `box` is nodes()[child / kWidth]'s
+    // childBox. For a query that bounds all its rays at once (a frustum).
+    // Boxes clamped to float's range are not asked about: they are met.
     template <typename MayHold, typename Leaf>
     void visitMeeting(const MayHold& mayHold, Leaf&& leaf) const;
 

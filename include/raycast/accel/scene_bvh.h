@@ -36,9 +36,12 @@ public:
     // band of pixels: PerspectiveCamera::frustum): what none of them can
     // reach is left out of the trees. The mesh trees are built by `meshBuild`,
     // or without it each by meshBuildFor its triangle count (the top tree,
-    // over few instances, always by the SAH).
+    // over few instances, always by the SAH). With `view`, the frame the
+    // pairs' regions come from (the camera's), what the top tree holds is
+    // projected onto its image plane once (PinholeFrame::windowOf), and a
+    // region of that frame meets a box where the windows overlap.
     SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr,
-             std::optional<BvhBuild> meshBuild = std::nullopt);
+             std::optional<BvhBuild> meshBuild = std::nullopt, std::optional<PinholeFrame> view = std::nullopt);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
     // The top tree is walked by the region unless it is one primitive alone
@@ -63,6 +66,7 @@ private:
         Bounds3 box;                            // in the object's space; unused for unbounded ones
         Bounds3 worldBox;                       // around it in the world (worldBounds)
         std::optional<CarriedBox> carried;      // under Transforms: its box carried to the world
+        std::optional<ImageWindow> window;      // in the view: of `carried` if any, else of `worldBox`
     };
     // Collects the instances from the objects' hand-over (scene_bvh.cpp).
     class Flattener;
@@ -70,8 +74,11 @@ private:
     static Bounds3 worldBounds(const Instance& instance);
     static CarriedBox carriedToWorld(const Instance& instance);
     // The region may reach the instance: by its box carried to the world
-    // where Transforms rotate it, else by its world box (unless `boxTested`).
-    static bool mayReach(const RayFrustum& region, const Instance& instance, bool boxTested);
+    // where Transforms rotate it, else by its world box (unless `boxTested`);
+    // by their windows `byWindow` (the region is of the view).
+    static bool mayReach(const RayFrustum& region, const Instance& instance, bool boxTested, bool byWindow);
+    // The windows in the view of the instances and of the top tree's boxes.
+    void project(const PinholeFrame& view);
     // Per lane, the file order of the instance that holds the best hit (-1: none).
     using PacketOrders = Lanes<std::int32_t, kPacketSize>;
     using PairOrders = PacketOrders[2];
@@ -82,7 +89,8 @@ private:
                     PairOrders& bestOrder) const;
     // The top tree's walk: by the pair's region when it has one (one test a
     // box for all its rays), else ray by ray.
-    void walkTop(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const;
+    void walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, PacketPairHits& hits,
+                 PairOrders& bestOrder) const;
     // The rays under the instance's Transforms, in its object's space (all
     // lanes: those not in use hold rays too, and cost nothing more).
     static PacketPair inObjectSpace(const Instance& instance, const PacketPair& pair);
@@ -92,6 +100,8 @@ private:
     std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order
     std::vector<Instance> planes_;
     Bvh top_;
+    std::optional<PinholeFrame> view_;
+    std::vector<std::optional<ImageWindow>> topWindows_;  // by visitMeeting's child numbers
     std::size_t triangles_ = 0;
     const Group& root_;
 };

@@ -2,22 +2,60 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "raycast/core/bounds.h"
 #include "raycast/core/robust.h"
 
 namespace raycast {
 
+// A rectangle of a pinhole's image plane, in focal units: the points (a, b)
+// with left <= a <= right and bottom <= b <= top.
+struct ImageWindow {
+    Real left, right, bottom, top;
+
+    bool overlaps(const ImageWindow& o) const {
+        return left <= o.right && o.left <= right && bottom <= o.top && o.bottom <= top;
+    }
+};
+
+// A pinhole's frame (PerspectiveCamera's basis, as computed): the ray of the
+// image-plane point (a, b) leaves `apex` along a h + b u + w. A point p in
+// front of the apex (c = w.(p - apex) > 0) lies on the ray of the point
+// (h.(p - apex) / c, u.(p - apex) / c), whether or not the basis is exactly
+// orthonormal: that is how the frame's rays are made.
+struct PinholeFrame {
+    Vec3 apex, h, u, w;
+
+    bool operator==(const PinholeFrame&) const = default;
+
+    // A window around the points of the image plane whose rays may reach a
+    // point of `box`, rounding and all (frustum.cpp); none where some of
+    // it may lie on or behind the plane through the apex facing w.
+    std::optional<ImageWindow> windowOf(const Bounds3& box) const;
+    // The same for every corner's box of rounding of a box carried through
+    // maps (bounds.h), and so for the solid they span.
+    std::optional<ImageWindow> windowOf(const CarriedBox& box) const;
+};
+
 // The rays from one apex whose directions lie inside five half-spaces
 // through it (the four sides of a pyramid and "forward"): every primary ray
-// of a band of pixels. A box entirely outside one half-space holds no point
-// of any such ray, so nothing in it can be hit by them.
+// of a band of pixels, those of the frame's image-plane points in `window`.
+// A box entirely outside one half-space holds no point of any such ray, so
+// nothing in it can be hit by them; in exact arithmetic that is a box whose
+// window (PinholeFrame::windowOf) misses the region's.
 struct RayFrustum {
-    Vec3 apex;
-    std::array<Vec3, 5> normals;  // inside: dot(n, p - apex) >= 0 for all five
-    // The directions of the pyramid's four edges: every direction inside is
-    // a combination of them with weights >= 0 (how a plane sees the rays).
-    std::array<Vec3, 4> edges;
+    PinholeFrame frame;
+    ImageWindow window;
+
+    const Vec3& apex() const { return frame.apex; }
+
+    // The sides' normals: inside, dot(n, p - apex) >= 0 for all five.
+    std::array<Vec3, 5> normals() const {
+        const auto& [o, h, u, w] = frame;
+        const auto& [l, r, b, t] = window;
+        return {h - w * l, w * r - h, u - w * b, w * t - u, w};
+    }
 
     // False only when `box` lies outside for certain: the largest dot product
     // over its corners is negative by more than its rounding error (after
@@ -26,7 +64,8 @@ struct RayFrustum {
     // and apex far from the origin keep their margin too).
     bool mayHold(const Bounds3& box) const {
         if (box.empty()) return false;
-        for (const Vec3& n : normals) {
+        const Vec3& apex = frame.apex;
+        for (const Vec3& n : normals()) {
             Real largest = 0, scale = 0;
             for (int a = 0; a < 3; ++a) {
                 const Real lo = n[a] * (box.lo[a] - apex[a]), hi = n[a] * (box.hi[a] - apex[a]);
@@ -44,7 +83,8 @@ struct RayFrustum {
     // product and a sum per axis; the apex's side is taken apart, its
     // magnitude counted in the scale).
     bool mayHold(const CarriedBox& box) const {
-        for (const Vec3& n : normals) {
+        const Vec3& apex = frame.apex;
+        for (const Vec3& n : normals()) {
             const Real offset = n.x * apex.x + n.y * apex.y + n.z * apex.z;
             const Vec3 m{std::abs(n.x), std::abs(n.y), std::abs(n.z)};
             const Real scale = m.x * (box.reach.x + 2 * std::abs(apex.x)) + m.y * (box.reach.y + 2 * std::abs(apex.y)) +
@@ -54,6 +94,13 @@ struct RayFrustum {
             if (laneBitsOf(at < offset - gamma(12) * scale) == 0xFFu) return false;
         }
         return true;
+    }
+
+    // The region may reach what `window` (of the same frame) holds: where
+    // the window is known, four comparisons stand for the box tests above.
+    template <typename Box>
+    bool mayHold(const Box& box, const ImageWindow* window) const {
+        return window ? window->overlaps(this->window) : mayHold(box);
     }
 };
 

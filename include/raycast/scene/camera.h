@@ -19,10 +19,11 @@ public:
     // lane by lane in the vector unit, so the very same bits.
     void generatePacket(const Real (&x)[kPacketSize], const Real (&y)[kPacketSize], RayPacket& packet) const;
 
-    // The half-spaces that hold every ray generateRay(x, y) makes for
-    // x0 <= x <= x1, y0 <= y <= y1, rounding and all: the side planes through
-    // the centre and those image-plane lines, moved out by a bound on the
-    // rounding, and the plane facing w.
+    // The region that holds every ray generateRay(x, y) makes for
+    // x0 <= x <= x1, y0 <= y <= y1, rounding and all: the camera's frame and
+    // the window of those image-plane points in focal units, moved out by a
+    // bound on the rounding (its sides: the planes through the centre and the
+    // window's edges, and the plane facing w).
     RayFrustum frustum(Real x0, Real y0, Real x1, Real y1) const;
 
     // The basis and focal length the rays are made of (camera.h's header).
@@ -31,6 +32,7 @@ public:
     const Vec3& h() const { return h_; }
     const Vec3& u() const { return u_; }
     Real focal() const { return focal_; }
+    PinholeFrame frame() const { return {center_, h_, u_, w_}; }
 
     int width() const { return width_; }
     int height() const { return height_; }
