@@ -17,7 +17,9 @@ namespace raycast {
 class SceneBvh::Flattener final : public PrimitiveSink {
 public:
     Flattener(SceneBvh& bvh, int threads, const RayFrustum* region, std::optional<BvhBuild> build)
-        : bvh_(bvh), threads_(threads), region_(region), build_(build) {}
+        : bvh_(bvh), threads_(threads), build_(build) {
+        if (region) sides_ = region->sides();
+    }
 
     std::vector<Instance> boundedInstances;
 
@@ -62,16 +64,16 @@ private:
         int order;
     };
 
-    bool reachable(const Bounds3& box) const { return !region_ || !chain_.empty() || region_->mayHold(box); }
+    bool reachable(const Bounds3& box) const { return !sides_ || !chain_.empty() || sides_->mayHold(box); }
 
     // All faces when some use of the geometry is under a Transform (or there
     // is no region), else those whose boxes the region may hold.
     const MeshBvh* buildTree(const MeshData& data) {
-        const bool all = !region_ || underTransform_[&data];
+        const bool all = !sides_ || underTransform_[&data];
         std::vector<std::uint32_t> faces;
         if (!all)
             for (std::size_t f = 0; f < data.faces.size(); ++f)
-                if (region_->mayHold(faceBounds(data, f))) faces.push_back(static_cast<std::uint32_t>(f));
+                if (sides_->mayHold(faceBounds(data, f))) faces.push_back(static_cast<std::uint32_t>(f));
         const BvhBuild build = build_.value_or(meshBuildFor(all ? data.faces.size() : faces.size()));
         bvh_.meshes_.push_back(std::make_unique<MeshBvh>(data, threads_, all ? nullptr : &faces, build));
         return bvh_.meshes_.back().get();
@@ -79,7 +81,7 @@ private:
 
     SceneBvh& bvh_;
     int threads_;
-    const RayFrustum* region_;
+    std::optional<FrustumSides> sides_;  // of the region, if any
     std::optional<BvhBuild> build_;  // none: by meshBuildFor
     std::vector<const Transform*> chain_;
     int nextOrder_ = 0;

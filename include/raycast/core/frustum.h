@@ -38,24 +38,12 @@ struct PinholeFrame {
     std::optional<ImageWindow> windowOf(const CarriedBox& box) const;
 };
 
-// The rays from one apex whose directions lie inside five half-spaces
-// through it (the four sides of a pyramid and "forward"): every primary ray
-// of a band of pixels, those of the frame's image-plane points in `window`.
-// A box entirely outside one half-space holds no point of any such ray, so
-// nothing in it can be hit by them; in exact arithmetic that is a box whose
-// window (PinholeFrame::windowOf) misses the region's.
-struct RayFrustum {
-    PinholeFrame frame;
-    ImageWindow window;
-
-    const Vec3& apex() const { return frame.apex; }
-
-    // The sides' normals: inside, dot(n, p - apex) >= 0 for all five.
-    std::array<Vec3, 5> normals() const {
-        const auto& [o, h, u, w] = frame;
-        const auto& [l, r, b, t] = window;
-        return {h - w * l, w * r - h, u - w * b, w * t - u, w};
-    }
+// The five half-spaces of a region (RayFrustum::sides): inside,
+// dot(n, p - apex) >= 0 for all five normals (the four sides of a pyramid
+// and "forward").
+struct FrustumSides {
+    Vec3 apex;
+    std::array<Vec3, 5> normals;
 
     // False only when `box` lies outside for certain: the largest dot product
     // over its corners is negative by more than its rounding error (after
@@ -64,8 +52,7 @@ struct RayFrustum {
     // and apex far from the origin keep their margin too).
     bool mayHold(const Bounds3& box) const {
         if (box.empty()) return false;
-        const Vec3& apex = frame.apex;
-        for (const Vec3& n : normals()) {
+        for (const Vec3& n : normals) {
             Real largest = 0, scale = 0;
             for (int a = 0; a < 3; ++a) {
                 const Real lo = n[a] * (box.lo[a] - apex[a]), hi = n[a] * (box.hi[a] - apex[a]);
@@ -83,8 +70,7 @@ struct RayFrustum {
     // product and a sum per axis; the apex's side is taken apart, its
     // magnitude counted in the scale).
     bool mayHold(const CarriedBox& box) const {
-        const Vec3& apex = frame.apex;
-        for (const Vec3& n : normals()) {
+        for (const Vec3& n : normals) {
             const Real offset = n.x * apex.x + n.y * apex.y + n.z * apex.z;
             const Vec3 m{std::abs(n.x), std::abs(n.y), std::abs(n.z)};
             const Real scale = m.x * (box.reach.x + 2 * std::abs(apex.x)) + m.y * (box.reach.y + 2 * std::abs(apex.y)) +
@@ -95,12 +81,33 @@ struct RayFrustum {
         }
         return true;
     }
+};
+
+// The rays from one apex whose directions lie inside five half-spaces
+// through it (the four sides of a pyramid and "forward"): every primary ray
+// of a band of pixels, those of the frame's image-plane points in `window`.
+// A box entirely outside one half-space holds no point of any such ray, so
+// nothing in it can be hit by them; in exact arithmetic that is a box whose
+// window (PinholeFrame::windowOf) misses the region's.
+struct RayFrustum {
+    PinholeFrame frame;
+    ImageWindow window;
+
+    const Vec3& apex() const { return frame.apex; }
+
+    // The half-spaces, for tests of many boxes by one region.
+    FrustumSides sides() const {
+        const auto& [o, h, u, w] = frame;
+        const auto& [l, r, b, t] = window;
+        return {o, {h - w * l, w * r - h, u - w * b, w * t - u, w}};
+    }
 
     // The region may reach what `window` (of the same frame) holds: where
-    // the window is known, four comparisons stand for the box tests above.
+    // the window is known, four comparisons stand for the side tests
+    // (FrustumSides::mayHold) of `box`.
     template <typename Box>
     bool mayHold(const Box& box, const ImageWindow* window) const {
-        return window ? window->overlaps(this->window) : mayHold(box);
+        return window ? window->overlaps(this->window) : sides().mayHold(box);
     }
 };
 
