@@ -20,6 +20,7 @@ add_library(raycast_lib STATIC
   src/core/mat4.cpp
   src/core/memory.cpp
   src/core/suggest.cpp
+  src/core/threads.cpp
   # scene
   src/scene/camera.cpp
   src/scene/group.cpp

@@ -211,13 +211,14 @@ template <typename Tracer>
 void runTracer(const Tracer& tracer, const RenderOptions& options, RenderCounters& counters) {
     ProgressReport report(options, counters.doneBlocks, tracer.blocks());
     // `tracer` by value: each helper reads its own copy (see BlockTracer).
-    runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), [tracer, &report](int t) {
+    const auto task = [tracer, &report](int t) {
         if (t == 0) {
             tracer.run(report);
         } else {
             tracer.run([] {});
         }
-    });
+    };
+    runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), task, Spread::kOwnCpus);
     if (options.progress) options.progress(1.0);
 }
 

@@ -5,24 +5,58 @@
 
 namespace raycast {
 
+// Where the tasks of one runOnThreads call run. kAnywhere: where the system
+// puts them (tasks that start runOnThreads of their own need that: their
+// threads would inherit one CPU). kOwnCpus, for tasks that share their work
+// as they go (the renderer's blocks): task k on the k-th CPU the calling
+// thread may use, when the tasks are exactly as many as those CPUs, so that
+// no two of them wait for one CPU while another idles, as they were seen to
+// for tens of milliseconds; with fewer tasks than CPUs (other processes may
+// be running beside this one) or more, anywhere. The calling thread gets
+// back the CPUs it had when the tasks are done (threads.cpp).
+enum class Spread { kAnywhere, kOwnCpus };
+
+class CpuPlacement {
+public:
+    CpuPlacement(int tasks, Spread spread);
+    ~CpuPlacement();
+    CpuPlacement(const CpuPlacement&) = delete;
+    CpuPlacement& operator=(const CpuPlacement&) = delete;
+
+    // Moves the calling thread to task k's CPU (nothing if none is set).
+    void place(int task) const;
+
+private:
+    std::vector<int> cpus_;       // the CPUs of tasks 0, 1, ...; empty: no placement
+    std::vector<int> callerCpus_;  // the calling thread's CPUs before
+};
+
 // Runs task(0) .. task(count - 1): task 0 on the calling thread, the others
-// on threads of their own where the system can start them. A task whose
+// on threads of their own where the system can start them, placed by
+// `spread` (CpuPlacement). A task whose
 // thread cannot be started (EAGAIN: a process or memory limit) runs on the
 // calling thread after task 0, so a run under tight limits is slower, never
 // aborted; callers give tasks that do not depend on running side by side.
 // Each helper thread holds its own copy of `task`.
 template <typename Task>
-void runOnThreads(int count, const Task& task) {
+void runOnThreads(int count, const Task& task, Spread spread = Spread::kAnywhere) {
+    const CpuPlacement placement(count, spread);
     std::vector<std::jthread> helpers;  // joined on return, and when a task throws
     helpers.reserve(count > 1 ? static_cast<std::size_t>(count - 1) : 0);
     int next = 1;
     for (; next < count; ++next) {
         try {
-            helpers.emplace_back(task, next);
+            helpers.emplace_back(
+                [&placement](const Task& own, int k) {
+                    placement.place(k);
+                    own(k);
+                },
+                task, next);
         } catch (const std::system_error&) {
             break;
         }
     }
+    placement.place(0);
     task(0);
     for (; next < count; ++next) task(next);
 }
