@@ -27,10 +27,10 @@ public:
         const int order = nextOrder_++;
         if (!reachable(box)) return;
         bvh_.triangles_ += triangles;
-        boundedInstances.push_back({&primitive, chain_, order, box, {}, {}, {}});
+        boundedInstances.push_back({&primitive, chain_, order, box});
     }
     void unbounded(const Object3D& primitive) override {
-        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++, {}, {}, {}, {}});
+        bvh_.planes_.push_back({&primitive, chain_, nextOrder_++});
     }
     // Trees are built once every instance of their geometry is known.
     void mesh(const Object3D&, const MeshData& data, int material) override {
@@ -52,7 +52,7 @@ public:
             if (it->second->triangleCount() == 0) continue;
             bvh_.meshInstances_.push_back(std::make_unique<MeshInstance>(*it->second, use.material));
             bvh_.triangles_ += it->second->triangleCount();
-            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds(), {}, {}, {}});
+            boundedInstances.push_back({bvh_.meshInstances_.back().get(), use.chain, use.order, it->second->bounds()});
         }
     }
 
@@ -132,7 +132,7 @@ CarriedBox SceneBvh::carriedToWorld(const Instance& instance) {
 }
 
 bool SceneBvh::mayReach(const RayFrustum& region, const Instance& instance, bool boxTested, bool byWindow) {
-    const ImageWindow* window = byWindow && instance.window ? &*instance.window : nullptr;
+    const ImageWindow* window = byWindow ? windowIn(instance.window) : nullptr;
     if (instance.carried) return region.mayHold(*instance.carried, window);
     return boxTested || region.mayHold(instance.worldBox, window);
 }
@@ -228,7 +228,7 @@ void SceneBvh::walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, P
         // (a mesh's walk, a sphere's quadratic) cull the rays.
         const RayFrustum& region = *pair.region;
         const auto mayHold = [&](std::size_t child, const Bounds3& box) {
-            return region.mayHold(box, byWindow && topWindows_[child] ? &*topWindows_[child] : nullptr);
+            return region.mayHold(box, byWindow ? windowIn(topWindows_[child]) : nullptr);
         };
         top_.visitMeeting(mayHold, [&](std::uint32_t first, std::uint32_t count) {
                               // A leaf of one was tested by its box, or is the lone one.

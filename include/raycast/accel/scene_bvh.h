@@ -63,10 +63,10 @@ private:
         const Object3D* object;                 // a bounded primitive, a MeshInstance or an unbounded one
         std::vector<const Transform*> chain;    // outermost first
         int fileOrder;                          // position in a depth-first walk of the Group
-        Bounds3 box;                            // in the object's space; unused for unbounded ones
-        Bounds3 worldBox;                       // around it in the world (worldBounds)
-        std::optional<CarriedBox> carried;      // under Transforms: its box carried to the world
-        std::optional<ImageWindow> window;      // in the view: of `carried` if any, else of `worldBox`
+        Bounds3 box{};                          // in the object's space; unused for unbounded ones
+        Bounds3 worldBox{};                     // around it in the world (worldBounds)
+        std::optional<CarriedBox> carried{};    // under Transforms: its box carried to the world
+        std::optional<ImageWindow> window{};    // in the view: of `carried` if any, else of `worldBox`
     };
     // Collects the instances from the objects' hand-over (scene_bvh.cpp).
     class Flattener;
@@ -77,6 +77,11 @@ private:
     // where Transforms rotate it, else by its world box (unless `boxTested`);
     // by their windows `byWindow` (the region is of the view).
     static bool mayReach(const RayFrustum& region, const Instance& instance, bool boxTested, bool byWindow);
+    // The window a region of the view tests in place of a box's sides, if the
+    // box has one (boxes astride the camera plane have none).
+    static const ImageWindow* windowIn(const std::optional<ImageWindow>& window) {
+        return window ? &*window : nullptr;
+    }
     // The windows in the view of the instances and of the top tree's boxes.
     void project(const PinholeFrame& view);
     // Per lane, the file order of the instance that holds the best hit (-1: none).
