@@ -184,13 +184,17 @@ def multi_table(raw, bench):
             '|---|---|---:|---:|---:|---:|---:|'] + rows
 
 
-def pipeline_seconds(run):
-    """The Embree anchor's time to image: its OBJ parse, its build and one 16-ray frame (no process
-    start, no image write)."""
-    parts = [num(run.get('parse_s')), num(run.get('build_ms')), num(run.get('p16_ms'))]
+def pipeline_seconds(run, build='build_ms'):
+    """The Embree anchor's time to image: its OBJ parse, its build (the median of its builds, or with
+    build='build_first_ms' its first) and one 16-ray frame (no process start, no image write)."""
+    parts = [num(run.get('parse_s')), num(run.get(build)), num(run.get('p16_ms'))]
     if None in parts:
         return None
     return parts[0] + parts[1] / 1000 + parts[2] / 1000
+
+
+def first_build_pipeline_seconds(run):
+    return pipeline_seconds(run, 'build_first_ms')
 
 
 def pipeline_table(raw, bench):
@@ -200,17 +204,22 @@ def pipeline_table(raw, bench):
         rc, em = raw.select('bench', s, 'raycast', raw.threads), raw.select('bench', s, 'embree', raw.threads)
         if not (rc and em):
             continue
-        rows.append('| %s | %s | %s | %s | %s |' % (
+        rows.append('| %s | %s | %s | %s | %s | %s | %s |' % (
             s, fmt(median(col(rc, 'wall_s')), 's'), fmt(median([pipeline_seconds(r) for r in em.values()]), 's'),
             fmt(paired(rc, em, field('wall_s'), pipeline_seconds), 'ratio'),
+            fmt(median([first_build_pipeline_seconds(r) for r in em.values()]), 's'),
+            fmt(paired(rc, em, field('wall_s'), first_build_pipeline_seconds), 'ratio'),
             fmt(paired(rc, em, field('mrays'), field('p16_mrays')), 'ratio')))
     if not rows:
         return []
     return ['', 'Time to image: raycast\'s whole process (wall s) against the Embree pipeline (its OBJ parse, its '
             'MEDIUM build and one 16-ray-packet frame, which leave out its process start and image write), '
-            'medians; ratio = median of the per-run ratios.', '',
-            '| scene | raycast whole process s | Embree pipeline s | ratio | render Mrays/s / Embree 16-ray |',
-            '|---|---:|---:|---:|---:|'] + rows
+            'medians; ratio = median of the per-run ratios. The pipeline\'s build is the median of the anchor\'s '
+            'builds in one process, whose later builds reuse memory the first touched; "first build" puts its '
+            'first build in its place, the one a process that builds once (as raycast does) pays.', '',
+            '| scene | raycast whole process s | Embree pipeline s | ratio | Embree pipeline, first build s '
+            '| ratio to it | render Mrays/s / Embree 16-ray |',
+            '|---|---:|---:|---:|---:|---:|---:|'] + rows
 
 
 def scaling_table(raw, bench):

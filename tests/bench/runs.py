@@ -97,6 +97,12 @@ def parse_embree(out):
     for line in out.splitlines():
         if line.startswith('embree ') and 'embree_version' not in f:
             f['embree_version'] = line.split()[1]
+        # "[medium] build: median ... (3 builds, all: 878.3 581.0 576.5 )": the first build is the one a
+        # process that builds once pays (its memory fresh); the later ones reuse pages the first touched.
+        if line.startswith('[medium] build:') and 'all:' in line:
+            builds = line.split('all:', 1)[1].split(')', 1)[0].split()
+            if builds and num(builds[0]) is not None:
+                f['build_first_ms'] = builds[0]
         if not line.startswith('RESULT '):
             continue
         kv = dict(t.split('=', 1) for t in line.split()[1:] if '=' in t)

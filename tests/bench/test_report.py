@@ -8,6 +8,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import report  # noqa: E402
+import runs  # noqa: E402
 
 # Three rounds: raycast's Mrays/s 10, 40, 20 on bunny (median 20, mean 23.3),
 # Embree's 1-ray 10, 10, 40 (per-run ratios 1, 4, 0.5: median 1.00, while the
@@ -16,7 +17,8 @@ import report  # noqa: E402
 # bunny_multi must count nowhere but in the notes. The anchor's pipeline (parse
 # + build + one 16-ray frame) is 0.05, 0.03, 0.08 s against raycast's whole
 # process 0.3, 0.1, 0.2 s: per-run ratios 6, 3.33, 2.5, median 3.33 (ratio of
-# the medians: 4.00). A testcase's wall times 8, 12, 10 ms (the warm-up run
+# the medians: 4.00); with the anchor's first builds 30, 30, 60 ms in place of
+# its medians, 0.06, 0.05, 0.10 s: ratios 5, 2, 2, median 2.00. A testcase's wall times 8, 12, 10 ms (the warm-up run
 # k=0 left out: median 10.0) against a process start of 4 ms: x2.50. With one
 # thread, bunny 5, 8, 6 and bunny_multi 4.75, 7.6, 5.7 Mrays/s: 0.95 each run.
 RAW = """\
@@ -27,13 +29,13 @@ RAW = """\
 # raycast_cmd: raycast --threads 2 SCENE OUT.bmp
 # process_start_ms: 4.0
 kind=bench scene=bunny prog=raycast threads=2 k=1 status=ok triangles=100 render_s=0.2 wall_s=0.3 mrays=10 build_s=0.010
-kind=bench scene=bunny prog=embree threads=2 k=1 status=ok triangles=100 single_mrays=10 build_ms=20 parse_s=0.01 p16_ms=20
+kind=bench scene=bunny prog=embree threads=2 k=1 status=ok triangles=100 single_mrays=10 build_ms=20 build_first_ms=30 parse_s=0.01 p16_ms=20
 kind=bench scene=bunny_multi prog=raycast threads=2 k=1 status=ok triangles=100 render_s=0.3 mrays=9
 kind=bench scene=bunny prog=raycast threads=2 k=2 status=ok triangles=100 render_s=0.05 wall_s=0.1 mrays=40 build_s=0.030
-kind=bench scene=bunny prog=embree threads=2 k=2 status=ok triangles=100 single_mrays=10 build_ms=10 parse_s=0.01 p16_ms=10
+kind=bench scene=bunny prog=embree threads=2 k=2 status=ok triangles=100 single_mrays=10 build_ms=10 build_first_ms=30 parse_s=0.01 p16_ms=10
 kind=bench scene=bunny_multi prog=raycast threads=2 k=2 status=ok triangles=100 render_s=0.1 mrays=32
 kind=bench scene=bunny prog=raycast threads=2 k=3 status=ok triangles=100 render_s=0.1 wall_s=0.2 mrays=20 build_s=0.020
-kind=bench scene=bunny prog=embree threads=2 k=3 status=ok triangles=100 single_mrays=40 build_ms=40 parse_s=0.01 p16_ms=30
+kind=bench scene=bunny prog=embree threads=2 k=3 status=ok triangles=100 single_mrays=40 build_ms=40 build_first_ms=60 parse_s=0.01 p16_ms=30
 kind=bench scene=bunny_multi prog=raycast threads=2 k=3 status=ok triangles=100 render_s=0.2 mrays=19
 kind=bench scene=bunny_multi prog=raycast threads=2 k=4 status=fail rc=1 mrays=1000 log=logs/x
 kind=bench scene=bunny prog=raycast threads=1 k=1 status=ok triangles=100 render_s=0.4 mrays=5
@@ -84,8 +86,8 @@ class ReportTest(unittest.TestCase):
 
     def test_time_to_image_against_the_anchors_pipeline(self):
         rows = cells(self.text, 'bunny')
-        pipeline = [r for r in rows if len(r) == 5]
-        self.assertEqual(pipeline, [['bunny', '0.200', '0.050', '3.33', 'n/a']])
+        pipeline = [r for r in rows if len(r) == 7]
+        self.assertEqual(pipeline, [['bunny', '0.200', '0.050', '3.33', '0.060', '2.00', 'n/a']])
 
     def test_testcases_against_process_start(self):
         self.assertEqual(cells(self.text, 'scene01'), [['scene01', '10.0', '2.50', '3']])
@@ -107,6 +109,15 @@ class ReportTest(unittest.TestCase):
                     sys.stdout = stdout
             with open(md, encoding='utf-8') as f:
                 self.assertEqual(f.read(), self.text)
+
+
+class AnchorOutputTest(unittest.TestCase):
+    def test_the_first_build_is_read_beside_the_median(self):
+        out = ('embree 3.13.5\n'
+               '[medium] build: median 581.0 ms  min 576.5 ms  (3 builds, all: 878.3 581.0 576.5 )  embree_mem=258.0 MiB\n'
+               'RESULT kind=build quality=medium build_ms_median=581.00 build_ms_min=576.50 embree_mem_mib=258.00\n')
+        f = runs.parse_embree(out)
+        self.assertEqual((f['build_ms'], f['build_first_ms']), ('581.00', '878.3'))
 
 
 if __name__ == '__main__':
