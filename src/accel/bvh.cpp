@@ -321,11 +321,11 @@ PrimRef primRefOf(std::size_t i, const Bounds3& b, bool& exceedsFloat) {
 // all cores), and gathers the root's two boxes on the way.
 RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std::size_t)>& boundsOf, int threads) {
     const std::size_t count = prims.size();
-    const int chunks = static_cast<int>(std::clamp<std::size_t>(count / kParallelMin, 1, std::max(1, threads)));
-    std::vector<RootRange> results(chunks);
-    runOnThreads(chunks, [&](int c) {
+    const Chunks chunks(count, threads, kParallelMin);
+    std::vector<RootRange> results(chunks.chunks);
+    runOnThreads(chunks.chunks, [&](int c) {
         RootRange& out = results[c];
-        for (std::size_t i = count * c / chunks, end = count * (c + 1) / chunks; i < end; ++i) {
+        for (std::size_t i = chunks.begin(c), end = chunks.end(c); i < end; ++i) {
             prims[i] = primRefOf(i, boundsOf(i), out.exceedsFloat);
             out.whole.bounds.extend(prims[i].lo, prims[i].hi);
             out.whole.centroids.extend(prims[i].centroid());
@@ -382,7 +382,7 @@ std::vector<BvhNode> slotBoxesOf(const std::vector<PrimRef>& prims) {
 // What a build gives the wide tree: the binary tree and the slots' primitives.
 struct Built {
     LargeVector<BinaryNode> binary;
-    LargeVector<std::uint32_t> order;
+    LargeArray<std::uint32_t> order;
 };
 
 Built buildBySah(std::span<PrimRef> prims, const Range& whole, int threads) {
@@ -392,8 +392,8 @@ Built buildBySah(std::span<PrimRef> prims, const Range& whole, int threads) {
     built.binary.reserve(2 * prims.size());
     built.binary.resize(1);
     Builder(prims, spawnDepthFor(threads)).build(built.binary, 0, whole, 0);
-    built.order.reserve(prims.size());
-    for (const PrimRef& p : prims) built.order.push_back(p.index());
+    built.order = LargeArray<std::uint32_t>(prims.size());
+    for (std::size_t slot = 0; slot < prims.size(); ++slot) built.order[slot] = prims[slot].index();
     return built;
 }
 
@@ -401,11 +401,8 @@ Built buildBySah(std::span<PrimRef> prims, const Range& whole, int threads) {
 
 Bvh::Bvh(std::size_t count, const std::function<Bounds3(std::size_t)>& boundsOf, int threads, BvhBuild build) {
     if (count == 0) return;
-    // Not value-initialized: makePrimRefs writes every PrimRef first.
-    const auto freePrims = [count](PrimRef* block) { freeLarge(block, count * sizeof(PrimRef)); };
-    const std::unique_ptr<PrimRef[], decltype(freePrims)> primStorage(
-        static_cast<PrimRef*>(allocateLarge(count * sizeof(PrimRef))), freePrims);
-    const std::span<PrimRef> prims(primStorage.get(), count);
+    LargeArray<PrimRef> primStorage(count);  // makePrimRefs writes every PrimRef first
+    const std::span<PrimRef> prims = primStorage.span();
     const RootRange root = makePrimRefs(prims, boundsOf, threads);
     exceedsFloat_ = root.exceedsFloat;
     reach_ = root.reach;

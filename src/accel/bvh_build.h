@@ -3,6 +3,7 @@
 // linear build) share: the primitives' boxes they start from, the binary tree
 // they both emit (collapsed into four-wide BvhNodes after), and the leaf rule.
 // Internal to the accel layer.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -25,6 +26,18 @@ constexpr float kTraversalCost = 4;
 constexpr auto kSmallLeaf = static_cast<std::uint32_t>(kTraversalCost);
 // Subtrees this large are worth a thread of their own.
 constexpr std::uint32_t kParallelMin = 16384;
+
+// [0, count) cut into as many runs as there are threads, but none shorter
+// than `minimum` (one run at least): the runs of a loop written in chunks on
+// all threads, the same for every pass over the same count.
+struct Chunks {
+    std::size_t count;
+    int chunks;
+    Chunks(std::size_t n, int threads, std::size_t minimum)
+        : count(n), chunks(static_cast<int>(std::clamp<std::size_t>(n / minimum, 1, std::max(1, threads)))) {}
+    std::size_t begin(int c) const { return count * c / chunks; }
+    std::size_t end(int c) const { return count * (c + 1) / chunks; }
+};
 
 // The binary tree the build makes, before it is collapsed into wide nodes.
 struct BinaryNode {

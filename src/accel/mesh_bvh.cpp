@@ -4,9 +4,11 @@
 #include <bit>
 #include <optional>
 
+#include "accel/bvh_build.h"
 #include "accel/bvh_packet.h"
 #include "raycast/core/intersect.h"
 #include "raycast/core/memory.h"
+#include "raycast/core/threads.h"
 
 namespace raycast {
 
@@ -21,14 +23,23 @@ MeshBvh::MeshBvh(const MeshData& data, int threads, const std::vector<std::uint3
       vertices_(data.vertices),
       bvh_(faces ? faces->size() : data.faces.size(),
            [&](std::size_t i) { return faceBounds(data, faces ? (*faces)[i] : i); },
-           threads, build) {
-    triangles_.reserve(bvh_.order().size());
-    for (const std::uint32_t slot : bvh_.order()) {
-        const std::uint32_t face = faces ? (*faces)[slot] : slot;
-        const auto& f = data.faces[face];
-        triangles_.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
-                              static_cast<std::uint32_t>(f[2]), face});
-    }
+           threads, build),
+      triangles_(slotTriangles(data, bvh_, faces, threads)) {}
+
+LargeArray<MeshBvh::SlotTriangle> MeshBvh::slotTriangles(const MeshData& data, const Bvh& bvh,
+                                                         const std::vector<std::uint32_t>* faces, int threads) {
+    const LargeArray<std::uint32_t>& order = bvh.order();
+    LargeArray<SlotTriangle> triangles(order.size());
+    const bvh_build::Chunks chunks(order.size(), threads, bvh_build::kParallelMin);
+    runOnThreads(chunks.chunks, [&](int c) {
+        for (std::size_t slot = chunks.begin(c), end = chunks.end(c); slot < end; ++slot) {
+            const std::uint32_t face = faces ? (*faces)[order[slot]] : order[slot];
+            const auto& f = data.faces[face];
+            triangles[slot] = {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
+                               static_cast<std::uint32_t>(f[2]), face};
+        }
+    });
+    return triangles;
 }
 
 Bounds3 MeshBvh::bounds() const {

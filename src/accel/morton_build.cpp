@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "raycast/core/threads.h"
@@ -59,30 +60,19 @@ struct Grid {
     }
 };
 
-// Splits [0, count) into `chunks` runs, the same for every pass.
-struct Chunks {
-    std::size_t count;
-    int chunks;
-    std::size_t begin(int c) const { return count * c / chunks; }
-    std::size_t end(int c) const { return count * (c + 1) / chunks; }
-};
-
 // A pass over fewer keys than this takes less time than starting a thread
 // for it on a busy machine: the sort of a smaller run stays on one thread.
 constexpr std::size_t kSortChunkMin = std::size_t{1} << 18;
 
-Chunks chunksFor(std::size_t count, int threads) {
-    return {count, static_cast<int>(std::clamp<std::size_t>(count / kSortChunkMin, 1, std::max(1, threads)))};
-}
-
 // Keys (code << 32 | primitive index) in code order, ties in index order:
 // a stable least-significant-digit radix sort of the codes, whose result
-// does not depend on how many chunks sort it.
-LargeVector<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& centroids, int threads) {
+// does not depend on how many chunks sort it. (Both arrays are written
+// whole by the chunks, the first by the codes, the second by each pass.)
+LargeArray<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& centroids, int threads) {
     const std::size_t count = prims.size();
-    const Chunks chunks = chunksFor(count, threads);
+    const Chunks chunks(count, threads, kSortChunkMin);
     const Grid grid(centroids);
-    LargeVector<std::uint64_t> keys(count), spare(count);
+    LargeArray<std::uint64_t> keys(count), spare(count);
     runOnThreads(chunks.chunks, [&](int c) {
         for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i)
             keys[i] = (std::uint64_t{grid.code(prims[i].centroid())} << 32) | i;
@@ -106,14 +96,14 @@ LargeVector<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box&
         runOnThreads(chunks.chunks, [&](int c) {
             for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i) spare[offsets[c][digit(keys[i])]++] = keys[i];
         });
-        keys.swap(spare);
+        std::swap(keys, spare);
     }
     return keys;
 }
 
 class Hierarchy {
 public:
-    Hierarchy(std::span<const PrimRef> prims, const LargeVector<std::uint64_t>& keys, int spawnDepth)
+    Hierarchy(std::span<const PrimRef> prims, std::span<const std::uint64_t> keys, int spawnDepth)
         : prims_(prims), keys_(keys), spawnDepth_(spawnDepth) {}
 
     // Fills nodes[slot] with the subtree over slots [begin, end), appending
@@ -191,7 +181,7 @@ private:
     }
 
     std::span<const PrimRef> prims_;
-    const LargeVector<std::uint64_t>& keys_;
+    std::span<const std::uint64_t> keys_;
     int spawnDepth_;
 };
 
@@ -199,15 +189,19 @@ private:
 
 MortonTree buildMorton(std::span<const PrimRef> prims, const Box& centroids, int threads) {
     const std::size_t count = prims.size();
-    const LargeVector<std::uint64_t> keys = sortedKeys(prims, centroids, threads);
+    const LargeArray<std::uint64_t> keys = sortedKeys(prims, centroids, threads);
     MortonTree tree;
     // A binary tree over n primitives has at most 2n - 1 nodes; capacity never
     // touched costs no memory.
     tree.nodes.reserve(2 * count);
     tree.nodes.resize(1);
-    Hierarchy(prims, keys, spawnDepthFor(threads)).build(tree.nodes, 0, 0, static_cast<std::uint32_t>(count), 0);
-    tree.order.resize(count);
-    for (std::size_t slot = 0; slot < count; ++slot) tree.order[slot] = static_cast<std::uint32_t>(keys[slot]);
+    Hierarchy(prims, keys.span(), spawnDepthFor(threads)).build(tree.nodes, 0, 0, static_cast<std::uint32_t>(count), 0);
+    tree.order = LargeArray<std::uint32_t>(count);
+    const Chunks chunks(count, threads, kSortChunkMin);
+    runOnThreads(chunks.chunks, [&](int c) {
+        for (std::size_t slot = chunks.begin(c), end = chunks.end(c); slot < end; ++slot)
+            tree.order[slot] = static_cast<std::uint32_t>(keys[slot]);
+    });
     return tree;
 }
 

@@ -14,7 +14,7 @@ namespace raycast::bvh_build {
 
 struct MortonTree {
     LargeVector<BinaryNode> nodes;       // node 0 the root, depth first as bvh.cpp's Builder emits them
-    LargeVector<std::uint32_t> order;    // slot -> primitive index
+    LargeArray<std::uint32_t> order;     // slot -> primitive index
 };
 
 // The binary tree over `prims` (primitive i's PrimRef at i, left in place:

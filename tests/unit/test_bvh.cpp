@@ -1286,11 +1286,30 @@ TEST(bvh_layout_does_not_depend_on_threads) {
     const Bvh one(m.faces.size(), boundsOf, 1);
     for (const int threads : {2, 3, 4, 7}) {
         const Bvh many(m.faces.size(), boundsOf, threads);
-        CHECK(one.order() == many.order());
+        CHECK(std::ranges::equal(one.order(), many.order()));
         CHECK_EQ(one.nodes().size(), many.nodes().size());
         if (one.nodes().size() == many.nodes().size())
             CHECK(std::memcmp(one.nodes().data(), many.nodes().data(), one.nodes().size() * sizeof(BvhNode)) == 0);
     }
+}
+
+// A mesh large enough for its slots' triangles to be written in chunks on
+// four threads (MeshBvh): every face must land in its slot, so the ray down
+// through each face's centroid hits the grid at t = 1, by either build.
+TEST(bvh_every_face_of_a_mesh_built_on_threads_is_in_its_slot) {
+    const MeshData m = grid(190, 0, 0);  // 72,200 faces: four chunks of at least kParallelMin
+    for (const BvhBuild build : {BvhBuild::kSah, BvhBuild::kMorton})
+        for (const int threads : {1, 4}) {
+            const MeshBvh tree(m, threads, nullptr, build);
+            int missed = 0;
+            for (const auto& f : m.faces) {
+                const Vec3 centroid = (m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) * (Real(1) / 3);
+                Hit hit;
+                const bool found = tree.intersect(Ray{centroid + Vec3{0, 0, 1}, {0, 0, -1}}, hit, 0);
+                if (!found || std::abs(hit.t - 1) > Real(1e-6)) ++missed;
+            }
+            CHECK_EQ(missed, 0);
+        }
 }
 
 TEST(bvh_scene_with_1_and_4_threads_gives_identical_hits) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "check.h"
@@ -75,6 +76,30 @@ TEST(blocks_of_every_size_class_keep_their_bytes_as_they_grow_and_shrink) {
             CHECK(same);
         }
     }
+}
+
+TEST(large_arrays_hold_what_is_written_and_move_whole) {
+    for (const std::size_t size : kSizes) {
+        LargeArray<std::uint8_t> array(size);
+        CHECK_EQ(array.size(), size);
+        for (std::size_t i = 0; i < size; ++i) array[i] = patternAt(i, size);
+        const std::uint8_t* block = array.data();
+        LargeArray<std::uint8_t> moved(std::move(array));
+        CHECK(moved.data() == block);
+        CHECK_EQ(array.size(), std::size_t{0});  // NOLINT(bugprone-use-after-move): a moved-from array is empty
+        CHECK(array.begin() == array.end());
+        LargeArray<std::uint8_t> assigned;
+        assigned = std::move(moved);
+        CHECK_EQ(assigned.size(), size);
+        CHECK_EQ(moved.size(), std::size_t{0});  // NOLINT(bugprone-use-after-move)
+        bool same = true;
+        for (std::size_t i = 0; i < size; ++i) same = same && assigned[i] == patternAt(i, size);
+        CHECK(same);
+        CHECK_EQ(assigned.span().size(), size);
+    }
+    const LargeArray<double> none(0);
+    CHECK_EQ(none.size(), std::size_t{0});
+    CHECK(none.data() == nullptr);
 }
 
 CHECK_MAIN()

@@ -72,7 +72,7 @@ struct Walk {
             leavesSmall = leavesSmall && node.count <= kMaxLeaf;
             for (std::uint32_t s = node.first; s < node.first + node.count; ++s) {
                 ++slotSeen.at(s);
-                const PrimRef& p = refs.at(tree.order.at(s));
+                const PrimRef& p = refs.at(tree.order[s]);  // s < count: slotSeen.at checked it
                 boxesHold = boxesHold && contains(node, p.lo, p.hi);
             }
             return;
@@ -107,7 +107,7 @@ void checkTree(const std::vector<PrimRef>& refs, int threads) {
 }
 
 bool sameTree(const MortonTree& a, const MortonTree& b) {
-    return a.nodes.size() == b.nodes.size() && a.order == b.order &&
+    return a.nodes.size() == b.nodes.size() && std::ranges::equal(a.order, b.order) &&
            std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(BinaryNode)) == 0;
 }
 

@@ -104,7 +104,7 @@ public:
 
     const LargeVector<BvhNode>& nodes() const { return nodes_; }
     // Slot -> primitive index: leaves cover runs of slots.
-    const LargeVector<std::uint32_t>& order() const { return order_; }
+    const LargeArray<std::uint32_t>& order() const { return order_; }
     // The box around everything, as the tree stores it (rounded outward);
     // empty when some primitive lies beyond float's range, where the stored
     // boxes are clamped and bound nothing.
@@ -168,7 +168,7 @@ private:
     }
 
     LargeVector<BvhNode> nodes_;
-    LargeVector<std::uint32_t> order_;
+    LargeArray<std::uint32_t> order_;
     // Some primitive reaches beyond float's range (|coordinate| > 3.4e38): its
     // box is clamped to the largest floats, which no longer bound it, so every
     // box counts as met and only the exact tests decide.

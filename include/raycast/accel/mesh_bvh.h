@@ -43,6 +43,9 @@ private:
     };
 
     Hit hitOf(Real t, std::uint32_t slot, int material) const;
+    // The slots' triangles, in chunks on `threads` threads.
+    static LargeArray<SlotTriangle> slotTriangles(const MeshData& data, const Bvh& bvh,
+                                                  const std::vector<std::uint32_t>* faces, int threads);
 
     // The origins and shears of a packet's rays, kRealLanes to a group.
     struct PacketShear {
@@ -102,7 +105,7 @@ private:
     const MeshData& data_;
     const LargeVector<Vec3>& vertices_;
     Bvh bvh_;
-    LargeVector<SlotTriangle> triangles_;
+    const LargeArray<SlotTriangle> triangles_;
 };
 
 // One Mesh as SceneBvh sees it: the shared tree of its geometry, hit with the
