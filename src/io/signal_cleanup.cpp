@@ -65,10 +65,12 @@ void installSignalCleanup() {
     action.sa_sigaction = removeAndPassOn;
     action.sa_flags = SA_SIGINFO;
     sigfillset(&action.sa_mask);
-    for (const int s : terminatingSignals()) {
-        if (::sigaction(s, nullptr, &previous[s]) != 0 || previous[s].sa_handler == SIG_IGN) continue;
-        ::sigaction(s, &action, nullptr);
-    }
+    // One call a signal installs the handler and keeps what it replaces (a
+    // testcase's whole run is some 5 ms, and 50 signals' worth of system
+    // calls counts); an ignored signal (nohup's SIGHUP) gets its SIG_IGN back.
+    for (const int s : terminatingSignals())
+        if (::sigaction(s, &action, &previous[s]) == 0 && previous[s].sa_handler == SIG_IGN)
+            ::sigaction(s, &previous[s], nullptr);
 }
 
 WatchedTemporary::WatchedTemporary(const std::string& path) : slot_(-1) {

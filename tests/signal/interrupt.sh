@@ -26,4 +26,28 @@ for signal in INT TERM; do
     if [ -n "$left" ]; then echo "SIG$signal: left behind: $left"; status=1; fi
     echo "SIG$signal: exit $code, OUT untouched, nothing left behind"
 done
+# A signal the caller ignores (nohup's SIGHUP) stays ignored: the render
+# goes on to the end and writes OUT.
+sed -e 's/width 2000/width 600/' -e 's/height 2000/height 600/' "$work/long.txt" > "$work/mid.txt"
+printf 'precious' > "$work/out/image.bmp"
+(trap '' HUP; exec "$raycast" --accel none --threads 1 --quiet "$work/mid.txt" "$work/out/image.bmp") &
+pid=$!
+sleep 0.5
+# While it runs: SIGHUP still ignored and not caught, SIGTERM caught (bit
+# N - 1 of the masks in /proc/PID/status is signal N).
+if [ -r "/proc/$pid/status" ]; then
+    ignored=$(awk '/^SigIgn:/ {print $2}' "/proc/$pid/status")
+    caught=$(awk '/^SigCgt:/ {print $2}' "/proc/$pid/status")
+    hup=$(( 1 << ($(kill -l HUP) - 1) )) term=$(( 1 << ($(kill -l TERM) - 1) ))
+    if (( (0x$ignored & hup) == 0 || (0x$caught & hup) != 0 )); then
+        echo "ignored SIGHUP: not left ignored (SigIgn $ignored, SigCgt $caught)"; status=1
+    fi
+    if (( (0x$caught & term) == 0 )); then echo "SIGTERM not caught beside an ignored SIGHUP"; status=1; fi
+fi
+kill -s HUP "$pid"
+wait "$pid"
+code=$?
+if [ "$code" -ne 0 ]; then echo "ignored SIGHUP: exit $code, want 0"; status=1; fi
+if printf precious | cmp -s - "$work/out/image.bmp"; then echo "ignored SIGHUP: OUT not written"; status=1; fi
+echo "ignored SIGHUP: exit $code, OUT written"
 exit $status
