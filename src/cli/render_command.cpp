@@ -148,9 +148,11 @@ RenderRequest parseRequest(const Args& args) {
 Scene loadRequestedScene(const RenderRequest& r, const OutputSet& outputs) {
     Scene scene = [&] {
         try {
-            return loadScene(r.scenePath, [&](const std::string& warning) {
-                if (!r.quiet) std::cerr << warning << '\n';
-            });
+            return loadScene(
+                r.scenePath, [&](const std::string& warning) {
+                    if (!r.quiet) std::cerr << warning << '\n';
+                },
+                r.threads);
         } catch (const IoError& e) {
             throw SceneUnreadable{e.what()};
         }

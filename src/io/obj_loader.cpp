@@ -183,25 +183,47 @@ public:
     // `sizeHint`: the text's size, for reserving room once the first vertex
     // and face come (not before: a file with none must not cost memory).
     // With `faceLines`, also the line each face came from (raycast explain).
-    ObjParser(std::string_view fileName, std::uint64_t sizeHint, std::vector<int>* faceLines = nullptr)
-        : fileName_(fileName), sizeHint_(sizeHint), faceLines_(faceLines) {}
+    // With `warmer`, the vertices' and faces' pages are faulted in ahead of
+    // the parse, on another core.
+    ObjParser(std::string_view fileName, std::uint64_t sizeHint, std::vector<int>* faceLines = nullptr,
+              PageWarmer* warmer = nullptr)
+        : fileName_(fileName), sizeHint_(sizeHint), faceLines_(faceLines), warmer_(warmer) {}
 
     void parseLine(std::string_view line, int lineNumber) {
         parseStatement(line, lineNumber);
         if (faceLines_) faceLines_->resize(result_.mesh.faces.size(), lineNumber);
+        if (warmer_) tellWarmer();
     }
     ObjResult finish(int lineCount);
 
 private:
     void parseStatement(std::string_view line, int lineNumber);
     void parseGeneral(std::string_view line, int lineNumber);
+    // Every so many vertices or faces, how far the array being filled is.
+    void tellWarmer();
 
     std::string_view fileName_;
     std::uint64_t sizeHint_;
     std::vector<int>* faceLines_;
+    PageWarmer* warmer_;
+    std::size_t toldVertices_ = 0, toldFaces_ = 0;  // the sizes last told
     ObjResult result_;
     std::vector<int> corners_;
 };
+
+void ObjParser::tellWarmer() {
+    // A report a MiB or so: cheap beside the parse, close enough for kAhead.
+    constexpr std::size_t kEvery = 65536;
+    const auto& vertices = result_.mesh.vertices;
+    const auto& faces = result_.mesh.faces;
+    if (faces.size() >= toldFaces_ + kEvery || (faces.size() > 0 && toldFaces_ == 0)) {
+        toldFaces_ = faces.size();
+        warmer_->follow(faces.data(), faces.size() * sizeof(faces[0]), faces.capacity() * sizeof(faces[0]));
+    } else if (vertices.size() >= toldVertices_ + kEvery || (vertices.size() > 0 && toldVertices_ == 0)) {
+        toldVertices_ = vertices.size();
+        warmer_->follow(vertices.data(), vertices.size() * sizeof(Vec3), vertices.capacity() * sizeof(Vec3));
+    }
+}
 
 void ObjParser::parseStatement(std::string_view line, int lineNumber) {
     auto& vertices = result_.mesh.vertices;
@@ -336,10 +358,13 @@ ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector
 
 // A piece at a time, never the whole file: memory for the mesh and for one
 // piece plus the line it cuts, whatever the file holds.
-ObjResult loadObj(const std::string& path) {
+ObjResult loadObj(const std::string& path, int threads) {
     FileReader file(path);
     try {
-        ObjParser parser(path, file.size());
+        // Below this size the mesh's pages cost less than starting a thread.
+        constexpr std::uint64_t kWarmFrom = std::uint64_t{16} << 20;
+        PageWarmer warmer(threads > 1 && file.size() >= kWarmFrom);
+        ObjParser parser(path, file.size(), nullptr, &warmer);
         LineSplitter lines(path);
         const std::size_t chunk = file.chunkSize();
         // In huge pages (memory.h) when large: faulting in 4 KiB pages would cost more than the parse.

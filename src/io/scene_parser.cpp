@@ -182,8 +182,8 @@ std::optional<std::pair<std::uint64_t, std::uint64_t>> fileIdentity(const std::f
 SceneParser::SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn)
     : tokens_(std::move(text), std::move(fileName)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)) {}
 
-SceneParser::SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn)
-    : tokens_(std::move(file)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)) {}
+SceneParser::SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn, int threads)
+    : tokens_(std::move(file)), sceneDir_(std::move(sceneDir)), warningSink_(std::move(warn)), threads_(threads) {}
 
 void SceneParser::warn(const FileLoc& loc, const std::string& message) {
     if (warningSink_) warningSink_(loc.str() + ": warning: " + message);
@@ -580,7 +580,7 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, Obj
         if (const auto cached = meshesByFile_.find(*identity); cached != meshesByFile_.end()) return cached->second;
     ObjResult obj;
     try {
-        obj = loadObj(resolved.string());
+        obj = loadObj(resolved.string(), threads_);
         meshFiles_.push_back(resolved.string());
     } catch (const IoError& e) {
         throw InputError(fileLoc, e.reason());
@@ -600,10 +600,10 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, Obj
     return data;
 }
 
-Scene loadScene(const std::string& path, const WarningSink& warn) {
+Scene loadScene(const std::string& path, const WarningSink& warn, int threads) {
     FileReader file(path);  // IoError before the try: an unreadable scene is no memory problem
     try {
-        return SceneParser(std::move(file), std::filesystem::path(path).parent_path(), warn).parse();
+        return SceneParser(std::move(file), std::filesystem::path(path).parent_path(), warn, threads).parse();
     } catch (const std::bad_alloc&) {
         throw OutOfMemoryError("parsing '" + path + "'");
     }

@@ -191,6 +191,35 @@ TEST(obj_file_read_in_chunks_as_in_memory) {
     CHECK(fileError.find("malformed face vertex 'x'") != std::string::npos);
 }
 
+// A file large enough for its mesh's pages to be faulted in ahead of the
+// parse (loadObj with two threads, from 16 MiB): the same mesh as one thread
+// and as the text in memory, vertices first and faces after, then both
+// interleaved (the warmer follows whichever array grows).
+TEST(obj_large_file_parsed_with_its_pages_warmed_gives_the_same_mesh) {
+    const TempDir dir;
+    std::string text;
+    text.reserve(std::size_t{18} << 20);
+    int vertices = 0;
+    for (; text.size() < (std::size_t{9} << 20); ++vertices)
+        text += "v " + std::to_string(vertices % 1000) + ".25 " + std::to_string(vertices / 1000) + ".5 -1.125\n";
+    // Corners a, a + 1 and the one below a + 1 in the grid of 1000 a row.
+    for (int f = 0; text.size() < (std::size_t{14} << 20); ++f) {
+        const int a = f % (vertices - 1002) + 1;
+        text += "f " + std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + 1001) + "\n";
+    }
+    for (int k = 0; text.size() < (std::size_t{17} << 20); ++k) {
+        text += "v " + std::to_string(k) + " 7 " + std::to_string(k % 17) + "\n";
+        text += "f -1 1 2\n";
+    }
+    const std::string path = dir.write("large.obj", text);
+    const ObjResult one = loadObj(path, 1), two = loadObj(path, 2), inMemory = parseObj(text, path);
+    CHECK(two.mesh.vertices == one.mesh.vertices);
+    CHECK(two.mesh.faces == one.mesh.faces);
+    CHECK(two.mesh.vertices == inMemory.mesh.vertices);
+    CHECK(two.mesh.faces == inMemory.mesh.faces);
+    CHECK(two.mesh.faces.size() > std::size_t{300000});
+}
+
 TEST(obj_lines_are_bounded_and_words_cut) {
     const TempDir dir;
     const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";

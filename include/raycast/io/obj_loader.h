@@ -31,7 +31,8 @@ ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector
 
 // Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
 // IoError when it cannot be read, OutOfMemoryError naming it when the mesh
-// does not fit.
-ObjResult loadObj(const std::string& path);
+// does not fit. With `threads` above 1, a large file's mesh has its pages
+// faulted in ahead of the parse on a thread of its own (PageWarmer).
+ObjResult loadObj(const std::string& path, int threads = 1);
 
 }  // namespace raycast

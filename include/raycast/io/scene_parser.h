@@ -27,8 +27,9 @@ public:
 
     // `sceneDir` is where relative obj_file paths are looked up first.
     SceneParser(std::string text, std::string fileName, std::filesystem::path sceneDir, WarningSink warn = {});
-    // Reads the file as it goes (Tokenizer), never whole; its path names it in messages.
-    SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn = {});
+    // Reads the file as it goes (Tokenizer), never whole; its path names it in
+    // messages. `threads`: how many cores the meshes' loading may use (loadObj).
+    SceneParser(FileReader file, std::filesystem::path sceneDir, WarningSink warn = {}, int threads = 1);
 
     Scene parse();
 
@@ -78,6 +79,7 @@ private:
     // MaterialIndex values, checked once Materials is known (it may come last).
     std::vector<std::pair<int, FileLoc>> materialUses_;
     WarningSink warningSink_;
+    int threads_ = 1;
     SceneProvenance provenance_;
     std::vector<std::string> meshFiles_;  // each distinct mesh file once, as first named
     // Each mesh file loaded, by (device, inode): the same file named twice (by
@@ -86,7 +88,8 @@ private:
 };
 
 // Reads and parses the scene file at `path` (IoError when it cannot be read,
-// OutOfMemoryError naming it when memory runs out).
-Scene loadScene(const std::string& path, const WarningSink& warn);
+// OutOfMemoryError naming it when memory runs out), its meshes on up to
+// `threads` cores.
+Scene loadScene(const std::string& path, const WarningSink& warn, int threads = 1);
 
 }  // namespace raycast
