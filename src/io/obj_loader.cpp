@@ -7,6 +7,7 @@
 
 #include "raycast/core/error.h"
 #include "raycast/core/memory.h"
+#include "raycast/core/page_warmer.h"
 #include "raycast/io/parse_number.h"
 
 namespace raycast {

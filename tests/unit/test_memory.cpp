@@ -11,6 +11,7 @@
 
 #include "check.h"
 #include "raycast/core/memory.h"
+#include "raycast/core/page_warmer.h"
 
 #if defined(__linux__)
 #include <sys/mman.h>
