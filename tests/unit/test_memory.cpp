@@ -114,10 +114,14 @@ TEST(a_page_warmer_faults_pages_in_ahead_of_its_writer_and_no_further) {
 }
 
 TEST(a_page_warmer_off_starts_no_thread_and_touches_nothing) {
+    // (Past the block's first huge page, which an allocator may touch for its
+    // own bookkeeping: a sanitizer's does.)
+    constexpr std::size_t kHuge = std::size_t{2} << 20;
     LargeArray<char> array(8 << 20);
     PageWarmer warmer(false);
     warmer.follow(array.data(), 0, array.size());
-    CHECK_EQ(residentPages(array.data(), 0, array.size()), std::size_t{0});
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    CHECK_EQ(residentPages(array.data(), kHuge, array.size()), std::size_t{0});
 }
 #endif
 
