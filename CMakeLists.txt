@@ -19,7 +19,6 @@ add_library(raycast_lib STATIC
   src/core/image.cpp
   src/core/mat4.cpp
   src/core/memory.cpp
-  src/core/page_warmer.cpp
   src/core/suggest.cpp
   src/core/threads.cpp
   # scene

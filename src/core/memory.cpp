@@ -71,8 +71,6 @@ void* allocateLarge(std::size_t bytes) {
     return block;
 }
 
-void populatePages(void* block, std::size_t bytes) noexcept { populate(block, bytes); }
-
 void freeLarge(void* block, std::size_t bytes) noexcept {
     if (!inHugePages(bytes))
         ::operator delete(block);

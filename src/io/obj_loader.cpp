@@ -1,13 +1,21 @@
 #include "raycast/io/obj_loader.h"
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <new>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
 
 #include "raycast/core/error.h"
 #include "raycast/core/memory.h"
-#include "raycast/core/page_warmer.h"
 #include "raycast/io/parse_number.h"
 
 namespace raycast {
@@ -74,19 +82,6 @@ int parseCorner(std::string_view word, int vertexCount, const LineReader& reader
     return static_cast<int>(resolved);
 }
 
-// Fan-triangulates a polygon of vertex indices, dropping zero-area triangles.
-void addPolygon(const std::vector<int>& corners, ObjResult& result) {
-    const auto& v = result.mesh.vertices;
-    for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
-        const std::array<int, 3> face{corners[0], corners[k], corners[k + 1]};
-        if (cross(v[face[1]] - v[face[0]], v[face[2]] - v[face[0]]) == Vec3{}) {
-            ++result.degenerateFaces;
-            continue;
-        }
-        result.mesh.faces.push_back(face);
-    }
-}
-
 bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
 // Decimal numbers of at most 19 significant digits and a power of ten within
@@ -142,9 +137,8 @@ bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices) {
     return true;
 }
 
-// `f I J K ...` with plain positive indices in range.
-bool fastFace(const char* p, const char* end, std::vector<int>& corners, ObjResult& result) {
-    const auto vertexCount = static_cast<long long>(result.mesh.vertices.size());
+// `f I J K ...` with plain positive indices up to `vertexCount` into `corners`.
+bool fastCorners(const char* p, const char* end, long long vertexCount, std::vector<int>& corners) {
     corners.clear();
     for (skipBlanks(p, end); p < end; skipBlanks(p, end)) {
         long long index = 0;
@@ -153,9 +147,7 @@ bool fastFace(const char* p, const char* end, std::vector<int>& corners, ObjResu
         if (digits == 0 || (p < end && !isBlank(*p)) || index < 1 || index > vertexCount) return false;
         corners.push_back(static_cast<int>(index - 1));
     }
-    if (corners.size() < 3) return false;
-    addPolygon(corners, result);
-    return true;
+    return corners.size() >= 3;
 }
 
 bool isSkipped(std::string_view keyword) {
@@ -164,13 +156,13 @@ bool isSkipped(std::string_view keyword) {
     return false;
 }
 
-void countSkipped(std::string_view keyword, ObjResult& result) {
+void countSkipped(std::string_view keyword, ObjResult& result, long long times = 1) {
     for (auto& [kind, count] : result.skipped)
         if (kind == keyword) {
-            ++count;
+            count += times;
             return;
         }
-    result.skipped.emplace_back(std::string(keyword), 1);
+    result.skipped.emplace_back(std::string(keyword), times);
 }
 
 // Longer lines are refused unread: a text OBJ's lines are short (a polygon of
@@ -178,51 +170,125 @@ void countSkipped(std::string_view keyword, ObjResult& result) {
 // file, a run of NUL bytes - costs no more than this much memory.
 constexpr std::size_t kMaxLineLength = std::size_t{1} << 20;
 
-// The statements of one OBJ text, a line at a time, into an ObjResult.
-class ObjParser {
+// The statements of one OBJ text, a line at a time, into an ObjResult. A
+// parser may also read a later part of a text while another reads the part
+// before (startAfter), and hand its result to that one after (append).
+class alignas(128) ObjParser {
 public:
     // `sizeHint`: the text's size, for reserving room once the first vertex
     // and face come (not before: a file with none must not cost memory).
     // With `faceLines`, also the line each face came from (raycast explain).
-    // With `warmer`, the vertices' and faces' pages are faulted in ahead of
-    // the parse, on another core.
-    ObjParser(std::string_view fileName, std::uint64_t sizeHint, std::vector<int>* faceLines = nullptr,
-              PageWarmer* warmer = nullptr)
-        : fileName_(fileName), sizeHint_(sizeHint), faceLines_(faceLines), warmer_(warmer) {}
+    ObjParser(std::string_view fileName, std::uint64_t sizeHint, std::vector<int>* faceLines = nullptr)
+        : fileName_(fileName), sizeHint_(sizeHint), faceLines_(faceLines) {}
 
     void parseLine(std::string_view line, int lineNumber) {
         parseStatement(line, lineNumber);
         if (faceLines_) faceLines_->resize(result_.mesh.faces.size(), lineNumber);
-        if (warmer_) tellWarmer();
     }
     ObjResult finish(int lineCount);
+
+    // Starts over on the part of a text after one that another parser reads
+    // meanwhile: the vertices `earlier` (read before either part, left
+    // unchanged until append) and `pending` more (the other part's) come
+    // before this part's own. Faces that use a pending vertex wait for
+    // append to learn whether they are degenerate.
+    void startAfter(std::span<const Vec3> earlier, std::size_t pending);
+    // Room for every vertex and face `bytes` more of text could hold, so that
+    // reading them moves neither array.
+    void reserveFor(std::size_t bytes);
+    const LargeVector<Vec3>& vertices() const { return result_.mesh.vertices; }
+    // Takes in what `later` read of the text right after this parser's.
+    void append(const ObjParser& later);
 
 private:
     void parseStatement(std::string_view line, int lineNumber);
     void parseGeneral(std::string_view line, int lineNumber);
-    // Every so many vertices or faces, how far the array being filled is.
-    void tellWarmer();
+    // Fan-triangulates corners_, dropping zero-area triangles.
+    void addPolygon();
+
+    long long vertexCount() const { return static_cast<long long>(firstOwn_ + result_.mesh.vertices.size()); }
+    bool isPending(int v) const {
+        const auto i = static_cast<std::size_t>(v);
+        return i >= earlier_.size() && i < firstOwn_;
+    }
+    const Vec3& vertex(int v) const {
+        const auto i = static_cast<std::size_t>(v);
+        return i >= firstOwn_ ? result_.mesh.vertices[i - firstOwn_] : earlier_[i];
+    }
+    bool isDegenerate(const std::array<int, 3>& f) const {
+        return cross(vertex(f[1]) - vertex(f[0]), vertex(f[2]) - vertex(f[0])) == Vec3{};
+    }
 
     std::string_view fileName_;
     std::uint64_t sizeHint_;
     std::vector<int>* faceLines_;
-    PageWarmer* warmer_;
-    std::size_t toldVertices_ = 0, toldFaces_ = 0;  // the sizes last told
     ObjResult result_;
     std::vector<int> corners_;
+    // Vertex numbers below earlier_.size() are earlier_'s, those from
+    // firstOwn_ on result_'s; the ones between are pending.
+    std::span<const Vec3> earlier_;
+    std::size_t firstOwn_ = 0;
+    std::vector<std::size_t> waiting_;  // faces (positions in result_) with a pending vertex
 };
 
-void ObjParser::tellWarmer() {
-    // A report a MiB or so: cheap beside the parse, close enough for kAhead.
-    constexpr std::size_t kEvery = 65536;
-    const auto& vertices = result_.mesh.vertices;
-    const auto& faces = result_.mesh.faces;
-    if (faces.size() >= toldFaces_ + kEvery || (faces.size() > 0 && toldFaces_ == 0)) {
-        toldFaces_ = faces.size();
-        warmer_->follow(faces.data(), faces.size() * sizeof(faces[0]), faces.capacity() * sizeof(faces[0]));
-    } else if (vertices.size() >= toldVertices_ + kEvery || (vertices.size() > 0 && toldVertices_ == 0)) {
-        toldVertices_ = vertices.size();
-        warmer_->follow(vertices.data(), vertices.size() * sizeof(Vec3), vertices.capacity() * sizeof(Vec3));
+void ObjParser::startAfter(std::span<const Vec3> earlier, std::size_t pending) {
+    earlier_ = earlier;
+    firstOwn_ = earlier.size() + pending;
+    result_.mesh.vertices.clear();
+    result_.mesh.faces.clear();
+    result_.degenerateFaces = 0;
+    result_.skipped.clear();
+    waiting_.clear();
+}
+
+// Grows `v` to hold `count`, at least doubling, as push_back would.
+template <typename Vector>
+void reserveAtLeast(Vector& v, std::size_t count) {
+    if (count > v.capacity()) v.reserve(std::max(count, 2 * v.capacity()));
+}
+
+void ObjParser::reserveFor(std::size_t bytes) {
+    // A vertex line takes 8 bytes or more ("v 0 0 0" and its end); each
+    // triangle of a face 2 or more (a corner and its blank).
+    auto& vertices = result_.mesh.vertices;
+    auto& faces = result_.mesh.faces;
+    reserveAtLeast(vertices, std::max<std::size_t>(sizeHint_ / 24, vertices.size() + bytes / 8 + 1));
+    reserveAtLeast(faces, std::max<std::size_t>(sizeHint_ / 12, faces.size() + bytes / 2 + 1));
+}
+
+void ObjParser::append(const ObjParser& later) {
+    auto& vertices = result_.mesh.vertices;
+    auto& faces = result_.mesh.faces;
+    if (firstOwn_ != 0 || later.firstOwn_ != vertices.size())
+        throw std::logic_error("OBJ parts joined out of order");
+    vertices.insert(vertices.end(), later.vertices().begin(), later.vertices().end());
+    const auto& laterFaces = later.result_.mesh.faces;
+    std::size_t from = 0;
+    for (const std::size_t waiting : later.waiting_) {
+        faces.insert(faces.end(), laterFaces.begin() + from, laterFaces.begin() + waiting);
+        if (isDegenerate(laterFaces[waiting])) {
+            ++result_.degenerateFaces;
+        } else {
+            faces.push_back(laterFaces[waiting]);
+        }
+        from = waiting + 1;
+    }
+    faces.insert(faces.end(), laterFaces.begin() + from, laterFaces.end());
+    result_.degenerateFaces += later.result_.degenerateFaces;
+    for (const auto& [kind, count] : later.result_.skipped) countSkipped(kind, result_, count);
+}
+
+void ObjParser::addPolygon() {
+    auto& faces = result_.mesh.faces;
+    for (std::size_t k = 1; k + 1 < corners_.size(); ++k) {
+        const std::array<int, 3> face{corners_[0], corners_[k], corners_[k + 1]};
+        if (isPending(face[0]) || isPending(face[1]) || isPending(face[2])) {
+            waiting_.push_back(faces.size());
+        } else if (isDegenerate(face)) {
+            ++result_.degenerateFaces;
+            continue;
+        }
+        faces.push_back(face);
     }
 }
 
@@ -240,7 +306,10 @@ void ObjParser::parseStatement(std::string_view line, int lineNumber) {
             if (fastVertex(body, bodyEnd, vertices)) return;
         } else if (line[0] == 'f') {
             if (faces.empty()) faces.reserve(static_cast<std::size_t>(sizeHint_ / 12));
-            if (fastFace(body, bodyEnd, corners_, result_)) return;
+            if (fastCorners(body, bodyEnd, vertexCount(), corners_)) {
+                addPolygon();
+                return;
+            }
         }
     }
     parseGeneral(line, lineNumber);
@@ -272,9 +341,9 @@ void ObjParser::parseGeneral(std::string_view line, int lineNumber) {
     } else if (keyword == "f") {
         corners_.clear();
         for (std::string_view word = reader.word(); !word.empty(); word = reader.word())
-            corners_.push_back(parseCorner(word, static_cast<int>(vertices.size()), reader));
+            corners_.push_back(parseCorner(word, static_cast<int>(vertexCount()), reader));
         if (corners_.size() < 3) reader.failAt(keywordColumn, "a face needs at least 3 vertices");
-        addPolygon(corners_, result_);
+        addPolygon();
     } else {
         reader.fail("unknown OBJ statement " + quoteForMessage(keyword));
     }
@@ -295,10 +364,12 @@ class LineSplitter {
 public:
     explicit LineSplitter(std::string_view fileName) : fileName_(fileName) {}
 
-    // Hands every whole line of `text` to parser.parseLine and returns how
-    // many bytes were used: the rest is an unfinished line, to be given again
-    // with more bytes after it. At the end of the input every line is whole.
-    std::size_t feed(std::string_view text, bool atEnd, ObjParser& parser);
+    // Hands every whole line of `text` to sink.parseLine(line, number) and
+    // returns how many bytes were used: the rest is an unfinished line, to be
+    // given again with more bytes after it. At the end of the input every
+    // line is whole. (A copy goes on where the original stopped.)
+    template <typename Sink>
+    std::size_t feed(std::string_view text, bool atEnd, Sink& sink);
     int lineCount() const { return lineCount_; }
 
 private:
@@ -316,7 +387,8 @@ private:
     bool afterCarriageReturn_ = false;  // a '\n' first in the next piece ends no line
 };
 
-std::size_t LineSplitter::feed(std::string_view text, bool atEnd, ObjParser& parser) {
+template <typename Sink>
+std::size_t LineSplitter::feed(std::string_view text, bool atEnd, Sink& sink) {
     std::size_t lineStart = 0;
     if (atStart_) {
         if (text.size() < 3 && !atEnd) return 0;  // not yet enough to tell
@@ -340,12 +412,205 @@ std::size_t LineSplitter::feed(std::string_view text, bool atEnd, ObjParser& par
         if (lineEnd - lineStart > kMaxLineLength) failTooLong();
         if (lineEnd == text.size() && !atEnd) break;  // unfinished
         if (lineCount_ == std::numeric_limits<int>::max()) failTooManyLines();
-        parser.parseLine(text.substr(lineStart, lineEnd - lineStart), ++lineCount_);
+        sink.parseLine(text.substr(lineStart, lineEnd - lineStart), ++lineCount_);
         if (lineEnd == text.size()) return lineEnd;
         if (text[lineEnd] == '\r' && lineEnd + 1 == text.size()) afterCarriageReturn_ = true;
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);
     }
     return lineStart;
+}
+
+// Counts the lines that ObjParser reads a vertex from: those whose first
+// word is `v` (the others add none, or fail).
+struct VertexCounter {
+    std::size_t vertices = 0;
+    void parseLine(std::string_view line, int) {
+        std::size_t i = 0;
+        while (i < line.size() && isBlank(line[i])) ++i;
+        if (i < line.size() && line[i] == 'v' && (i + 1 == line.size() || isBlank(line[i + 1]))) ++vertices;
+    }
+};
+
+// Where SplitReader cuts a piece in two: at the first line end from this
+// share of it on. The first part is the larger: the second part's thread
+// first counts the first part's lines and vertices.
+constexpr std::size_t kFirstSharePercent = 58;
+
+// Waits until `turn` reaches `target` (it only grows): first by yielding for
+// a while (an idle virtual CPU that halts can take milliseconds to wake
+// again, longer than a piece's hand-over), then asleep.
+void awaitTurn(const std::atomic<std::uint32_t>& turn, std::uint32_t target) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(2);
+    std::uint32_t now = turn.load(std::memory_order_acquire);
+    while (now < target && std::chrono::steady_clock::now() < until) {
+        std::this_thread::yield();
+        now = turn.load(std::memory_order_acquire);
+    }
+    for (; now < target; now = turn.load(std::memory_order_acquire)) turn.wait(now, std::memory_order_acquire);
+}
+
+// Reads an OBJ file on two threads, a piece (`block` bytes and the line the
+// piece before cut) at a time. Each piece is cut at a line end: the calling
+// thread parses the first part into `parser`; a second thread counts the
+// first part's lines and vertices (to know where its own numbers start) and
+// parses the rest into a parser of its own. When both are done, the second
+// thread adds its vertices and faces to `parser`'s (touching the memory they
+// go to, its first touch, on its own core) while the first reads the next
+// piece into the other of two buffers. The first part's error, if any, is
+// the one thrown: a single thread reading in order would meet it first.
+class SplitReader {
+public:
+    SplitReader(FileReader& file, std::string_view fileName, std::size_t block)
+        : file_(file), block_(block), later_(fileName, block) {}
+    ~SplitReader() {
+        if (!worker_.joinable()) return;
+        quit_ = true;
+        advance(turn_.load(std::memory_order_relaxed) + 1);
+    }
+    SplitReader(const SplitReader&) = delete;
+    SplitReader& operator=(const SplitReader&) = delete;
+
+    // Parses the whole file into `parser`, its lines counted by `lines`.
+    void run(LineSplitter& lines, ObjParser& parser);
+
+private:
+    // A piece's turns: kPosted (the second part is the worker's), kFirstDone
+    // (the first part is parsed: the worker may add its part to the
+    // parser's), kJoined (the worker is done with the piece).
+    enum Turn : std::uint32_t { kPosted = 1, kFirstDone = 2, kJoined = 3, kTurns = 3 };
+
+    // What the worker is given of a piece, and what it leaves.
+    struct Piece {
+        std::string_view text;
+        std::size_t cut = 0;
+        bool atEnd = false;
+        ObjParser* parser = nullptr;
+        std::span<const Vec3> earlier;  // the parser's vertices before the piece (it moves none of them)
+        LineSplitter lines;        // at the start of the piece; at the end of its text, after
+        bool firstFailed = false;  // the first part threw: nothing to add
+        char* tailEnd = nullptr;   // the worker copies the unfinished last line to end here
+        std::size_t tail = 0;
+        std::exception_ptr failure;
+    };
+
+    void advance(std::uint32_t to) {
+        turn_.store(to, std::memory_order_release);
+        turn_.notify_one();
+    }
+    bool startWorker();
+    void work();
+    void doPiece(Piece& piece, std::uint32_t base);
+    // The bytes after the room left for an unfinished line.
+    char* fresh(int buffer) { return buffers_[buffer].data() + kMaxLineLength; }
+    std::size_t fill(int buffer, bool& atEnd) {
+        const std::size_t got = file_.read(fresh(buffer), block_);
+        atEnd = got < block_;
+        return got;
+    }
+
+    FileReader& file_;
+    std::size_t block_;
+    // Written before they are read (memory.h's LargeArray): no first pass
+    // that zeroes them on one thread.
+    LargeArray<char> buffers_[2] = {LargeArray<char>(kMaxLineLength + block_),
+                                    LargeArray<char>(kMaxLineLength + block_)};
+    alignas(128) ObjParser later_;
+    std::optional<Piece> piece_;
+    bool quit_ = false;
+    bool alone_ = false;  // no second thread could be started
+    alignas(128) std::atomic<std::uint32_t> turn_{0};
+    std::jthread worker_;  // last: stopped first
+};
+
+bool SplitReader::startWorker() {
+    if (worker_.joinable() || alone_) return !alone_;
+    try {
+        worker_ = std::jthread([this] { work(); });
+    } catch (const std::system_error&) {
+        alone_ = true;  // no second thread to be had (a process limit): one reads it all
+    }
+    return !alone_;
+}
+
+void SplitReader::work() {
+    for (std::uint32_t base = 0;; base += kTurns) {
+        awaitTurn(turn_, base + kPosted);
+        if (quit_) return;
+        doPiece(*piece_, base);
+        advance(base + kJoined);
+    }
+}
+
+void SplitReader::doPiece(Piece& piece, std::uint32_t base) {
+    try {
+        const std::string_view first = piece.text.substr(0, piece.cut), rest = piece.text.substr(piece.cut);
+        LineSplitter lines = piece.lines;  // on this thread's stack: the other thread writes beside the original
+        VertexCounter counter;
+        lines.feed(first, false, counter);
+        later_.startAfter(piece.earlier, counter.vertices);
+        const std::string_view unfinished = rest.substr(lines.feed(rest, piece.atEnd, later_));
+        piece.lines = lines;
+        piece.tail = unfinished.size();  // at most kMaxLineLength, or feed would have refused it
+        std::memcpy(piece.tailEnd - piece.tail, unfinished.data(), piece.tail);
+    } catch (...) {
+        piece.failure = std::current_exception();
+    }
+    awaitTurn(turn_, base + kFirstDone);
+    if (piece.failure || piece.firstFailed) return;
+    try {
+        piece.parser->append(later_);
+    } catch (...) {
+        piece.failure = std::current_exception();
+    }
+}
+
+void SplitReader::run(LineSplitter& lines, ObjParser& parser) {
+    bool atEnd = false;
+    std::string_view text(fresh(0), fill(0, atEnd));
+    for (int current = 0;; current ^= 1) {
+        const int next = current ^ 1;
+        const std::size_t cut = text.find('\n', text.size() / 100 * kFirstSharePercent);
+        std::size_t tail = 0;
+        bool nextAtEnd = false;
+        std::size_t got = 0;
+        // (A first part of fewer than 3 bytes at the file's start would not
+        // be read whole: the splitter waits for 3 to tell a byte-order mark.)
+        if (cut == std::string_view::npos || cut + 1 < 3 || !startWorker()) {
+            const std::size_t used = lines.feed(text, atEnd, parser);
+            if (atEnd) return;
+            tail = text.size() - used;  // at most kMaxLineLength, or feed would have refused it
+            std::memcpy(fresh(next) - tail, text.data() + used, tail);
+            got = fill(next, nextAtEnd);
+        } else {
+            parser.reserveFor(cut + 1);
+            const std::uint32_t base = turn_.load(std::memory_order_relaxed);
+            const std::span<const Vec3> earlier(parser.vertices().data(), parser.vertices().size());
+            piece_.emplace(Piece{text, cut + 1, atEnd, &parser, earlier, lines, false, fresh(next), 0, {}});
+            advance(base + kPosted);
+            std::exception_ptr failure;
+            try {
+                lines.feed(text.substr(0, cut + 1), false, parser);  // all of it: it ends with a line end
+            } catch (...) {
+                failure = std::current_exception();
+                piece_->firstFailed = true;
+            }
+            advance(base + kFirstDone);
+            std::exception_ptr readFailure;  // thrown after the errors of the text before
+            try {
+                if (!atEnd && !failure) got = fill(next, nextAtEnd);
+            } catch (...) {
+                readFailure = std::current_exception();
+            }
+            awaitTurn(turn_, base + kJoined);
+            for (const std::exception_ptr& f : {failure, piece_->failure, readFailure})
+                if (f) std::rethrow_exception(f);
+            lines = piece_->lines;
+            if (atEnd) return;
+            tail = piece_->tail;
+        }
+        text = std::string_view(fresh(next) - tail, tail + got);
+        atEnd = nextAtEnd;
+    }
 }
 
 }  // namespace
@@ -358,15 +623,20 @@ ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector
 }
 
 // A piece at a time, never the whole file: memory for the mesh and for one
-// piece plus the line it cuts, whatever the file holds.
-ObjResult loadObj(const std::string& path, int threads) {
+// piece plus the line it cuts (two of each when in two), whatever the file holds.
+ObjResult loadObj(const std::string& path, int threads, const ObjSplit& split) {
     FileReader file(path);
     try {
-        // Below this size the mesh's pages cost less than starting a thread.
-        constexpr std::uint64_t kWarmFrom = std::uint64_t{16} << 20;
-        PageWarmer warmer(threads > 1 && file.size() >= kWarmFrom);
-        ObjParser parser(path, file.size(), nullptr, &warmer);
+        ObjParser parser(path, file.size());
         LineSplitter lines(path);
+        if (threads > 1 && file.size() >= split.from && split.block > 0) {
+            // Four pieces at least, so that a piece's share of a smaller file
+            // does not keep one thread waiting for the other long.
+            const std::size_t piece =
+                std::min<std::uint64_t>(split.block, std::max<std::uint64_t>(file.size() / 4, split.block / 4));
+            SplitReader(file, path, piece).run(lines, parser);
+            return parser.finish(lines.lineCount());
+        }
         const std::size_t chunk = file.chunkSize();
         // In huge pages (memory.h) when large: faulting in 4 KiB pages would cost more than the parse.
         // Room for the unfinished line only when there can be one: a small file comes in one read.

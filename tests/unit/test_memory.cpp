@@ -2,16 +2,12 @@
 // it, and the mid-sized ones arrive with their pages already in memory.
 #include <algorithm>
 #include <cstdint>
-#include <chrono>
 #include <cstdio>
-#include <cstring>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "check.h"
 #include "raycast/core/memory.h"
-#include "raycast/core/page_warmer.h"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -63,65 +59,6 @@ TEST(mid_sized_blocks_arrive_with_every_page_in_memory) {
         CHECK_EQ(in, pages);
         freeLarge(block, size);
     }
-}
-// How many of the pages in [from, to) of `block` are in memory.
-std::size_t residentPages(const char* block, std::size_t from, std::size_t to) {
-    const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
-    const std::uintptr_t start = (reinterpret_cast<std::uintptr_t>(block) + from) / page * page;
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(block) + to + page - 1) / page * page;
-    std::vector<unsigned char> resident((end - start) / page);
-    if (::mincore(reinterpret_cast<void*>(start), end - start, resident.data()) != 0) return 0;
-    std::size_t in = 0;
-    for (const unsigned char r : resident) in += r & 1u;
-    return in;
-}
-
-// Waits (at most a few seconds: the warmer's thread may be slow to run)
-// until every page of [from, to) is in memory.
-bool becomeResident(const char* block, std::size_t from, std::size_t to) {
-    const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
-    for (int tries = 0; tries < 5000; ++tries) {
-        if (residentPages(block, from, to) == (to - from + page - 1) / page) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    return false;
-}
-
-TEST(a_page_warmer_faults_pages_in_ahead_of_its_writer_and_no_further) {
-    if (!kernelPopulates()) {
-        std::printf("skipped: this kernel does not populate pages on request\n");
-        return;
-    }
-    constexpr std::size_t kMiB = std::size_t{1} << 20, kHuge = 2 * kMiB;
-    const auto pastHugePage = [](std::size_t bytes) { return (bytes + kHuge - 1) / kHuge * kHuge; };
-    LargeArray<char> array(32 * kMiB);  // fresh: no page of it touched yet
-    char* const block = array.data();
-    std::memset(block, 7, kMiB);  // what the writer has written
-    {
-        PageWarmer warmer(true);
-        warmer.follow(block, kMiB, array.size());
-        const std::size_t goal = kMiB + PageWarmer::kAhead;
-        CHECK(becomeResident(block, kMiB, goal));
-        CHECK_EQ(residentPages(block, pastHugePage(goal), array.size()), std::size_t{0});
-        // The writer moves on: the warmer follows, up to the block's end and no further.
-        warmer.follow(block, 31 * kMiB, array.size());
-        CHECK(becomeResident(block, 31 * kMiB, array.size()));
-        CHECK_EQ(residentPages(block, pastHugePage(goal), 30 * kMiB), std::size_t{0});
-    }
-    bool kept = true;
-    for (std::size_t i = 0; i < kMiB; ++i) kept = kept && block[i] == 7;
-    CHECK(kept);
-}
-
-TEST(a_page_warmer_off_starts_no_thread_and_touches_nothing) {
-    // (Past the block's first huge page, which an allocator may touch for its
-    // own bookkeeping: a sanitizer's does.)
-    constexpr std::size_t kHuge = std::size_t{2} << 20;
-    LargeArray<char> array(8 << 20);
-    PageWarmer warmer(false);
-    warmer.follow(array.data(), 0, array.size());
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    CHECK_EQ(residentPages(array.data(), kHuge, array.size()), std::size_t{0});
 }
 #endif
 

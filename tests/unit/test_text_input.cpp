@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <filesystem>
 #include <fstream>
@@ -191,11 +192,96 @@ TEST(obj_file_read_in_chunks_as_in_memory) {
     CHECK(fileError.find("malformed face vertex 'x'") != std::string::npos);
 }
 
-// A file large enough for its mesh's pages to be faulted in ahead of the
-// parse (loadObj with two threads, from 16 MiB): the same mesh as one thread
-// and as the text in memory, vertices first and faces after, then both
-// interleaved (the warmer follows whichever array grows).
-TEST(obj_large_file_parsed_with_its_pages_warmed_gives_the_same_mesh) {
+// Whether two results hold the same mesh, drop counts and skipped statements.
+bool sameResult(const ObjResult& a, const ObjResult& b) {
+    return a.mesh.vertices == b.mesh.vertices && a.mesh.faces == b.mesh.faces &&
+           a.degenerateFaces == b.degenerateFaces && a.skipped == b.skipped;
+}
+
+// OBJ texts for reading in two parts: vertices first and faces after (the
+// usual layout, where a part's faces use the part before's vertices), both
+// interleaved with negative indices, every face form and line end, leading
+// blanks, comments, skipped statements, degenerate faces on both sides of
+// where vertices end (a face of the other part's vertices is judged when
+// both are read), a byte-order mark, and a last line without its end.
+std::vector<std::string> textsForTwoParts() {
+    std::string grid = "\xEF\xBB\xBF# a grid\nvn 0 0 1\n";
+    for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 6; ++x)
+            grid += std::string(x == 2 ? "  v " : "v ") + std::to_string(x) + " " + std::to_string(y) +
+                    std::string(y == 3 ? " 0.5\r\n" : " 0\n");
+    grid += "f 1 1 2\nvt 0 0\nf 1 2 8 7\n\tf 2/1 3/1 9/1\nf 3//1 4//1 10//1\n# half way\ng part\n";
+    for (int k = 4; k < 30; ++k)
+        grid += "f " + std::to_string(k) + " " + std::to_string(k + 1) + " " + std::to_string(k + 7) +
+                std::string(k % 4 ? "\n" : "\r\n");
+    grid += "f 5 5 5\nusemtl m\nf 29 30 36 35\nf -1 -2 -8\nvn 1 0 0\ns off\n\nf 1 7 13";
+    std::string mixed = "o mixed\n";
+    for (int k = 0; k < 40; ++k) {
+        mixed += "v " + std::to_string(k % 7) + " " + std::to_string(k / 7) + " " + std::to_string(k % 3) + "\n";
+        if (k >= 2) mixed += std::string(k % 5 ? "f -1 -2 -3\n" : "f -1 -1 -2\n");  // every fifth degenerate
+        if (k % 9 == 0) mixed += "vt 0.5 0.5\r\n";
+    }
+    return {grid, mixed};
+}
+
+// loadObj on two threads (ObjSplit) cuts pieces of the file in two and
+// joins what each part read: for pieces from a few bytes (cuts at every
+// line) to the whole file, the result is the one thread's, in memory.
+TEST(obj_file_read_in_two_parts_gives_what_one_thread_gives) {
+    const TempDir dir;
+    const std::vector<std::string> texts = textsForTwoParts();
+    for (std::size_t t = 0; t < texts.size(); ++t) {
+        const std::string path = dir.write("two" + std::to_string(t) + ".obj", texts[t]);
+        const ObjResult one = parseObj(texts[t], path);
+        CHECK(one.degenerateFaces > 0);
+        bool same = true;
+        for (std::size_t block = 1; block <= texts[t].size() + 1; block += block < 64 ? 1 : 37) {
+            const ObjResult two = loadObj(path, 2, ObjSplit{0, block});
+            if (!sameResult(two, one)) {
+                std::printf("  text %zu, pieces of %zu bytes: not the one thread's result\n", t, block);
+                same = false;
+            }
+        }
+        CHECK(same);
+    }
+}
+
+// An error in either part, or in both, is the one a single thread reading
+// in order meets first, at the same line and column.
+TEST(obj_file_read_in_two_parts_fails_where_one_thread_fails) {
+    const TempDir dir;
+    std::string head;
+    for (int k = 0; k < 30; ++k) head += "v " + std::to_string(k) + " " + std::to_string(k * k % 7) + " 1\n";
+    for (int k = 1; k < 20; ++k)
+        head += "f " + std::to_string(k) + " " + std::to_string(k + 1) + " " + std::to_string(k + 2) + "\n";
+    const std::vector<std::string> bad = {
+        head + "f 1 2 31\n" + head,                    // an index past the vertices so far
+        head + "v 1 2 x\n" + head,                    // a coordinate that is no number
+        head + "f 1 2 3\nwhat 1\n" + head + "f 0 1 2\n",  // an unknown statement, then a zero index
+        head + head + "f -61 1 2\n",                     // a negative index before the first vertex
+        // Two errors a few lines apart, for pieces cut between them: the first is told.
+        head + "f 1 2\nv 1 1 1\nv 2 2 2\nf 1 2 3\nf 9 9 999\n" + head,
+    };
+    for (std::size_t b = 0; b < bad.size(); ++b) {
+        const std::string path = dir.write("bad" + std::to_string(b) + ".obj", bad[b]);
+        const std::string expected = what([&] { parseObj(bad[b], path); });
+        CHECK(expected.find(": error: ") != std::string::npos);
+        bool same = true;
+        for (std::size_t block = 5; block <= bad[b].size() + 1; block += block < 80 ? 3 : 101)
+            if (what([&] { loadObj(path, 2, ObjSplit{0, block}); }) != expected) {
+                std::printf("  file %zu, pieces of %zu bytes: %s\n", b, block,
+                            what([&] { loadObj(path, 2, ObjSplit{0, block}); }).c_str());
+                same = false;
+            }
+        CHECK(same);
+    }
+}
+
+// A file large enough to be read on two threads as a render does (loadObj
+// with two threads, from 16 MiB, pieces of 3 MiB): the same mesh as one
+// thread and as the text in memory, vertices first and faces after, then
+// both interleaved.
+TEST(obj_large_file_read_on_two_threads_gives_the_same_mesh) {
     const TempDir dir;
     std::string text;
     text.reserve(std::size_t{18} << 20);
@@ -213,10 +299,8 @@ TEST(obj_large_file_parsed_with_its_pages_warmed_gives_the_same_mesh) {
     }
     const std::string path = dir.write("large.obj", text);
     const ObjResult one = loadObj(path, 1), two = loadObj(path, 2), inMemory = parseObj(text, path);
-    CHECK(two.mesh.vertices == one.mesh.vertices);
-    CHECK(two.mesh.faces == one.mesh.faces);
-    CHECK(two.mesh.vertices == inMemory.mesh.vertices);
-    CHECK(two.mesh.faces == inMemory.mesh.faces);
+    CHECK(sameResult(two, one));
+    CHECK(sameResult(two, inMemory));
     CHECK(two.mesh.faces.size() > std::size_t{300000});
 }
 

@@ -20,10 +20,6 @@ namespace raycast {
 // ones, and other systems, get plain operator new. Throws std::bad_alloc.
 void* allocateLarge(std::size_t bytes);
 void freeLarge(void* block, std::size_t bytes) noexcept;
-// Faults in the pages of [block, block + bytes) for writing, in one system
-// call, without changing what they hold (advice: nothing happens where the
-// system does not take it).
-void populatePages(void* block, std::size_t bytes) noexcept;
 
 template <typename T>
 struct LargeAllocator {

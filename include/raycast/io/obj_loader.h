@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -29,10 +30,20 @@ struct ObjResult {
 // (`raycast explain`; a render passes none and keeps no such list).
 ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector<int>* faceLines = nullptr);
 
+// When loadObj reads a file on two threads: from `from` bytes on, in pieces
+// of a quarter of the file but at most `block` bytes (and at least a quarter
+// of that), each cut in two at a line end (tests choose small ones). A block
+// of 3 MiB and the room for the line it cuts (a MiB) fill two huge pages.
+struct ObjSplit {
+    std::uint64_t from = std::uint64_t{16} << 20;
+    std::size_t block = std::size_t{3} << 20;
+};
+
 // Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
 // IoError when it cannot be read, OutOfMemoryError naming it when the mesh
-// does not fit. With `threads` above 1, a large file's mesh has its pages
-// faulted in ahead of the parse on a thread of its own (PageWarmer).
-ObjResult loadObj(const std::string& path, int threads = 1);
+// does not fit. With `threads` above 1, a file from `split.from` bytes is
+// read in pieces, each cut in two parts parsed side by side: the same result,
+// errors included, as one thread gives.
+ObjResult loadObj(const std::string& path, int threads = 1, const ObjSplit& split = {});
 
 }  // namespace raycast
