@@ -20,6 +20,11 @@ add_subdirectory(malformed)
 # A render killed by SIGINT or SIGTERM loses nothing.
 add_test(NAME signal.interrupt
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal/interrupt.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/signal)
+# No thread to be had (a process limit): two threads asked for, and a large
+# OBJ read on two, go on in one (tests/limits; needs root, else skipped).
+add_test(NAME limits.no_threads
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/limits/no_threads.sh $<TARGET_FILE:raycast>)
+set_tests_properties(limits.no_threads PROPERTIES SKIP_RETURN_CODE 77)
 add_subdirectory(stability)
 add_subdirectory(tiles)
 add_subdirectory(png)
