@@ -173,6 +173,8 @@ constexpr std::size_t kMaxLineLength = std::size_t{1} << 20;
 // The statements of one OBJ text, a line at a time, into an ObjResult. A
 // parser may also read a later part of a text while another reads the part
 // before (startAfter), and hand its result to that one after (append).
+// Aligned to whole pairs of cache lines: two parsers side by side, each
+// written on every line by its own thread, ran at half speed.
 class alignas(128) ObjParser {
 public:
     // `sizeHint`: the text's size, for reserving room once the first vertex
@@ -518,7 +520,7 @@ private:
     std::optional<Piece> piece_;
     bool quit_ = false;
     bool alone_ = false;  // no second thread could be started
-    alignas(128) std::atomic<std::uint32_t> turn_{0};
+    alignas(128) std::atomic<std::uint32_t> turn_{0};  // (apart from what the threads write as they parse)
     std::jthread worker_;  // last: stopped first
 };
 
