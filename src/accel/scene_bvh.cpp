@@ -231,9 +231,10 @@ void SceneBvh::walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, P
             return region.mayHold(box, byWindow ? windowIn(topWindows_[child]) : nullptr);
         };
         top_.visitMeeting(mayHold, [&](std::uint32_t first, std::uint32_t count) {
-                              // A leaf of one was tested by its box, or is the lone one.
+                              // A leaf of one in a tree of several was tested by its box.
+                              const bool boxTested = count == 1 && !top_.isOneLeaf();
                               for (std::uint32_t slot = first; slot < first + count; ++slot)
-                                  if (mayReach(region, instances_[slot], count == 1, byWindow))
+                                  if (mayReach(region, instances_[slot], boxTested, byWindow))
                                       testPacket(instances_[slot], pair, lanes, hits, bestOrder);
                           });
         return;

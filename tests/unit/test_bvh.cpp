@@ -349,6 +349,15 @@ std::vector<GridPoint> gridPoints(int n, Real x0, Real y0) {
     return out;
 }
 
+// The cube [-1, 1]^3 in 12 triangles.
+MeshData cube() {
+    MeshData m;
+    for (int i = 0; i < 8; ++i) m.vertices.push_back({i & 1 ? Real(1) : -1, i & 2 ? Real(1) : -1, i & 4 ? Real(1) : -1});
+    m.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+               {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    return m;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- 1. soups
@@ -427,12 +436,84 @@ TEST(bvh_random_soups_as_triangles_and_split_meshes_match_brute_force) {
 // a Transform, spheres along the frustum's sides), framed at sizes from 1e-6
 // to 1e6 and far from the origin, through narrow and wide fields of view: the
 // region culls by boxes, and must never cull a hit of one of its rays.
+namespace {
+
+// What pairs traced by their regions met, against brute force.
+struct RegionTally {
+    long lanes = 0, hits = 0, mismatches = 0;
+    long aimedHits = 0;     // of the pairs' first rays aimed at a point
+    long hitsOf[8] = {};   // brute force's hits by material
+    long foundOf[8] = {};  // the region walk's
+};
+
+// `pairs` pairs of packets of `camera` (width x height pixels) through the
+// scene's walk by their region, and each lane by brute force. Every other
+// pair has its first ray through one of `aims` and the others to one side of
+// it and above or below: the region's corner is at that point.
+void traceRegionPairs(const Pair& scene, const PerspectiveCamera& camera, int width, int height,
+                      const std::vector<Vec3>& aims, int pairs, Rng& rng, RegionTally& tally) {
+    const Vec3 eye = camera.frame().apex;
+    for (int n = 0; n < pairs; ++n) {
+        PacketPair pair{};
+        Real x[2][kPacketSize], y[2][kPacketSize];
+        Real i = uniform(rng, -1, width), j = uniform(rng, -1, height);
+        const bool aimed = n % 2 == 1 && !aims.empty();
+        const Real sx = pick(rng, 2) ? 1 : -1, sy = pick(rng, 2) ? 1 : -1;
+        if (aimed) {
+            const Vec3 v = aims[pick(rng, static_cast<int>(aims.size()))] - eye;
+            i = dot(v, camera.h()) / dot(v, camera.w()) * camera.focal() + Real(width) / 2;
+            j = dot(v, camera.u()) / dot(v, camera.w()) * camera.focal() + Real(height) / 2;
+        }
+        Real x0 = i, x1 = i, y0 = j, y1 = j;
+        for (int p = 0; p < 2; ++p) {
+            for (int k = 0; k < kPacketSize; ++k) {
+                const Real dx = p * kPacketWidth + k % kPacketWidth, dy = k / kPacketWidth;
+                if (aimed) {
+                    const bool first = p == 0 && k == 0;
+                    x[p][k] = first ? i : i + sx * (dx + uniform(rng, 0, 0.5));
+                    y[p][k] = first ? j : j + sy * (dy + uniform(rng, 0, 0.5));
+                } else {
+                    x[p][k] = i + dx + uniform(rng, -0.5, 0.5);
+                    y[p][k] = j + dy + uniform(rng, -0.5, 0.5);
+                }
+                x0 = std::min(x0, x[p][k]), x1 = std::max(x1, x[p][k]);
+                y0 = std::min(y0, y[p][k]), y1 = std::max(y1, y[p][k]);
+            }
+            camera.generatePacket(x[p], y[p], pair.packets[p]);
+        }
+        pair.region = camera.frustum(x0, y0, x1, y1);
+        PacketPairHits found;
+        const LaneMask all = ~0u >> (32 - kPacketSize);
+        const PairLanes met = scene.bvh->intersectPacket(pair, {all, all}, found);
+        for (int p = 0; p < 2; ++p)
+            for (int k = 0; k < kPacketSize; ++k) {
+                Hit alone;
+                const bool expected = scene.group->intersect(pair.packets[p].rays[k], alone);
+                const bool hit = (met[p] >> k) & 1u;
+                ++tally.lanes;
+                tally.hits += expected;
+                tally.aimedHits += expected && aimed && p == 0 && k == 0;
+                if (expected) ++tally.hitsOf[alone.material];
+                if (hit) ++tally.foundOf[found[p][k].material];
+                if (hit != expected || (hit && !sameHit(alone, found[p][k]))) {
+                    if (tally.mismatches++ < kPrintLimit)
+                        check::fail(__FILE__, __LINE__,
+                                    "a region's lane differs from brute force: ray " +
+                                        str(pair.packets[p].rays[k].origin) + " " +
+                                        str(pair.packets[p].rays[k].direction));
+                }
+            }
+    }
+}
+
+}  // namespace
+
 TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
     Rng rng(0x5eed0003);
     const Real scales[] = {Real(1e-6), 1, Real(1e6)};
     const Real offsets[] = {0, Real(1e3), Real(1e6)};
     const Real angles[] = {Real(0.5), 30, 120};
-    long lanes = 0, hits = 0, tinyHits = 0, planeHits = 0, laterTwins = 0, mismatches = 0;
+    RegionTally tally;
     int config = 0;
     for (const Real scale : scales)
         for (const Real offset : offsets) {
@@ -499,70 +580,81 @@ TEST(bvh_pair_regions_cull_no_hit_of_their_rays) {
                 // (In float the eye 1e-6 from 1e6 is o itself: no direction,
                 // a frame of NaNs, equal to none, and no windows.)
                 CHECK(camera.frame() == view || !(view == view));
-                for (int n = 0; n < scaled(400); ++n) {
-                    PacketPair pair{};
-                    Real x[2][kPacketSize], y[2][kPacketSize];
-                    Real i = uniform(rng, -1, width), j = uniform(rng, -1, height);
-                    // Every other pair has its first ray through a tiny
-                    // sphere's centre and the others to one side of it and
-                    // above or below: the region's corner is at the centre.
-                    const bool aimed = n % 2 == 1;
-                    const Real sx = pick(rng, 2) ? 1 : -1, sy = pick(rng, 2) ? 1 : -1;
-                    if (aimed) {
-                        const Vec3 v = tiny[pick(rng, static_cast<int>(tiny.size()))] - eye;
-                        i = dot(v, camera.h()) / dot(v, camera.w()) * camera.focal() + Real(width) / 2;
-                        j = dot(v, camera.u()) / dot(v, camera.w()) * camera.focal() + Real(height) / 2;
-                    }
-                    Real x0 = i, x1 = i, y0 = j, y1 = j;
-                    for (int p = 0; p < 2; ++p) {
-                        for (int k = 0; k < kPacketSize; ++k) {
-                            const Real dx = p * kPacketWidth + k % kPacketWidth, dy = k / kPacketWidth;
-                            if (aimed) {
-                                const bool first = p == 0 && k == 0;
-                                x[p][k] = first ? i : i + sx * (dx + uniform(rng, 0, 0.5));
-                                y[p][k] = first ? j : j + sy * (dy + uniform(rng, 0, 0.5));
-                            } else {
-                                x[p][k] = i + dx + uniform(rng, -0.5, 0.5);
-                                y[p][k] = j + dy + uniform(rng, -0.5, 0.5);
-                            }
-                            x0 = std::min(x0, x[p][k]), x1 = std::max(x1, x[p][k]);
-                            y0 = std::min(y0, y[p][k]), y1 = std::max(y1, y[p][k]);
-                        }
-                        camera.generatePacket(x[p], y[p], pair.packets[p]);
-                    }
-                    pair.region = camera.frustum(x0, y0, x1, y1);
-                    PacketPairHits found;
-                    const PairLanes met = scene.bvh->intersectPacket(pair, {~0u >> (32 - kPacketSize), ~0u >> (32 - kPacketSize)}, found);
-                    for (int p = 0; p < 2; ++p)
-                        for (int k = 0; k < kPacketSize; ++k) {
-                            Hit alone;
-                            const bool expected = scene.group->intersect(pair.packets[p].rays[k], alone);
-                            const bool hit = (met[p] >> k) & 1u;
-                            ++lanes;
-                            hits += expected;
-                            tinyHits += expected && alone.material == 3;
-                            planeHits += expected && alone.material >= 5 && alone.material != 7;
-                            laterTwins += hit && found[p][k].material == 7;
-                            if (hit != expected || (hit && !sameHit(alone, found[p][k]))) {
-                                if (mismatches++ < kPrintLimit)
-                                    check::fail(__FILE__, __LINE__,
-                                                "a region's lane differs from brute force: ray " +
-                                                    str(pair.packets[p].rays[k].origin) + " " +
-                                                    str(pair.packets[p].rays[k].direction));
-                            }
-                        }
-                }
+                traceRegionPairs(scene, camera, width, height, tiny, scaled(400), rng, tally);
             }
         }
+    const long tinyHits = tally.hitsOf[3], planeHits = tally.hitsOf[5] + tally.hitsOf[6];
     std::printf("      pair regions: %ld lanes, %ld hits (%ld on tiny spheres, %ld on planes), %ld mismatches\n",
-                lanes, hits, tinyHits, planeHits, mismatches);
-    CHECK_EQ(mismatches, 0);
-    CHECK_EQ(laterTwins, 0);
-    CHECK(hits > lanes / 20);
+                tally.lanes, tally.hits, tinyHits, planeHits, tally.mismatches);
+    CHECK_EQ(tally.mismatches, 0);
+    CHECK_EQ(tally.foundOf[7], 0);  // the later twins never win
+    CHECK(tally.hits > tally.lanes / 20);
     // Most aimed rays hit their sphere (in float, spheres that small far
     // from the origin are below its resolution).
     if constexpr (std::is_same_v<Real, double>) CHECK(tinyHits > scaled(400) * 9 / 4);
-    CHECK(planeHits > lanes / 20 && planeHits < lanes * 9 / 10);  // the soup shows in front of them
+    CHECK(planeHits > tally.lanes / 20 && planeHits < tally.lanes * 9 / 10);  // the soup shows in front of them
+}
+
+// A lone object (the only one the top tree holds, in a leaf of one) is
+// tested by its window too, as each of several is: a triangle soup, a box,
+// a sphere and a box under a Transform, each alone, at every scale of the
+// test above, with pairs aimed at the soup's extreme vertices, the boxes'
+// corners and the sphere's rim along the image's axes.
+TEST(bvh_pair_regions_cull_no_hit_of_a_lone_object) {
+    Rng rng(0x5eed000a);
+    RegionTally tally;
+    for (const Real scale : {Real(1e-6), Real(1), Real(1e6)})
+        for (const Real offset : {Real(0), Real(1e3), Real(1e6)}) {
+            const Vec3 o{offset, offset, offset};
+            const Vec3 eye = o + Vec3{Real(0.2), Real(0.1), Real(2.5)} * scale;
+            const PerspectiveCamera camera(eye, o - eye, {0, 1, 0}, degreesToRadians(40), 1 + pick(rng, 300),
+                                           1 + pick(rng, 300));
+            const MeshData m = soup(rng, scaled(200), scale, offset);
+            std::vector<Vec3> extremes;
+            for (int a = 0; a < 3; ++a) {
+                const auto [low, high] = std::minmax_element(m.vertices.begin(), m.vertices.end(),
+                                                             [a](const Vec3& p, const Vec3& q) { return p[a] < q[a]; });
+                extremes.push_back(*low);
+                extremes.push_back(*high);
+            }
+            const Real radius = scale * Real(0.4);
+            std::vector<Vec3> rim;
+            for (const Real side : {Real(-1), Real(1)}) {
+                rim.push_back(o + camera.h() * (side * radius));
+                rim.push_back(o + camera.u() * (side * radius));
+            }
+            // A box's corners are its window's extremes: there a window
+            // drawn too tight drops the hits of the pairs beyond it.
+            MeshData box = cube();
+            for (Vec3& v : box.vertices) v = o + Vec3{v.x * Real(0.5), v.y * Real(0.4), v.z * Real(0.3)} * scale;
+            const Mat4 turn = Mat4::translation(o) * Mat4::rotation(randomUnit(rng), uniform(rng, 0.2, 3)) *
+                              Mat4::translation(o * Real(-1));
+            const std::vector<Vec3> corners(box.vertices.begin(), box.vertices.end());
+            std::vector<Vec3> turnedCorners;
+            for (const Vec3& p : corners) turnedCorners.push_back(turn.transformPoint(p));
+            struct Lone {
+                std::unique_ptr<Object3D> object;
+                std::vector<Vec3> aims;
+            };
+            Lone lone[4];
+            lone[0] = {mesh(m, 1), extremes};
+            lone[1] = {mesh(box, 2), corners};
+            lone[2] = {std::make_unique<Sphere>(o, radius, 3), rim};
+            lone[3] = {placed(turn, mesh(box, 4)), turnedCorners};
+            for (Lone& one : lone) {
+                Objects objects;
+                objects.push_back(std::move(one.object));
+                const Pair scene(std::move(objects), 1, std::nullopt, camera.frame());
+                CHECK(scene.bvh->usesRegion());
+                traceRegionPairs(scene, camera, camera.width(), camera.height(), one.aims, scaled(300), rng, tally);
+            }
+        }
+    std::printf("      lone objects: %ld lanes, %ld hits (%ld of the aimed rays), %ld mismatches\n", tally.lanes,
+                tally.hits, tally.aimedHits, tally.mismatches);
+    CHECK_EQ(tally.mismatches, 0);
+    CHECK(tally.hits > tally.lanes / 10);
+    // A ray aimed at a silhouette point is a coin toss to hit: many do.
+    if constexpr (std::is_same_v<Real, double>) CHECK(tally.aimedHits > 9 * 4 * scaled(300) / 2 / 10);
 }
 
 // PinholeFrame::windowOf against the projections of points of the box,
@@ -1020,14 +1112,6 @@ void writeObj(const std::filesystem::path& file, const MeshData& m) {
         out << buf;
     }
     for (const auto& f : m.faces) out << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
-}
-
-MeshData cube() {
-    MeshData m;
-    for (int i = 0; i < 8; ++i) m.vertices.push_back({i & 1 ? Real(1) : -1, i & 2 ? Real(1) : -1, i & 4 ? Real(1) : -1});
-    m.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-               {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-    return m;
 }
 
 // A lumpy UV sphere of radius about 1.

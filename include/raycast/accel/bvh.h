@@ -138,6 +138,8 @@ public:
     // Boxes clamped to float's range are not asked about: they are met.
     template <typename MayHold, typename Leaf>
     void visitMeeting(const MayHold& mayHold, Leaf&& leaf) const;
+    // The tree is one leaf, whose slots no box test has culled.
+    bool isOneLeaf() const { return oneLeaf_; }
 
 private:
     // A tree of one leaf of several slots, walked by a pair: its slots, runs

@@ -44,11 +44,11 @@ public:
              std::optional<BvhBuild> meshBuild = std::nullopt, std::optional<PinholeFrame> view = std::nullopt);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
-    // The top tree is walked by the region unless it is one primitive alone
-    // (which is still tested by the region under a Transform); planes are
-    // tested by it too.
+    // The top tree and the planes are tested by the region, a lone object
+    // too: by its window that costs four comparisons a pair, where a mesh's
+    // walk would first test its root's boxes against every ray.
     bool usesRegion() const override {
-        return instances_.size() > 1 || (instances_.size() == 1 && instances_[0].carried) || !planes_.empty();
+        return !instances_.empty() || !planes_.empty();
     }
     // The view hands over what it views.
     void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }
