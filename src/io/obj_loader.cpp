@@ -170,6 +170,14 @@ void countSkipped(std::string_view keyword, ObjResult& result, long long times =
 // file, a run of NUL bytes - costs no more than this much memory.
 constexpr std::size_t kMaxLineLength = std::size_t{1} << 20;
 
+// Bytes of text a statement takes: the usual (a vertex line "v x y z" with
+// decimals, a triangle "f a b c") and the least there can be ("v 0 0 0" and
+// its line end; a face's corner and its blank for each triangle of a fan).
+// The usual sizes reserve the mesh's arrays once for a whole file; the least
+// bound how much a part of a text can add.
+constexpr std::uint64_t kUsualVertexLine = 24, kUsualFaceLine = 12;
+constexpr std::size_t kLeastVertexLine = 8, kLeastTriangle = 2;
+
 // The statements of one OBJ text, a line at a time, into an ObjResult. A
 // parser may also read a later part of a text while another reads the part
 // before (startAfter), and hand its result to that one after (append).
@@ -250,12 +258,11 @@ void reserveAtLeast(Vector& v, std::size_t count) {
 }
 
 void ObjParser::reserveFor(std::size_t bytes) {
-    // A vertex line takes 8 bytes or more ("v 0 0 0" and its end); each
-    // triangle of a face 2 or more (a corner and its blank).
     auto& vertices = result_.mesh.vertices;
     auto& faces = result_.mesh.faces;
-    reserveAtLeast(vertices, std::max<std::size_t>(sizeHint_ / 24, vertices.size() + bytes / 8 + 1));
-    reserveAtLeast(faces, std::max<std::size_t>(sizeHint_ / 12, faces.size() + bytes / 2 + 1));
+    reserveAtLeast(vertices, std::max<std::size_t>(sizeHint_ / kUsualVertexLine,
+                                                   vertices.size() + bytes / kLeastVertexLine + 1));
+    reserveAtLeast(faces, std::max<std::size_t>(sizeHint_ / kUsualFaceLine, faces.size() + bytes / kLeastTriangle + 1));
 }
 
 void ObjParser::append(const ObjParser& later) {
@@ -297,17 +304,17 @@ void ObjParser::addPolygon() {
 void ObjParser::parseStatement(std::string_view line, int lineNumber) {
     auto& vertices = result_.mesh.vertices;
     auto& faces = result_.mesh.faces;
-    // Room for the usual line lengths (a vertex line of 24 bytes or more, a
-    // face of 12 or more) at once: reallocating and copying a large mesh costs
-    // more than parsing it, and capacity never touched costs no memory.
+    // Room for the usual line lengths at once: reallocating and copying a
+    // large mesh costs more than parsing it, and capacity never touched costs
+    // no memory.
     if (line.size() > 2 && isBlank(line[1])) {
         const char* body = line.data() + 2;
         const char* bodyEnd = line.data() + line.size();
         if (line[0] == 'v') {
-            if (vertices.empty()) vertices.reserve(static_cast<std::size_t>(sizeHint_ / 24));
+            if (vertices.empty()) vertices.reserve(static_cast<std::size_t>(sizeHint_ / kUsualVertexLine));
             if (fastVertex(body, bodyEnd, vertices)) return;
         } else if (line[0] == 'f') {
-            if (faces.empty()) faces.reserve(static_cast<std::size_t>(sizeHint_ / 12));
+            if (faces.empty()) faces.reserve(static_cast<std::size_t>(sizeHint_ / kUsualFaceLine));
             if (fastCorners(body, bodyEnd, vertexCount(), corners_)) {
                 addPolygon();
                 return;
@@ -516,7 +523,7 @@ private:
     // that zeroes them on one thread.
     LargeArray<char> buffers_[2] = {LargeArray<char>(kMaxLineLength + block_),
                                     LargeArray<char>(kMaxLineLength + block_)};
-    alignas(128) ObjParser later_;
+    ObjParser later_;  // (on lines of its own: ObjParser's alignment)
     std::optional<Piece> piece_;
     bool quit_ = false;
     bool alone_ = false;  // no second thread could be started
