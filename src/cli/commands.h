@@ -10,6 +10,8 @@
 
 #include "options.h"
 #include "raycast/accel/bvh.h"
+#include "raycast/io/image_format.h"
+#include "raycast/io/output_set.h"
 #include "raycast/render/renderer.h"
 
 namespace raycast::cli {
@@ -29,6 +31,11 @@ struct CommandFailure {
 // What the run is doing, for the message when memory runs out.
 void setStage(std::string_view stage);
 std::string_view currentStage();
+
+// Output k of `set` is `image`'s file in `format`, written as it is encoded.
+inline void stageImage(OutputSet& set, std::size_t k, const RgbImage& image, ImageFormat format) {
+    set.stage(k, [&](const ByteSink& sink) { writeImage(image, format, sink); });
+}
 
 // The command tables (their usage and help) and the runs.
 const Command& renderCommand();

@@ -83,7 +83,7 @@ int runDiff(const Args& args) {
     if (d.list > 0) std::cout << differenceListText(largestDifferences(a, b, static_cast<std::size_t>(d.list)), a.height);
     if (!d.out.empty()) {
         setStage("writing the difference picture");
-        outputs.stage(0, encodeImage(diff.picture, outFormat));
+        stageImage(outputs, 0, diff.picture, outFormat);
         outputs.commit();
     }
     return diff.fractionOver <= d.maxFraction ? 0 : static_cast<int>(ExitCode::Mismatch);

@@ -27,7 +27,7 @@ int runMerge(const Args& args) {
     for (const std::string& name : names) outputs.refuseInput(name, "the tile");
     const ImageFormat format = outputFormat(out, std::nullopt, outputs.isStream(0));
     setStage("merging the tiles");
-    outputs.stage(0, encodeImage(mergeTileFiles(names), format));
+    stageImage(outputs, 0, mergeTileFiles(names), format);
     outputs.commit();
     return 0;
 }

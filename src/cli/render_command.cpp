@@ -286,18 +286,18 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
                                 scene.camera.height(), *r.tile};
         p.set.stage(p.out, encodeTile(header, image));
     } else {
-        p.set.stage(p.out, encodeImage(image, p.outFormat));
+        stageImage(p.set, p.out, image, p.outFormat);
     }
     if (!r.depthPath.empty()) {
         const auto [nearest, farthest] = *r.depthRange;
-        p.set.stage(p.depth, encodeImage(depthImage(hits, image.width, image.height, nearest, farthest), p.depthFormat));
+        stageImage(p.set, p.depth, depthImage(hits, image.width, image.height, nearest, farthest), p.depthFormat);
     }
     if (!r.normalsPath.empty())
-        p.set.stage(p.normals, encodeImage(normalImage(hits, image.width, image.height), p.normalsFormat));
+        stageImage(p.set, p.normals, normalImage(hits, image.width, image.height), p.normalsFormat);
     if (!r.adaptiveArgs.samplesMapPath.empty())
-        p.set.stage(p.samplesMap, encodeImage(samplesImage(samples, image.width, image.height,
-                                                           r.adaptive->minSamples, r.adaptive->maxSamples),
-                                              p.samplesMapFormat));
+        stageImage(p.set, p.samplesMap,
+                   samplesImage(samples, image.width, image.height, r.adaptive->minSamples, r.adaptive->maxSamples),
+                   p.samplesMapFormat);
     p.set.commit();
 }
 

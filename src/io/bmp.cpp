@@ -13,14 +13,13 @@ namespace {
 constexpr std::size_t kFileHeaderSize = 14;
 constexpr std::size_t kInfoHeaderSize = 40;
 
-void put16(LargeString& out, std::uint32_t v) {
-    out.push_back(static_cast<char>(v & 0xff));
-    out.push_back(static_cast<char>((v >> 8) & 0xff));
+// Little-endian fields, into the header's bytes.
+char* put16(char* out, std::uint32_t v) {
+    out[0] = static_cast<char>(v & 0xff);
+    out[1] = static_cast<char>((v >> 8) & 0xff);
+    return out + 2;
 }
-void put32(LargeString& out, std::uint32_t v) {
-    put16(out, v & 0xffff);
-    put16(out, v >> 16);
-}
+char* put32(char* out, std::uint32_t v) { return put16(put16(out, v & 0xffff), v >> 16); }
 
 std::uint32_t get(std::string_view bytes, std::size_t offset, int size) {
     std::uint32_t v = 0;
@@ -30,31 +29,30 @@ std::uint32_t get(std::string_view bytes, std::size_t offset, int size) {
 
 }  // namespace
 
-LargeString encodeBmp(const RgbImage& image) {
+void writeBmp(const RgbImage& image, const ByteSink& sink) {
     const std::size_t rowBytes = (3 * static_cast<std::size_t>(image.width) + 3) / 4 * 4;
     const std::size_t dataSize = rowBytes * image.height;
-    LargeString out;
-    out.reserve(kFileHeaderSize + kInfoHeaderSize + dataSize);
-    out += "BM";
-    put32(out, static_cast<std::uint32_t>(kFileHeaderSize + kInfoHeaderSize + dataSize));
-    put32(out, 0);
-    put32(out, kFileHeaderSize + kInfoHeaderSize);
-    put32(out, kInfoHeaderSize);
-    put32(out, static_cast<std::uint32_t>(image.width));
-    put32(out, static_cast<std::uint32_t>(image.height));  // positive: bottom-up
-    put16(out, 1);                                         // planes
-    put16(out, 24);                                        // bits per pixel
-    put32(out, 0);                                         // BI_RGB, uncompressed
-    put32(out, static_cast<std::uint32_t>(dataSize));
-    put32(out, 2835);  // 72 dpi, in pixels per metre
-    put32(out, 2835);
-    put32(out, 0);
-    put32(out, 0);
-    // The rows in place (zeros for their padding), RGB turned into BGR.
-    const std::size_t headers = out.size();
-    out.resize(headers + dataSize, '\0');
+    PieceWriter out(sink);
+    char* h = out.room(kFileHeaderSize + kInfoHeaderSize);
+    *h++ = 'B', *h++ = 'M';
+    h = put32(h, static_cast<std::uint32_t>(kFileHeaderSize + kInfoHeaderSize + dataSize));
+    h = put32(h, 0);
+    h = put32(h, kFileHeaderSize + kInfoHeaderSize);
+    h = put32(h, kInfoHeaderSize);
+    h = put32(h, static_cast<std::uint32_t>(image.width));
+    h = put32(h, static_cast<std::uint32_t>(image.height));  // positive: bottom-up
+    h = put16(h, 1);                                         // planes
+    h = put16(h, 24);                                        // bits per pixel
+    h = put32(h, 0);                                         // BI_RGB, uncompressed
+    h = put32(h, static_cast<std::uint32_t>(dataSize));
+    h = put32(h, 2835);  // 72 dpi, in pixels per metre
+    h = put32(h, 2835);
+    h = put32(h, 0);
+    put32(h, 0);
+    // The rows as they are stored, bottom-up, RGB turned into BGR (their
+    // padding the room's zeros).
     for (int y = 0; y < image.height; ++y) {
-        char* row = out.data() + headers + rowBytes * y;
+        char* row = out.room(rowBytes);
         const std::uint8_t* p = image.rgb.data() + 3 * static_cast<std::size_t>(image.width) * y;
         for (int x = 0; x < image.width; ++x, p += 3, row += 3) {
             row[0] = static_cast<char>(p[2]);
@@ -62,7 +60,11 @@ LargeString encodeBmp(const RgbImage& image) {
             row[2] = static_cast<char>(p[0]);
         }
     }
-    return out;
+    out.flush();
+}
+
+LargeString encodeBmp(const RgbImage& image) {
+    return collectBytes([&](const ByteSink& sink) { writeBmp(image, sink); });
 }
 
 RgbImage decodeBmp(std::string_view bytes, const std::string& name) {

@@ -52,13 +52,17 @@ ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> giv
     return format;
 }
 
-LargeString encodeImage(const RgbImage& image, ImageFormat format) {
+void writeImage(const RgbImage& image, ImageFormat format, const ByteSink& sink) {
     switch (format) {
-        case ImageFormat::Bmp: return encodeBmp(image);
-        case ImageFormat::Png: return encodePng(image);
-        case ImageFormat::Ppm: return encodePpm(image);
+        case ImageFormat::Bmp: return writeBmp(image, sink);
+        case ImageFormat::Png: return sink(encodePng(image));  // (compressed: far smaller than the pixels)
+        case ImageFormat::Ppm: return writePpm(image, sink);
     }
     throw IoError("unknown image format");
+}
+
+LargeString encodeImage(const RgbImage& image, ImageFormat format) {
+    return collectBytes([&](const ByteSink& sink) { writeImage(image, format, sink); });
 }
 
 RgbImage decodeImage(std::string_view bytes, const std::string& name) {

@@ -264,9 +264,14 @@ void OutputSet::refuseInput(const std::string& path, const std::string& what) co
 bool OutputSet::isStream(std::size_t k) const { return outputs_.at(k)->stream; }
 
 void OutputSet::stage(std::size_t k, std::string_view bytes) {
+    stage(k, [bytes](const ByteSink& sink) { sink(bytes); });
+}
+
+void OutputSet::stage(std::size_t k, const std::function<void(const ByteSink&)>& write) {
     Output& out = *outputs_.at(k);
     if (out.stream) {
-        out.pending.assign(bytes);
+        out.pending.clear();
+        write([&out](std::string_view piece) { out.pending.append(piece); });
         return;
     }
     const int fd = createTemporary(out);
@@ -274,7 +279,8 @@ void OutputSet::stage(std::size_t k, std::string_view bytes) {
         // A replaced file keeps its permissions.
         if (out.exists && ::fchmod(fd, out.mode & 07777) != 0)
             throw IoError("cannot set the permissions of " + inQuotes(out.temporary) + ": " + errnoText(errno));
-        writeAll(fd, bytes, inQuotes(out.temporary) + " (for " + describe(out.role, out.path) + ")");
+        const std::string what = inQuotes(out.temporary) + " (for " + describe(out.role, out.path) + ")";
+        write([fd, &what](std::string_view piece) { writeAll(fd, piece, what); });
     } catch (...) {
         ::close(fd);
         removeTemporary(out);

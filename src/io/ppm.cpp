@@ -49,14 +49,17 @@ private:
 
 }  // namespace
 
-LargeString encodePpm(const RgbImage& image) {
-    const std::string header = "P6\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
+void writePpm(const RgbImage& image, const ByteSink& sink) {
+    PieceWriter out(sink);
+    out.append("P6\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n");
     const std::size_t rowBytes = 3 * static_cast<std::size_t>(image.width);
-    LargeString out(header.data(), header.size());
-    out.reserve(header.size() + rowBytes * image.height);
     for (int y = image.height - 1; y >= 0; --y)
-        out.append(reinterpret_cast<const char*>(image.rgb.data()) + rowBytes * y, rowBytes);
-    return out;
+        out.append({reinterpret_cast<const char*>(image.rgb.data()) + rowBytes * y, rowBytes});
+    out.flush();
+}
+
+LargeString encodePpm(const RgbImage& image) {
+    return collectBytes([&](const ByteSink& sink) { writePpm(image, sink); });
 }
 
 RgbImage decodePpm(std::string_view bytes, const std::string& name) {

@@ -86,10 +86,18 @@ aux_folder_missing)
     expect_code 2; expect_message "does not exist"
     [ "$(cat out.bmp)" = precious ] || fail "OUT replaced although --normals failed"; no_temporaries ;;
 file_too_large)
-    # A file size limit (ulimit -f, in 512-byte blocks) under the image's size:
+    # A file size limit (ulimit -f, in KiB in bash) under the image's size:
     # EFBIG is reported, SIGXFSZ does not kill the run.
     printf precious > out.bmp
     errors=$(ulimit -f 40; "$raycast" scene.txt out.bmp 2>&1); code=$?
+    expect_code 4; expect_message "File too large"
+    [ "$(cat out.bmp)" = precious ] || fail "OUT changed"; no_temporaries ;;
+file_too_large_midway)
+    # The limit (80 KiB) falls after the first piece the BMP is written in
+    # (PieceWriter, 64 KiB) and before its end (120 KB): the same error, and
+    # the temporary file that took the pieces is gone.
+    printf precious > out.bmp
+    errors=$(ulimit -f 80; "$raycast" scene.txt out.bmp 2>&1); code=$?
     expect_code 4; expect_message "File too large"
     [ "$(cat out.bmp)" = precious ] || fail "OUT changed"; no_temporaries ;;
 stream_fails_nothing_replaced)

@@ -1,10 +1,13 @@
 // BMP encoding/decoding and the course's quantization.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "raycast/io/bmp.h"
+#include "raycast/io/image_format.h"
 #include "raycast/core/error.h"
 #include "raycast/core/image.h"
 #include "unit_helpers.h"
@@ -189,3 +192,36 @@ TEST(quantize_image_keeps_layout) {
 }
 
 CHECK_MAIN()
+
+// The encoders hand a file over in pieces (PieceWriter), so that an output
+// takes a piece's memory and not its whole file's: each piece at most
+// kPieceSize, or one row where a row is longer; together the file that
+// decodes back to the image, for BMP and PPM, across pieces and rows that
+// do not divide each other.
+TEST(bmp_and_ppm_are_written_in_pieces_of_bounded_size) {
+    const struct {
+        int width, height;
+    } sizes[] = {{300, 200}, {1000, 61}, {30000, 3}, {7, 5}};
+    for (const auto& size : sizes)
+        for (const ImageFormat format : {ImageFormat::Bmp, ImageFormat::Ppm}) {
+            const RgbImage image = pattern(size.width, size.height);
+            const std::size_t row = format == ImageFormat::Bmp ? (3 * std::size_t(size.width) + 3) / 4 * 4
+                                                               : 3 * std::size_t(size.width);
+            std::string file;
+            std::vector<std::size_t> pieces;
+            writeImage(image, format, [&](std::string_view piece) {
+                pieces.push_back(piece.size());
+                file.append(piece);
+            });
+            // No piece above the bound; none but the last with room for one more row.
+            const std::size_t bound = std::max(PieceWriter::kPieceSize, row);
+            for (std::size_t k = 0; k < pieces.size(); ++k) {
+                CHECK(pieces[k] <= bound);
+                if (k + 1 < pieces.size()) CHECK(pieces[k] + row > bound);
+            }
+            CHECK(pieces.size() >= file.size() / bound);
+            const RgbImage back = decodeImage(file, "pieces");
+            CHECK_EQ(back.width, size.width);
+            CHECK(back.rgb == image.rgb);
+        }
+}

@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "raycast/core/image.h"
+#include "raycast/io/byte_sink.h"
 
 namespace raycast {
 
@@ -26,7 +27,9 @@ ImageFormat requireImageFormat(const std::string& path);
 // than `given`.
 ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream = false);
 
-LargeString encodeImage(const RgbImage& image, ImageFormat format);
+// The file of `image` in `format`, handed to `sink` a piece at a time.
+void writeImage(const RgbImage& image, ImageFormat format, const ByteSink& sink);
+LargeString encodeImage(const RgbImage& image, ImageFormat format);  // writeImage's bytes in one string
 
 // Decodes a BMP, PNG or PPM, told apart by their first bytes; IoError naming
 // `name` for anything else.

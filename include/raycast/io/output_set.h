@@ -1,11 +1,13 @@
 #pragma once
 #include <sys/types.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "raycast/io/byte_sink.h"
 #include "raycast/io/signal_cleanup.h"
 
 namespace raycast {
@@ -39,8 +41,11 @@ public:
     // Output k is written into as a stream ("-", a FIFO, a device).
     bool isStream(std::size_t k) const;
 
-    // The complete content of output k: written to its temporary file now,
-    // or kept for a stream until commit.
+    // The complete content of output k, which `write` hands the sink it is
+    // given a piece at a time: written to its temporary file as it comes, or
+    // kept for a stream until commit.
+    void stage(std::size_t k, const std::function<void(const ByteSink&)>& write);
+    // The same, all of it at once.
     void stage(std::size_t k, std::string_view bytes);
     // Streams first, then the renames over existing files, then the new
     // names: the writes most likely to fail come before anything is replaced.

@@ -3,11 +3,13 @@
 #include <string_view>
 
 #include "raycast/core/image.h"
+#include "raycast/io/byte_sink.h"
 
 namespace raycast {
 
 // A binary PPM (netpbm P6): "P6\nW H\n255\n", then RGB rows top to bottom.
-LargeString encodePpm(const RgbImage& image);
+void writePpm(const RgbImage& image, const ByteSink& sink);
+LargeString encodePpm(const RgbImage& image);  // writePpm's bytes in one string
 
 // Reads a P6 PPM with maxval 255 and '#' comments in its header; at most 2^28
 // pixels, checked before anything is allocated. IoError naming `name` for
