@@ -180,6 +180,32 @@ TEST(quantize_non_finite) {
     CHECK_EQ(int(quantize(-std::numeric_limits<Real>::infinity())), 0);
 }
 
+// At and around every level's edge k/255 (a step of one ulp either way),
+// at and beside 0 and 1, and in the denormal range: the rule as the course
+// states it, branch by branch.
+TEST(quantize_is_the_rule_at_every_level_edge) {
+    const auto rule = [](Real c) -> int {
+        if (!(c > 0)) return 0;
+        if (c >= 1) return 255;
+        return static_cast<int>(c * 255);
+    };
+    std::vector<Real> values = {std::numeric_limits<Real>::denorm_min(), -std::numeric_limits<Real>::denorm_min(),
+                                std::numeric_limits<Real>::min(), Real(-0.0), std::numeric_limits<Real>::max(),
+                                std::numeric_limits<Real>::lowest()};
+    for (int k = 0; k <= 256; ++k) {
+        const Real edge = Real(k) / 255;
+        values.push_back(edge);
+        values.push_back(std::nextafter(edge, Real(2)));
+        values.push_back(std::nextafter(edge, Real(-1)));
+    }
+    int checked = 0;
+    for (const Real c : values) {
+        CHECK_EQ(int(quantize(c)), rule(c));
+        ++checked;
+    }
+    CHECK_EQ(checked, 6 + 3 * 257);
+}
+
 TEST(quantize_image_keeps_layout) {
     Image img(2, 1);
     img.at(0, 0) = {0.5, 1.5, -1};
