@@ -56,6 +56,7 @@ add_library(raycast_lib STATIC
   src/accel/mesh_bvh.cpp
   src/accel/morton_build.cpp
   src/accel/scene_bvh.cpp
+  src/accel/screen_bins.cpp
   # render
   src/render/adaptive_tracer.cpp
   src/render/explain.cpp

@@ -46,6 +46,11 @@ endif()
 # are compared in tests/golden.
 add_test(NAME accel.lbvh_mesh
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accel/lbvh_same_bytes.sh $<TARGET_FILE:raycast> ${CMAKE_CURRENT_BINARY_DIR}/accel)
+# The default's screen bins give --accel none's bytes on the stability scenes
+# and generated ones made to stress them (tests/accel).
+add_test(NAME accel.screen_bins
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accel/screen_same_bytes.sh $<TARGET_FILE:raycast>
+          ${CMAKE_CURRENT_BINARY_DIR}/accel_screen)
 
 # The progress bar: on a terminal for long renders only (tests/progress).
 add_test(NAME progress.terminal_only

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "accel/bvh_packet.h"
 
@@ -16,8 +17,9 @@ namespace raycast {
 // coordinates the rays meet (a Transform's rounding is not bounded here).
 class SceneBvh::Flattener final : public PrimitiveSink {
 public:
-    Flattener(SceneBvh& bvh, int threads, const RayFrustum* region, std::optional<BvhBuild> build)
-        : bvh_(bvh), threads_(threads), build_(build) {
+    Flattener(SceneBvh& bvh, int threads, const RayFrustum* region, std::optional<BvhBuild> build,
+              const ScreenView* screen)
+        : bvh_(bvh), threads_(threads), build_(build), screen_(screen) {
         if (region) sides_ = region->sides();
     }
 
@@ -33,8 +35,8 @@ public:
         bvh_.planes_.push_back({&primitive, chain_, nextOrder_++});
     }
     // Trees are built once every instance of their geometry is known.
-    void mesh(const Object3D&, const MeshData& data, int material) override {
-        meshes_.push_back({&data, material, chain_, nextOrder_++});
+    void mesh(const Object3D& object, const MeshData& data, int material) override {
+        meshes_.push_back({&object, &data, material, chain_, nextOrder_++});
         underTransform_[&data] |= !chain_.empty();
     }
     void enterTransform(const Transform& transform) override { chain_.push_back(&transform); }
@@ -43,10 +45,15 @@ public:
     void leaveGroup() override {}
 
     // One tree per distinct geometry, over the faces some instance's rays can
-    // reach, and the instances of the trees that have any.
+    // reach, and the instances of the trees that have any; with a screen
+    // view, bins instead for a geometry never under a Transform.
     void addMeshes() {
         std::unordered_map<const MeshData*, const MeshBvh*> trees;
         for (const MeshUse& use : meshes_) {
+            if (screen_) {
+                addBins(use);
+                continue;
+            }
             const auto [it, added] = trees.try_emplace(use.data, nullptr);
             if (added) it->second = buildTree(*use.data);
             if (it->second->triangleCount() == 0) continue;
@@ -58,11 +65,23 @@ public:
 
 private:
     struct MeshUse {
+        const Object3D* object;
         const MeshData* data;
         int material;
         std::vector<const Transform*> chain;
         int order;
     };
+
+    // The bins of a use of a geometry. Of its uses under no Transform only
+    // the first: a later one meets each ray at the same t on the same face,
+    // and loses each such tie by its file order, so it is never seen.
+    void addBins(const MeshUse& use) {
+        if (use.chain.empty() && !firstInWorld_.insert(use.data).second) return;
+        bvh_.screens_.push_back(
+            std::make_unique<ScreenBins>(*use.data, use.chain, use.material, use.order, *screen_, threads_));
+        bvh_.binned_.push_back({use.object, use.chain, use.order});
+        bvh_.triangles_ += use.data->faces.size();
+    }
 
     bool reachable(const Bounds3& box) const { return !sides_ || !chain_.empty() || sides_->mayHold(box); }
 
@@ -87,12 +106,14 @@ private:
     int nextOrder_ = 0;
     std::vector<MeshUse> meshes_;
     std::unordered_map<const MeshData*, bool> underTransform_;  // some use of the geometry is under a Transform
+    const ScreenView* screen_;
+    std::unordered_set<const MeshData*> firstInWorld_;  // geometries binned under no Transform
 };
 
 SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std::optional<BvhBuild> meshBuild,
-                   std::optional<PinholeFrame> view)
+                   std::optional<PinholeFrame> view, const ScreenView* screen)
     : root_(root) {
-    Flattener flattener(*this, threads, region, meshBuild);
+    Flattener flattener(*this, threads, region, meshBuild, screen);
     root.handOver(flattener);
     flattener.addMeshes();
     const std::vector<Instance>& bounded = flattener.boundedInstances;
@@ -135,6 +156,12 @@ bool SceneBvh::mayReach(const RayFrustum& region, const Instance& instance, bool
     const ImageWindow* window = byWindow ? windowIn(instance.window) : nullptr;
     if (instance.carried) return region.mayHold(*instance.carried, window);
     return boxTested || region.mayHold(instance.worldBox, window);
+}
+
+std::size_t SceneBvh::binEntryCount() const {
+    std::size_t n = 0;
+    for (const auto& bins : screens_) n += bins->entryCount();
+    return n;
 }
 
 std::size_t SceneBvh::nodeCount() const {
@@ -213,12 +240,60 @@ bool SceneBvh::intersect(const Ray& ray, Hit& hit) const {
 
 PairLanes SceneBvh::intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const {
     PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
+    for (const Instance& mesh : binned_) testPacket(mesh, pair, lanes, hits, bestOrder);
+    searchPair(pair, lanes, hits, bestOrder);
+    return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
+}
+
+void SceneBvh::searchPair(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const {
     // The region is the world's: it speaks for planes under no Transform.
     for (const Instance& plane : planes_)
         if (!pair.region || !plane.chain.empty() || plane.object->mayMeet(*pair.region))
             testPacket(plane, pair, lanes, hits, bestOrder);
     walkTop(pair, pair.region && view_ && pair.region->frame == *view_, lanes, hits, bestOrder);
-    return {laneBitsOf(bestOrder[0] >= 0) & lanes[0], laneBitsOf(bestOrder[1] >= 0) & lanes[1]};
+}
+
+const ScreenBins& SceneBvh::binsOf(int fileOrder) const {
+    return **std::lower_bound(screens_.begin(), screens_.end(), fileOrder,
+                              [](const auto& bins, int order) { return bins->fileOrder() < order; });
+}
+
+void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
+    // Blocks that no bin lists a face for (most of a frame around a small
+    // mesh) need no search.
+    std::unique_ptr<BlockSearch> search;
+    for (const auto& bins : screens_)
+        if (bins->lists(rays.rect)) {
+            if (!search) search = std::make_unique<BlockSearch>(rays);
+            bins->search(*search);
+        }
+    const auto orderAt = [&](int px, int py, int k) { return search ? search->order[BlockShears::pixelOf(px, py, k)] : -1; };
+    for (int py = 0; py < kBlockPacketsY; ++py)
+        for (int px = 0; px < kBlockPacketsX; ++px)
+            for (LaneMask rest = rays.lanesOf(px, py); rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest), order = orderAt(px, py, k);
+                const int pixel = BlockShears::pixelOf(px, py, k);
+                hits[py][px][k] = order >= 0 ? binsOf(order).hitOf(search->t[pixel], search->face[pixel]) : Hit{};
+            }
+    if (instances_.empty() && planes_.empty()) return;
+    // The rest of the scene pair by pair, from the bins' hits.
+    for (int py = 0; py < kBlockPacketsY; ++py)
+        for (int q = 0; q < kBlockPacketsX / 2; ++q) {
+            const PairLanes lanes{rays.lanesOf(2 * q, py), rays.lanesOf(2 * q + 1, py)};
+            PacketPairHits pairHits;
+            PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
+            for (int p = 0; p < 2; ++p)
+                for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                    const int k = std::countr_zero(rest);
+                    pairHits[p][k] = hits[py][2 * q + p][k];
+                    bestOrder[p][k] = orderAt(2 * q + p, py, k);
+                }
+            const PacketPair pair{{rays.packets[py][2 * q], rays.packets[py][2 * q + 1]}, rays.regions[py][q]};
+            searchPair(pair, lanes, pairHits, bestOrder);
+            for (int p = 0; p < 2; ++p)
+                for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1)
+                    hits[py][2 * q + p][std::countr_zero(rest)] = pairHits[p][std::countr_zero(rest)];
+        }
 }
 
 void SceneBvh::walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, PacketPairHits& hits,

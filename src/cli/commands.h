@@ -50,11 +50,13 @@ int runExplain(const Args& args);
 // Option values shared by the render and explain.
 std::uint64_t parseSeed(std::string_view value);
 std::pair<int, int> parseSize(const Args& values);  // --size W H
-// --accel auto|bvh|lbvh|none: whether to build trees, and how the mesh
-// trees are built (none: each by SceneBvh's rule, meshBuildFor).
+// --accel auto|bvh|lbvh|none: whether to build trees, how the mesh trees
+// are built (none: each by SceneBvh's rule, meshBuildFor), and whether a
+// render may bin meshes by the screen instead (auto only).
 struct Accel {
     bool trees = true;
     std::optional<BvhBuild> meshBuild;
+    bool screen = true;
 };
 Accel parseAccel(std::string_view value);
 

@@ -197,6 +197,15 @@ std::optional<RayFrustum> tileRegion(const Scene& scene, const RenderRequest& r)
     return camera.frustum(-kWiden, rows.begin - kWiden, camera.width() - 1 + kWiden, rows.end - 1 + kWiden);
 }
 
+// Screen bins serve the uniform renders of --accel auto (a render with
+// --adaptive places its samples as it goes); with --crop and a --depth
+// whose range is taken from the whole frame, they cover the whole frame.
+std::optional<ScreenView> screenViewOf(const RenderRequest& r, const Scene& scene, RenderOptions options) {
+    if (!r.accel.screen || r.adaptive) return std::nullopt;
+    if (r.crop && !r.depthPath.empty() && !r.depthRange) options.crop.reset();
+    return ScreenView{&scene.camera, renderedRect(scene, options), r.samplesPerPixel > 1 ? Real(0.5) : Real(0)};
+}
+
 // The files are read a second time for this, a piece at a time, and only for
 // tiles: hashing them during every parse would cost plain renders the time.
 std::string sceneFingerprint(const Scene& scene) {
@@ -226,10 +235,10 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
     const PrimitiveCounts counts = countPrimitives(*scene.group);
     const double rays = double(samples.rays);
     std::fprintf(stderr,
-                 "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
+                 "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nbin_entries: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
                  "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
                  "spp_mean: %.4f\nspp_max: %u\nthreads: %d\npeak_rss_mb: %.1f\n",
-                 counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, t.parse, t.build, t.render, t.write,
+                 counts.triangles, counts.objects, bvh ? bvh->nodeCount() : 0, bvh ? bvh->binEntryCount() : 0, t.parse, t.build, t.render, t.write,
                  t.total, rays, rays / t.render / 1e6, samples.mean(), samples.most(), r.threads, peakRssMb());
     if (!r.depthPath.empty()) {
         const auto [nearest, farthest] = *r.depthRange;
@@ -322,10 +331,10 @@ std::pair<int, int> parseSize(const Args& v) {
 
 Accel parseAccel(std::string_view v) {
     if (v == "auto") return {};
-    if (v == "bvh") return {true, BvhBuild::kSah};
-    if (v == "lbvh") return {true, BvhBuild::kMorton};
+    if (v == "bvh") return {true, BvhBuild::kSah, false};
+    if (v == "lbvh") return {true, BvhBuild::kMorton, false};
     if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh or none, not '" + std::string(v) + "'"};
-    return {false, std::nullopt};
+    return {false, std::nullopt, false};
 }
 
 const Command& renderCommand() {
@@ -346,18 +355,6 @@ int runRender(const Args& args) {
     chooseFormats(r, outputs);
     t.parse = secondsSince(start);
 
-    setStage("building the BVH");
-    const auto buildStart = Clock::now();
-    const std::optional<RayFrustum> region = tileRegion(scene, r);
-    const std::unique_ptr<SceneBvh> bvh =
-        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild,
-                                                     scene.camera.frame())
-                      : nullptr;
-    const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
-    t.build = secondsSince(buildStart);
-
-    setStage("rendering");
-    const auto renderStart = Clock::now();
     RenderOptions options;
     options.threads = r.threads;
     options.samplesPerPixel = r.samplesPerPixel;
@@ -365,6 +362,21 @@ int runRender(const Args& args) {
     options.adaptive = r.adaptive;
     if (r.tile) options.rows = tileRows(scene.camera.height(), *r.tile);
     options.crop = r.crop;
+
+    setStage("building the BVH");
+    const auto buildStart = Clock::now();
+    const std::optional<RayFrustum> region = tileRegion(scene, r);
+    const std::optional<ScreenView> screen = screenViewOf(r, scene, options);
+    const std::unique_ptr<SceneBvh> bvh =
+        r.accel.trees ? std::make_unique<SceneBvh>(*scene.group, r.threads, region ? &*region : nullptr, r.accel.meshBuild,
+                                                     scene.camera.frame(), screen ? &*screen : nullptr)
+                      : nullptr;
+    const Object3D& objects = bvh ? static_cast<const Object3D&>(*bvh) : *scene.group;
+    if (bvh && bvh->answersBlocks()) options.blocks = bvh.get();
+    t.build = secondsSince(buildStart);
+
+    setStage("rendering");
+    const auto renderStart = Clock::now();
     ProgressBar bar;
     if (!r.quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
     if (r.crop && !r.depthPath.empty() && !r.depthRange) r.depthRange = fullFrameDepthRange(scene, objects, options);

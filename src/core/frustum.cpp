@@ -14,76 +14,132 @@ namespace {
 // underflow. A division and a sum more are covered by widening
 // the ends by gamma(4) of themselves, and by the smallest normal where they
 // are so small that a quotient could underflow.
-struct Quotients {
-    Real lo, hi;
+template <typename R>
+struct Interval {
+    R lo, hi;
 };
 
-Real coordinateBound(const Vec3& v, const Vec3& corner, const Vec3& spread, const Vec3& apex) {
-    Real spreadSum = 0, magnitude = 0;
+// Written once for one corner (R = Real) and for corners side by side (R =
+// RealLanes): the same operations, so the same bits lane by lane.
+template <typename R>
+R coordinateBound(const Vec3& v, const R (&corner)[3], const R (&spread)[3], const Vec3& apex) {
+    R spreadSum{}, magnitude{};
     for (int i = 0; i < 3; ++i) {
         spreadSum += std::abs(v[i]) * spread[i];
-        magnitude += std::abs(v[i]) * (std::abs(corner[i]) + std::abs(apex[i]) + 2 * spread[i]);
+        magnitude += std::abs(v[i]) * (magnitudeOf(corner[i]) + std::abs(apex[i]) + Real(2) * spread[i]);
     }
     return spreadSum + gamma(8) * magnitude + std::numeric_limits<Real>::min();
 }
 
-Real widenDown(Real x) { return x - gamma(4) * std::abs(x) - std::numeric_limits<Real>::min(); }
-Real widenUp(Real x) { return x + gamma(4) * std::abs(x) + std::numeric_limits<Real>::min(); }
-
-// The window of the points within `spread` of `corner`, none unless the
-// whole of it lies in front (NaN, from infinite coordinates, fails that).
-std::optional<ImageWindow> cornerWindow(const PinholeFrame& frame, const Vec3& corner, const Vec3& spread) {
-    const Vec3 d = corner - frame.apex;
-    const Real c = dot(frame.w, d), cBound = coordinateBound(frame.w, corner, spread, frame.apex);
-    const Real cLo = c - cBound, cHi = c + cBound;
-    if (!(cLo > 0)) return std::nullopt;
-    const auto quotients = [&](const Vec3& v) {
-        const Real a = dot(v, d), bound = coordinateBound(v, corner, spread, frame.apex);
-        const Real aLo = a - bound, aHi = a + bound;
-        return Quotients{widenDown(aLo / (aLo >= 0 ? cHi : cLo)), widenUp(aHi / (aHi >= 0 ? cLo : cHi))};
-    };
-    const Quotients a = quotients(frame.h), b = quotients(frame.u);
-    if (!(a.lo <= a.hi && b.lo <= b.hi)) return std::nullopt;
-    return ImageWindow{a.lo, a.hi, b.lo, b.hi};
+template <typename R>
+R widenDown(R x) {
+    return x - gamma(4) * magnitudeOf(x) - std::numeric_limits<Real>::min();
+}
+template <typename R>
+R widenUp(R x) {
+    return x + gamma(4) * magnitudeOf(x) + std::numeric_limits<Real>::min();
 }
 
-// The window around those of eight corners (a convex solid in front of the
-// apex has its window at its corners: a/c is monotone along any segment).
-template <typename CornerAt>
-std::optional<ImageWindow> windowOfCorners(const PinholeFrame& frame, const CornerAt& cornerAt) {
-    std::optional<ImageWindow> window;
-    for (int k = 0; k < 8; ++k) {
-        const auto [corner, spread] = cornerAt(k);
-        const std::optional<ImageWindow> one = cornerWindow(frame, corner, spread);
-        if (!one) return std::nullopt;
-        if (!window) {
+template <typename R>
+R dotFrom(const Vec3& v, const R (&d)[3]) {
+    return v.x * d[0] + v.y * d[1] + v.z * d[2];
+}
+
+// The interval of c = w.(p - apex) over the points within `spread` of `corner`.
+template <typename R>
+Interval<R> depthInterval(const PinholeFrame& frame, const R (&corner)[3], const R (&spread)[3]) {
+    const R d[3] = {corner[0] - frame.apex.x, corner[1] - frame.apex.y, corner[2] - frame.apex.z};
+    const R c = dotFrom(frame.w, d), cBound = coordinateBound(frame.w, corner, spread, frame.apex);
+    return {c - cBound, c + cBound};
+}
+
+// A window and whether it holds (the corner lies in front for certain).
+template <typename R>
+struct CornerWindow {
+    R left, right, bottom, top;
+    decltype(R{} < R{}) valid;
+};
+
+// The window of the points within `spread` of `corner`, valid only where
+// the whole of it lies in front (NaN, from infinite coordinates, fails that).
+template <typename R>
+CornerWindow<R> cornerWindow(const PinholeFrame& frame, const R (&corner)[3], const R (&spread)[3]) {
+    const R d[3] = {corner[0] - frame.apex.x, corner[1] - frame.apex.y, corner[2] - frame.apex.z};
+    const auto [cLo, cHi] = depthInterval(frame, corner, spread);
+    const auto quotients = [&](const Vec3& v) {
+        const R a = dotFrom(v, d), bound = coordinateBound(v, corner, spread, frame.apex);
+        const R aLo = a - bound, aHi = a + bound;
+        return Interval<R>{widenDown<R>(aLo / select(aLo >= 0, cHi, cLo)),
+                           widenUp<R>(aHi / select(aHi >= 0, cLo, cHi))};
+    };
+    const Interval<R> a = quotients(frame.h), b = quotients(frame.u);
+    return {a.lo, a.hi, b.lo, b.hi, (cLo > 0) & (a.lo <= a.hi) & (b.lo <= b.hi)};
+}
+
+// The window around those of `corners` corners (a convex solid in front of
+// the apex has its window at its corners: a/c is monotone along any segment).
+template <typename R, typename CornerAt>
+CornerWindow<R> windowOfCorners(const PinholeFrame& frame, int corners, const CornerAt& cornerAt) {
+    CornerWindow<R> window{};
+    for (int k = 0; k < corners; ++k) {
+        R corner[3], spread[3];
+        cornerAt(k, corner, spread);
+        const CornerWindow<R> one = cornerWindow(frame, corner, spread);
+        if (k == 0) {
             window = one;
             continue;
         }
-        window = ImageWindow{std::min(window->left, one->left), std::max(window->right, one->right),
-                             std::min(window->bottom, one->bottom), std::max(window->top, one->top)};
+        window = {select(one.left < window.left, one.left, window.left),
+                  select(window.right < one.right, one.right, window.right),
+                  select(one.bottom < window.bottom, one.bottom, window.bottom),
+                  select(window.top < one.top, one.top, window.top), window.valid & one.valid};
     }
     return window;
 }
 
-struct CornerAndSpread {
-    Vec3 corner, spread;
-};
+std::optional<ImageWindow> held(const CornerWindow<Real>& w) {
+    if (!w.valid) return std::nullopt;
+    return ImageWindow{w.left, w.right, w.bottom, w.top};
+}
 
 }  // namespace
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const Bounds3& box) const {
     if (box.empty()) return std::nullopt;
-    return windowOfCorners(*this, [&](int k) {
-        return CornerAndSpread{{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z},
-                               {}};
-    });
+    return held(windowOfCorners<Real>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+        for (int a = 0; a < 3; ++a) corner[a] = (k >> a) & 1 ? box.hi[a] : box.lo[a], spread[a] = 0;
+    }));
 }
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const CarriedBox& box) const {
-    return windowOfCorners(*this, [&](int k) {
-        return CornerAndSpread{{box.x[k], box.y[k], box.z[k]}, {box.sx[k], box.sy[k], box.sz[k]}};
-    });
+    return held(windowOfCorners<Real>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+        corner[0] = box.x[k], corner[1] = box.y[k], corner[2] = box.z[k];
+        spread[0] = box.sx[k], spread[1] = box.sy[k], spread[2] = box.sz[k];
+    }));
+}
+
+std::optional<ImageWindow> PinholeFrame::windowOf(const Vec3& a, const Vec3& b, const Vec3& c) const {
+    const Vec3* corners[3] = {&a, &b, &c};
+    return held(windowOfCorners<Real>(*this, 3, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+        for (int i = 0; i < 3; ++i) corner[i] = (*corners[k])[i], spread[i] = 0;
+    }));
+}
+
+TriangleWindows PinholeFrame::windowsOf(const VertexLanes& a, const VertexLanes& b, const VertexLanes& c) const {
+    const VertexLanes* corners[3] = {&a, &b, &c};
+    const CornerWindow<RealLanes> w =
+        windowOfCorners<RealLanes>(*this, 3, [&](int k, RealLanes (&corner)[3], RealLanes (&spread)[3]) {
+            for (int i = 0; i < 3; ++i) corner[i] = (*corners[k])[i], spread[i] = RealLanes{};
+        });
+    return {w.left, w.right, w.bottom, w.top, laneBitsOf(w.valid)};
+}
+
+bool PinholeFrame::behind(const Vec3& a, const Vec3& b, const Vec3& c) const {
+    for (const Vec3* corner : {&a, &b, &c}) {
+        const Real at[3] = {corner->x, corner->y, corner->z}, none[3] = {};
+        if (!(depthInterval(*this, at, none).hi < 0)) return false;
+    }
+    return true;
 }
 
 }  // namespace raycast

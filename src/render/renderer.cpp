@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <type_traits>
 #include <vector>
 
@@ -85,8 +86,6 @@ Vec3 traceRay(const Scene& scene, const Object3D& objects, const Ray& ray, Hit& 
 
 namespace {
 
-constexpr int kBlockSize = 32;
-
 // A thread's share of a uniform render (--spp): blocks taken as they come
 // free, each traced in pairs of packets side by side, sample by sample; each
 // pixel's samples are averaged in sample order, as a pixel traced alone would
@@ -103,7 +102,8 @@ public:
           store_(store),
           counters_(counters),
           grid_(renderedRect(scene, options), kBlockSize),
-          sampler_(std::max(1, options.samplesPerPixel), options.seed) {}
+          sampler_(std::max(1, options.samplesPerPixel), options.seed),
+          blocks_(options.blocks) {}
 
     int blocks() const { return grid_.blocks(); }
 
@@ -116,6 +116,10 @@ public:
 private:
     // Returns the rays cast.
     std::uint64_t renderBlock(const PixelRect& b) const {
+        if (blocks_) {
+            traceWhole(b);
+            return std::uint64_t(sampler_.count()) * b.width() * b.height();
+        }
         for (int y = b.y0; y < b.y1; y += kPacketHeight)
             for (int x = b.x0; x < b.x1; x += 2 * kPacketWidth) {
                 if (x + kPacketWidth < b.x1)
@@ -134,10 +138,7 @@ private:
     // to the block's corner (x1, y1), through every sample.
     template <int N>
     void tracePackets(int x0, int y0, int x1, int y1) const {
-        PairLanes lanes{};
-        for (int p = 0; p < N; ++p)
-            for (int k = 0; k < kPacketSize; ++k)
-                if (column(x0, p, k) < x1 && y0 + row(k) < y1) lanes[p] |= 1u << k;
+        const PairLanes lanes = pairLanes<N>(x0, y0, x1, y1);
         // The first sample's hits stay for `store`; later samples' go to
         // `later`, cleared for each (a hit only replaces a nearer one).
         PacketPairHits first, later;
@@ -150,16 +151,70 @@ private:
             if (s > 0)
                 for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
             shader_.trace<N>(points, lanes, s == 0 ? first : later, colours);
-            for (int p = 0; p < N; ++p)
-                for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-                    const int k = std::countr_zero(rest);
-                    const Vec3 sofar = runningMean(mean[p][k], colours[p][k], s);
-                    if (s + 1 < samples)
-                        mean[p][k] = sofar;
-                    else
-                        store_(column(x0, p, k), y0 + row(k), sofar, first[p][k], samples);
+            accumulate(x0, y0, lanes, s, colours, first, mean);
+        }
+    }
+
+    // The whole block's rays of each sample at once, from blocks_, shaded
+    // and averaged pair by pair as tracePackets does.
+    void traceWhole(const PixelRect& b) const {
+        const PixelRect& rect = grid_.rect();
+        // (On the heap: some 150 KB.)
+        const auto rays = std::make_unique_for_overwrite<BlockRays>();
+        const auto first = std::make_unique_for_overwrite<BlockHits>();
+        const auto later = std::make_unique_for_overwrite<BlockHits>();
+        const auto mean = std::make_unique_for_overwrite<Vec3[][kBlockPacketsX][kPacketSize]>(kBlockPacketsY);
+        rays->rect = {rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
+        const int samples = sampler_.count();
+        for (int s = 0; s < samples; ++s) {
+            for (int py = 0; py < kBlockPacketsY; ++py)
+                for (int q = 0; q < kBlockPacketsX / 2; ++q) {
+                    const int x0 = b.x0 + 2 * q * kPacketWidth, y0 = b.y0 + py * kPacketHeight;
+                    PairPoints points;
+                    const PairLanes lanes = pairLanes<2>(x0, y0, b.x1, b.y1);
+                    for (int p = 0; p < 2; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
+                    shader_.generate<2>(points, rays->packets[py] + 2 * q, rays->regions[py][q]);
+                }
+            BlockHits& hits = s == 0 ? *first : *later;
+            blocks_->intersectBlock(*rays, hits);
+            for (int py = 0; py < kBlockPacketsY; ++py)
+                for (int q = 0; q < kBlockPacketsX / 2; ++q) {
+                    const int x0 = b.x0 + 2 * q * kPacketWidth, y0 = b.y0 + py * kPacketHeight;
+                    const PairLanes lanes = pairLanes<2>(x0, y0, b.x1, b.y1);
+                    if ((lanes[0] | lanes[1]) == 0) continue;
+                    PairColours colours;
+                    for (int p = 0; p < 2; ++p)
+                        shader_.shadeFound(rays->packets[py][2 * q + p], hits[py][2 * q + p], lanes[p], colours[p]);
+                    accumulate(x0, y0, lanes, s, colours, (*first)[py] + 2 * q, mean[py] + 2 * q);
                 }
         }
+    }
+
+    // The lanes of N packets from (x0, y0) short of the block's corner (x1, y1).
+    template <int N>
+    static PairLanes pairLanes(int x0, int y0, int x1, int y1) {
+        PairLanes lanes{};
+        for (int p = 0; p < N; ++p)
+            for (int k = 0; k < kPacketSize; ++k)
+                if (column(x0, p, k) < x1 && y0 + row(k) < y1) lanes[p] |= 1u << k;
+        return lanes;
+    }
+
+    // Sample s's colours of the pair from (x0, y0) into the running means
+    // of its two packets; after the last sample each pixel goes to store_
+    // with its first sample's hit.
+    void accumulate(int x0, int y0, const PairLanes& lanes, int s, const PairColours& colours,
+                    const Hit (*first)[kPacketSize], Vec3 (*mean)[kPacketSize]) const {
+        const int samples = sampler_.count();
+        for (int p = 0; p < 2; ++p)
+            for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
+                const int k = std::countr_zero(rest);
+                const Vec3 sofar = runningMean(mean[p][k], colours[p][k], s);
+                if (s + 1 < samples)
+                    mean[p][k] = sofar;
+                else
+                    store_(column(x0, p, k), y0 + row(k), sofar, first[p][k], samples);
+            }
     }
 
     // Sample s's points of packet p. One sample is the course's ray through
@@ -185,6 +240,7 @@ private:
     RenderCounters& counters_;
     BlockGrid grid_;
     PixelSampler sampler_;
+    const BlockQuery* blocks_;
 };
 
 // Reports progress at most every 100 ms, from the calling thread between its

@@ -6,6 +6,7 @@
 // points they hand over and what they make of the colours.
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 
@@ -28,9 +29,6 @@ struct RenderCounters {
     BlockCount nextBlock, doneBlocks;
     RayCount rays;
 };
-
-// The camera pixels a render covers: options.crop, options.rows, or all of them.
-PixelRect renderedRect(const Scene& scene, const RenderOptions& options);
 
 // A rendered rectangle cut into squares of `size` pixels, numbered row by row.
 class BlockGrid {
@@ -81,10 +79,27 @@ public:
     template <int N>
     void trace(const PairPoints& points, PairLanes lanes, PacketPairHits& hits, PairColours& colours) const {
         PacketPair pair{};
-        for (int p = 0; p < N; ++p) scene_.camera.generatePacket(points.x[p], points.y[p], pair.packets[p]);
-        if (withRegion_) pair.region = regionOf<N>(points);
+        generate<N>(points, pair.packets, pair.region);
         const PairLanes found = objects_.intersectPacket(pair, lanes, hits);
         for (int p = 0; p < N; ++p) shadePacket(pair.packets[p], hits[p], lanes[p], found[p], colours[p]);
+    }
+
+    // The rays through the points of N packets into packets[0..N), and
+    // their region where the objects read one.
+    template <int N>
+    void generate(const PairPoints& points, RayPacket* packets, std::optional<RayFrustum>& region) const {
+        for (int p = 0; p < N; ++p) scene_.camera.generatePacket(points.x[p], points.y[p], packets[p]);
+        if (withRegion_) region = regionOf<N>(points);
+    }
+
+    // The colours of a packet's lanes of `lanes` from hits already found
+    // (a miss: hit.found() false), as trace() shades them.
+    void shadeFound(const RayPacket& packet, const Hit (&hits)[kPacketSize], LaneMask lanes,
+                    Vec3 (&colours)[kPacketSize]) const {
+        LaneMask found = 0;
+        for (LaneMask rest = lanes; rest != 0; rest &= rest - 1)
+            if (hits[std::countr_zero(rest)].found()) found |= rest & -rest;
+        shadePacket(packet, hits, lanes, found, colours);
     }
 
     // The course's Phong sum over all lights at a found hit (no shadows).

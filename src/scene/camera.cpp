@@ -74,11 +74,14 @@ RayFrustum PerspectiveCamera::frustum(Real x0, Real y0, Real x1, Real y1) const 
     // a few gamma(n) (1 + |edge|) (1 + |a / c| + |b / c|) (pbrt-v4's error
     // bounds, section 6.8); each side moves out by gamma(64) (1 + extent)^2,
     // well beyond that, where extent bounds every |edge| and point.
-    const Real left = (x0 - Real(width_) / 2) / focal_, right = (x1 - Real(width_) / 2) / focal_;
-    const Real bottom = (y0 - Real(height_) / 2) / focal_, top = (y1 - Real(height_) / 2) / focal_;
-    const Real extent = std::max(std::abs(left), std::abs(right)) + std::max(std::abs(bottom), std::abs(top));
-    const Real pad = gamma(64) * (1 + extent) * (1 + extent);
+    const Real left = focalX(x0), right = focalX(x1), bottom = focalY(y0), top = focalY(y1);
+    const Real pad = roundingPad(left, right, bottom, top);
     return {frame(), {left - pad, right + pad, bottom - pad, top + pad}};
+}
+
+Real PerspectiveCamera::roundingPad(Real left, Real right, Real bottom, Real top) {
+    const Real extent = std::max(std::abs(left), std::abs(right)) + std::max(std::abs(bottom), std::abs(top));
+    return gamma(64) * (1 + extent) * (1 + extent);
 }
 
 }  // namespace raycast

@@ -24,15 +24,16 @@ check() {
         !/^[a-z_]+: [0-9.]+$/ { bad("not a `key: value` line: \"" $0 "\""); next }
         { key = substr($1, 1, length($1) - 1); if (key in v) bad("key twice: " key); v[key] = $2 + 0 }
         END {
-            n = split("triangles objects bvh_nodes parse_s build_s render_s write_s total_s rays mrays_per_s threads peak_rss_mb", keys, " ")
+            n = split("triangles objects bvh_nodes bin_entries parse_s build_s render_s write_s total_s rays mrays_per_s threads peak_rss_mb", keys, " ")
             for (i = 1; i <= n; ++i) if (!(keys[i] in v)) bad("no " keys[i])
             if (failed) exit 1
             if (v["triangles"] != triangles) bad("triangles " v["triangles"] ", the scene has " triangles)
             if (v["rays"] != rays) bad("rays " v["rays"] ", expected " rays)
             if (v["threads"] != threads) bad("threads " v["threads"] ", asked for " threads)
             if (v["objects"] < 1) bad("objects " v["objects"])
-            if (bvh == "yes" && v["bvh_nodes"] < 1) bad("no BVH nodes with --accel bvh")
-            if (bvh == "no" && v["bvh_nodes"] != 0) bad("BVH nodes " v["bvh_nodes"] " with --accel none")
+            # The default bins the mesh by the screen (bin_entries) where --accel bvh builds its tree.
+            if (bvh == "yes" && v["bvh_nodes"] + v["bin_entries"] < 1) bad("neither BVH nodes nor screen bins")
+            if (bvh == "no" && v["bvh_nodes"] + v["bin_entries"] != 0) bad("BVH nodes or bins with --accel none")
             if (v["render_s"] <= 0) bad("render_s " v["render_s"])
             # printed to 6 decimals (times) and 3 (the rate): compare within that rounding
             expect = v["rays"] / v["render_s"] / 1e6

@@ -6,6 +6,7 @@
 
 #include "raycast/accel/bvh.h"
 #include "raycast/accel/mesh_bvh.h"
+#include "raycast/accel/screen_bins.h"
 #include "raycast/core/frustum.h"
 #include "raycast/scene/group.h"
 #include "raycast/scene/transform.h"
@@ -30,7 +31,13 @@ constexpr BvhBuild meshBuildFor(std::size_t triangles) {
 // Group::intersect, the brute-force reference, byte for byte: the same
 // arithmetic per primitive and per Transform, and among equal t the instance
 // that comes first in the file.
-class SceneBvh final : public Object3D {
+//
+// With a ScreenView (a render's camera rays only), a mesh none of whose uses
+// is under a Transform gets screen bins instead of a tree (screen_bins.h),
+// and the view answers a block's rays at once (BlockQuery): the bins first,
+// then the rest of the scene pair by pair from their hits. Other rays still
+// get exact answers, the binned meshes tested face by face.
+class SceneBvh final : public Object3D, public BlockQuery {
 public:
     // With `region`, the view serves only rays inside it (primary rays of a
     // band of pixels: PerspectiveCamera::frustum): what none of them can
@@ -41,9 +48,14 @@ public:
     // projected onto its image plane once (PinholeFrame::windowOf), and a
     // region of that frame meets a box where the windows overlap.
     SceneBvh(const Group& root, int threads, const RayFrustum* region = nullptr,
-             std::optional<BvhBuild> meshBuild = std::nullopt, std::optional<PinholeFrame> view = std::nullopt);
+             std::optional<BvhBuild> meshBuild = std::nullopt, std::optional<PinholeFrame> view = std::nullopt,
+             const ScreenView* screen = nullptr);
     bool intersect(const Ray& ray, Hit& hit) const override;
     PairLanes intersectPacket(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits) const override;
+    // Whether intersectBlock has bins to search (some mesh was binned).
+    bool answersBlocks() const { return !screens_.empty(); }
+    // For the rays of the ScreenView's render only.
+    void intersectBlock(const BlockRays& rays, BlockHits& hits) const override;
     // The top tree and the planes are tested by the region, a lone object
     // too: by its window that costs four comparisons a pair, where a mesh's
     // walk would first test its root's boxes against every ray.
@@ -54,7 +66,9 @@ public:
     void handOver(PrimitiveSink& sink) const override { root_.handOver(sink); }
     const char* kind() const override { return root_.kind(); }
 
-    std::size_t objectCount() const { return instances_.size() + planes_.size(); }
+    std::size_t objectCount() const { return instances_.size() + planes_.size() + binned_.size(); }
+    // The entries of the screen bins: a face once for each block it is listed in.
+    std::size_t binEntryCount() const;
     std::size_t triangleCount() const { return triangles_; }
     std::size_t nodeCount() const;
 
@@ -92,6 +106,11 @@ private:
     // object's space.
     void testPacket(const Instance& instance, const PacketPair& pair, PairLanes lanes, PacketPairHits& best,
                     PairOrders& bestOrder) const;
+    // The best hits among the planes and the top tree's instances, from
+    // those found so far (with their file orders).
+    void searchPair(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, PairOrders& bestOrder) const;
+    // The screen bins of the object of `fileOrder`.
+    const ScreenBins& binsOf(int fileOrder) const;
     // The top tree's walk: by the pair's region when it has one (one test a
     // box for all its rays), else ray by ray.
     void walkTop(const PacketPair& pair, bool byWindow, PairLanes lanes, PacketPairHits& hits,
@@ -104,6 +123,8 @@ private:
     std::vector<std::unique_ptr<MeshInstance>> meshInstances_;
     std::vector<Instance> instances_;  // bounded ones, in top-level BVH slot order
     std::vector<Instance> planes_;
+    std::vector<std::unique_ptr<ScreenBins>> screens_;  // by file order
+    std::vector<Instance> binned_;  // the binned meshes, for rays of other callers
     Bvh top_;
     std::optional<PinholeFrame> view_;
     std::vector<std::optional<ImageWindow>> topWindows_;  // by visitMeeting's child numbers

@@ -6,6 +6,7 @@
 
 #include "raycast/core/bounds.h"
 #include "raycast/core/robust.h"
+#include "raycast/core/vec3_lanes.h"
 
 namespace raycast {
 
@@ -17,6 +18,13 @@ struct ImageWindow {
     bool overlaps(const ImageWindow& o) const {
         return left <= o.right && o.left <= right && bottom <= o.top && o.bottom <= top;
     }
+};
+
+// The windows of triangles side by side (PinholeFrame::windowsOf): lane j's
+// is triangle j's where bit j of `held` is set.
+struct TriangleWindows {
+    RealLanes left, right, bottom, top;
+    unsigned held;
 };
 
 // A pinhole's frame (PerspectiveCamera's basis, as computed): the ray of the
@@ -36,6 +44,14 @@ struct PinholeFrame {
     // The same for every corner's box of rounding of a box carried through
     // maps (bounds.h), and so for the solid they span.
     std::optional<ImageWindow> windowOf(const CarriedBox& box) const;
+    // The same for a triangle (the solid its corners span), and for
+    // triangles side by side (the same operations lane by lane).
+    std::optional<ImageWindow> windowOf(const Vec3& a, const Vec3& b, const Vec3& c) const;
+    TriangleWindows windowsOf(const VertexLanes& a, const VertexLanes& b, const VertexLanes& c) const;
+    // True when every point of the triangle lies behind the plane through
+    // the apex facing w for certain, rounding and all: no ray of the frame
+    // (they go forward, w.d > 0) meets it at t > 0.
+    bool behind(const Vec3& a, const Vec3& b, const Vec3& c) const;
 };
 
 // The five half-spaces of a region (RayFrustum::sides): inside,

@@ -10,6 +10,7 @@
 #include "raycast/core/lanes.h"
 #include "raycast/core/ray.h"
 #include "raycast/core/robust.h"
+#include "raycast/core/vec3_lanes.h"
 
 namespace raycast {
 
@@ -80,12 +81,6 @@ struct WatertightRay {
     }
     // 0..5: kz times 2, plus 1 when x and y were swapped.
     int permutation() const { return 2 * kz + (kx != (kz == 2 ? 0 : kz + 1)); }
-};
-
-// Triangles side by side, a register's worth: lane j holds triangle j's vertex.
-struct VertexLanes {
-    RealLanes axis[3];
-    const RealLanes& operator[](int a) const { return axis[a]; }
 };
 
 // The test itself, for one ray and one triangle (R = Real, a bool result), for

@@ -11,6 +11,12 @@
 
 namespace raycast {
 
+// Triangles side by side, a register's worth: lane j holds triangle j's vertex.
+struct VertexLanes {
+    RealLanes axis[3];
+    const RealLanes& operator[](int a) const { return axis[a]; }
+};
+
 struct Vec3Lanes {
     RealLanes x{}, y{}, z{};
 

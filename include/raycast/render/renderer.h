@@ -7,6 +7,7 @@
 
 #include "raycast/core/image.h"
 #include "raycast/core/memory.h"
+#include "raycast/scene/block_query.h"
 #include "raycast/scene/scene.h"
 
 namespace raycast {
@@ -48,9 +49,16 @@ struct RenderOptions {
     std::optional<RowRange> rows;
     // Only this rectangle of the camera's image (--crop); overrides `rows`.
     std::optional<PixelRect> crop;
+    // For a uniform render: what answers each block's rays at once (screen
+    // bins over the same objects, for this render's rays); null: the rays
+    // go pair by pair to the objects.
+    const BlockQuery* blocks = nullptr;
     // Called now and then from the calling thread with the finished share, 0..1.
     std::function<void(double)> progress;
 };
+
+// The camera pixels a render covers: options.crop, options.rows, or all of them.
+PixelRect renderedRect(const Scene& scene, const RenderOptions& options);
 
 // One ray per pixel through image-plane point (i, j), the course convention,
 // or the mean of samplesPerPixel rays, unclamped, quantized only after.

@@ -25,6 +25,12 @@ public:
     // bound on the rounding (its sides: the planes through the centre and the
     // window's edges, and the plane facing w).
     RayFrustum frustum(Real x0, Real y0, Real x1, Real y1) const;
+    // The parts of frustum(): the image-plane point (x, y) in focal units,
+    // and how far a window spanning [left, right] x [bottom, top] (focal
+    // units) is moved out; the pad grows with the window's extent.
+    Real focalX(Real x) const { return (x - Real(width_) / 2) / focal_; }
+    Real focalY(Real y) const { return (y - Real(height_) / 2) / focal_; }
+    static Real roundingPad(Real left, Real right, Real bottom, Real top);
 
     // The basis and focal length the rays are made of (camera.h's header).
     const Vec3& center() const { return center_; }

@@ -1,0 +1,147 @@
+#pragma once
+// Screen bins: what a mesh under no Transform needs for the camera's rays of
+// one render, in place of a tree (issue 18's "build only what the frame
+// needs"). Each triangle's window (PinholeFrame::windowOf: the image-plane
+// points whose rays may reach it, rounding and all) gives the pixels whose
+// samples may reach it, and the triangle is listed in each block of the
+// render that holds some of them, with those pixels. A block's rays then
+// test only its list, each triangle against its own pixels, eight pixels of
+// a row at a time, by the same watertight test as the trees' leaves
+// (intersectTriangleSheared): the same t bit for bit, and the nearest kept
+// by the same rule (least t, then file order, then face). The cost is a
+// window per triangle and a test per pixel each triangle may cover; no tree.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "raycast/core/hit.h"
+#include "raycast/core/intersect.h"
+#include "raycast/core/memory.h"
+#include "raycast/scene/block_query.h"
+#include "raycast/scene/camera.h"
+#include "raycast/scene/mesh_data.h"
+#include "raycast/scene/transform.h"
+
+namespace raycast {
+
+// The camera rays a render casts: through the points of its pixels' samples.
+struct ScreenView {
+    const PerspectiveCamera* camera;
+    PixelRect rect;  // the rendered pixels
+    // How far a sample's point may lie from its pixel (i, j) along each
+    // axis: 0 for the course's ray through (i, j), 1/2 for --spp's.
+    Real reach;
+};
+
+// A block's rays as one mesh's triangle tests read them, pixel by pixel
+// (row by row, kBlockSize to a row, from the block's corner): in the mesh's
+// space, their shared origin and each one's shear (WatertightRay). Lanes past
+// the last pixel repeat the first.
+struct BlockShears {
+    static constexpr int kPixels = kBlockSize * kBlockSize, kPadded = kPixels + kRealLanes;
+    Real origin[3];
+    bool onePermutation = true;  // every ray of the rect has the first one's permutation
+    WatertightRay shear[kPadded];
+    alignas(64) Real sx[kPadded], sy[kPadded], sz[kPadded];
+
+    // The rays of `rays`, carried into object space by `chain` (outermost
+    // first, as SceneBvh carries a pair's rays: the origin once).
+    BlockShears(const BlockRays& rays, const std::vector<const Transform*>& chain);
+    static int pixelOf(int px, int py, int k) {
+        return (py * kPacketHeight + k / kPacketWidth) * kBlockSize + px * kPacketWidth + k % kPacketWidth;
+    }
+};
+
+// One block's search over all the screen bins: the rays, their shears in the
+// world (made for the first mesh under no Transform that needs them), and
+// per pixel the best hit so far and the bound of the next test.
+struct BlockSearch {
+    static constexpr int kPixels = BlockShears::kPixels;
+    const BlockRays& rays;
+    std::unique_ptr<BlockShears> world;
+    alignas(64) Real bound[BlockShears::kPadded];  // the t a hit must be below: just above the best t, or infinity
+    Real t[kPixels];
+    int order[kPixels];  // the file order of the best hit's object; -1: none
+    std::uint32_t face[kPixels];
+
+    explicit BlockSearch(const BlockRays& blockRays);
+};
+
+class ScreenBins {
+public:
+    // The faces of `data` with `material`, under the Transforms of `chain`
+    // (outermost first), as the object of `fileOrder`.
+    ScreenBins(const MeshData& data, std::vector<const Transform*> chain, int material, int fileOrder,
+               const ScreenView& view, int threads);
+
+    // Whether some face is listed for a pixel of `rect`.
+    bool lists(const PixelRect& rect) const;
+    // Tests the block's listed triangles against their pixels, keeping per
+    // pixel the least (t, file order, face).
+    void search(BlockSearch& block) const;
+    // The hit of a pixel whose best is `face` at t (MeshBvh::hitOf's
+    // normal, carried to the world as SceneBvh carries it).
+    Hit hitOf(Real t, std::uint32_t face) const;
+    int fileOrder() const { return order_; }
+    std::size_t entryCount() const { return entries_.size() + everywhere_.size(); }
+
+private:
+    // A face and the pixels of one block its samples may reach (inclusive,
+    // from the block's corner).
+    struct Entry {
+        std::uint32_t face;
+        std::uint8_t x0, x1, y0, y1;
+    };
+    // The pixels of the render a face's samples may reach, inclusive.
+    struct Span {
+        int x0, x1, y0, y1;
+        bool empty() const { return x0 > x1 || y0 > y1; }
+    };
+    // The image-plane coordinates (focal units) of the ends of each pixel's
+    // samples' reach, along x and along y, from the rect's corner.
+    struct FocalTable {
+        explicit FocalTable(const ScreenView& view);
+        PixelRect rect;
+        struct Axes {
+            std::vector<Real> x, y;
+        } below, above;  // of i - reach, of i + reach
+        Real focal, halfWidth, halfHeight;
+        // Roughly the inverse of focalX (vertical false) or focalY: a first guess.
+        Real toPixel(Real a, bool vertical) const { return a * focal + (vertical ? halfHeight : halfWidth); }
+    };
+    Span spanOf(const ImageWindow& window, const FocalTable& focal, Real pad) const;
+    struct SpanSetUp {
+        PinholeFrame frame;
+        FocalTable focal;
+        Real pad;  // the largest any pixel's region is moved out by
+    };
+    // Calls each(face, its span) for the faces of [begin, end) that have a
+    // window, everywhere(face) for those that may lie in front without one.
+    template <typename Each, typename Everywhere>
+    void forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
+                  const Everywhere& everywhere) const;
+    void bin(const ScreenView& view, int threads);
+    // The window of a face, none where it may lie on or behind the camera
+    // plane; `behind` where all of it lies behind for certain.
+    std::optional<ImageWindow> windowOf(const PinholeFrame& frame, std::size_t face, bool& behind) const;
+    template <int Kx, int Ky, int Kz>
+    void testEntry(const BlockShears& rays, BlockSearch& block, std::uint32_t face, const PixelRect& pixels) const;
+    void testEntryMixed(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
+                        const PixelRect& pixels) const;
+    void offer(BlockSearch& block, int p, Real t, std::uint32_t face) const;
+    // Calls each(block index, its corner minus rect's) for the bins' blocks overlapping `rect`.
+    template <typename Each>
+    void forBlocksOf(const PixelRect& rect, const Each& each) const;
+
+    const MeshData& data_;
+    std::vector<const Transform*> chain_;
+    int material_, order_;
+    PixelRect rect_;
+    int blocksX_ = 0, blocksY_ = 0;
+    std::vector<std::uint32_t> start_;  // block b's entries: [start_[b], start_[b + 1])
+    LargeArray<Entry> entries_;
+    std::vector<std::uint32_t> everywhere_;  // faces astride the camera plane: in every block, every pixel
+};
+
+}  // namespace raycast

@@ -1,0 +1,58 @@
+#pragma once
+// A block of the camera's pixels traced at once. The renderer hands over the
+// rays of every pixel of one of its blocks (one sample each); an engine that
+// sorts the scene by the screen (SceneBvh with a ScreenView: each triangle
+// of a mesh listed in the blocks its rays may reach) answers all of them in
+// one go, where Object3D::intersectPacket would take them pair by pair.
+#include <optional>
+
+#include "raycast/core/frustum.h"
+#include "raycast/core/image.h"
+#include "raycast/core/ray_packet.h"
+#include "raycast/scene/object3d.h"
+
+namespace raycast {
+
+// The renderer's blocks: squares of this many pixels, from the rendered
+// rectangle's corner.
+constexpr int kBlockSize = 32;
+constexpr int kBlockPacketsX = kBlockSize / kPacketWidth, kBlockPacketsY = kBlockSize / kPacketHeight;
+static_assert(kBlockPacketsX % 2 == 0, "a block's row of packets is whole pairs");
+
+// The rays of one sample of a block, packet by packet: lane k of packet
+// (px, py) is the pixel (rect.x0 + px kPacketWidth + k % kPacketWidth,
+// rect.y0 + py kPacketHeight + k / kPacketWidth). Lanes outside `rect` hold
+// rays too (ignored). Where the objects read regions (usesRegion), pair q of
+// row py (packets 2q and 2q + 1) has the region of its rays.
+struct BlockRays {
+    PixelRect rect;  // camera pixels, at most kBlockSize square
+    RayPacket packets[kBlockPacketsY][kBlockPacketsX];
+    std::optional<RayFrustum> regions[kBlockPacketsY][kBlockPacketsX / 2];
+
+    // The lanes of packet (px, py) inside `rect`.
+    LaneMask lanesOf(int px, int py) const {
+        LaneMask lanes = 0;
+        for (int k = 0; k < kPacketSize; ++k)
+            if (rect.x0 + px * kPacketWidth + k % kPacketWidth < rect.x1 &&
+                rect.y0 + py * kPacketHeight + k / kPacketWidth < rect.y1)
+                lanes |= 1u << k;
+        return lanes;
+    }
+};
+// A hit per ray of BlockRays, packet by packet alike.
+struct BlockHits {
+    Hit packets[kBlockPacketsY][kBlockPacketsX][kPacketSize];
+    Hit (&operator[](int py))[kBlockPacketsX][kPacketSize] { return packets[py]; }
+    const Hit (&operator[](int py) const)[kBlockPacketsX][kPacketSize] { return packets[py]; }
+};
+
+class BlockQuery {
+public:
+    virtual ~BlockQuery() = default;
+    // Sets the hit of every ray of `rays` inside its rect (Hit{} for a
+    // miss): exactly what the same scene's intersectPacket gives each of
+    // them from a cleared hit.
+    virtual void intersectBlock(const BlockRays& rays, BlockHits& hits) const = 0;
+};
+
+}  // namespace raycast

@@ -1,0 +1,315 @@
+#include "raycast/accel/screen_bins.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "accel/bvh_build.h"
+#include "raycast/accel/mesh_bvh.h"
+#include "raycast/core/threads.h"
+
+namespace raycast {
+
+BlockShears::BlockShears(const BlockRays& rays, const std::vector<const Transform*>& chain) {
+    Vec3 from = rays.packets[0][0].rays[0].origin;
+    for (const Transform* t : chain) from = t->pointToObject(from);
+    for (int a = 0; a < 3; ++a) origin[a] = from[a];
+    const auto shearOf = [&](const Ray& ray) {
+        Vec3 direction = ray.direction;
+        for (const Transform* t : chain) direction = t->directionToObject(direction);
+        return WatertightRay(direction);
+    };
+    const int permutation = shearOf(rays.packets[0][0].rays[0]).permutation();
+    for (int py = 0; py < kBlockPacketsY; ++py)
+        for (int px = 0; px < kBlockPacketsX; ++px) {
+            const LaneMask inRect = rays.lanesOf(px, py);
+            for (int k = 0; k < kPacketSize; ++k) {
+                const int p = pixelOf(px, py, k);
+                shear[p] = shearOf(rays.packets[py][px].rays[k]);
+                sx[p] = shear[p].sx, sy[p] = shear[p].sy, sz[p] = shear[p].sz;
+                onePermutation = onePermutation && (!((inRect >> k) & 1u) || shear[p].permutation() == permutation);
+            }
+        }
+    for (int p = kPixels; p < kPadded; ++p) shear[p] = shear[0], sx[p] = sx[0], sy[p] = sy[0], sz[p] = sz[0];
+}
+
+BlockSearch::BlockSearch(const BlockRays& blockRays) : rays(blockRays) {
+    std::fill(std::begin(bound), std::end(bound), std::numeric_limits<Real>::infinity());
+    std::fill(std::begin(t), std::end(t), std::numeric_limits<Real>::infinity());
+    std::fill(std::begin(order), std::end(order), -1);
+    std::fill(std::begin(face), std::end(face), 0u);
+}
+
+ScreenBins::ScreenBins(const MeshData& data, std::vector<const Transform*> chain, int material, int fileOrder,
+                       const ScreenView& view, int threads)
+    : data_(data), chain_(std::move(chain)), material_(material), order_(fileOrder), rect_(view.rect) {
+    bin(view, threads);
+}
+
+namespace {
+
+// The least i in [lo, hi] with holds(i), for a test false up to some i and
+// true from there on; hi + 1 if none. `guess` only saves steps.
+template <typename Holds>
+int firstHolding(int lo, int hi, Real guess, const Holds& holds) {
+    int i = guess >= lo ? (guess <= hi ? static_cast<int>(guess) : hi + 1) : lo;
+    while (i <= hi && !holds(i)) ++i;
+    while (i > lo && holds(i - 1)) --i;
+    return i;
+}
+
+}  // namespace
+
+ScreenBins::FocalTable::FocalTable(const ScreenView& view) : rect(view.rect) {
+    const PerspectiveCamera& camera = *view.camera;
+    const Real r = view.reach;
+    for (int i = rect.x0; i < rect.x1; ++i) below.x.push_back(camera.focalX(i - r)), above.x.push_back(camera.focalX(i + r));
+    for (int j = rect.y0; j < rect.y1; ++j) below.y.push_back(camera.focalY(j - r)), above.y.push_back(camera.focalY(j + r));
+    focal = camera.focal();
+    halfWidth = Real(camera.width()) / 2;
+    halfHeight = Real(camera.height()) / 2;
+}
+
+ScreenBins::Span ScreenBins::spanOf(const ImageWindow& window, const FocalTable& focal, Real pad) const {
+    // Pixel i's samples lie at x in [i - reach, i + reach], their image-plane
+    // points (focalX is monotone) in [focalX(i - reach), focalX(i + reach)],
+    // and a region of them has its window moved out by at most `pad`
+    // (PerspectiveCamera::frustum): pixel i may reach the window only where
+    // focalX(i + reach) + pad >= left and focalX(i - reach) - pad <= right.
+    const auto range = [&](const std::vector<Real>& above, const std::vector<Real>& below, int from, Real lo, Real hi,
+                           bool vertical) {
+        const int last = static_cast<int>(above.size()) - 1;
+        const int first = firstHolding(0, last, std::floor(focal.toPixel(lo - pad, vertical)) - from,
+                                       [&](int i) { return above[i] + pad >= lo; });
+        const int end = firstHolding(0, last, std::floor(focal.toPixel(hi + pad, vertical)) + 1 - from,
+                                     [&](int i) { return !(below[i] - pad <= hi); });
+        return std::pair{from + first, from + end - 1};
+    };
+    const auto [x0, x1] = range(focal.above.x, focal.below.x, rect_.x0, window.left, window.right, false);
+    const auto [y0, y1] = range(focal.above.y, focal.below.y, rect_.y0, window.bottom, window.top, true);
+    return {x0, x1, y0, y1};
+}
+
+std::optional<ImageWindow> ScreenBins::windowOf(const PinholeFrame& frame, std::size_t face, bool& behind) const {
+    const auto& f = data_.faces[face];
+    const Vec3 &v0 = data_.vertices[f[0]], &v1 = data_.vertices[f[1]], &v2 = data_.vertices[f[2]];
+    if (chain_.empty()) {
+        std::optional<ImageWindow> window = frame.windowOf(v0, v1, v2);
+        behind = !window && frame.behind(v0, v1, v2);
+        return window;
+    }
+    // Under Transforms, the face's box carried to the world as SceneBvh
+    // carries an instance's, rounding and all.
+    CarriedBox box(faceBounds(data_, face));
+    for (auto t = chain_.rbegin(); t != chain_.rend(); ++t) box = box.carried((*t)->objectToWorld());
+    std::optional<ImageWindow> window = frame.windowOf(box);
+    // Behind for certain: the half-space in front of the camera plane holds none of it.
+    const Vec3& w = frame.w;
+    behind = !window && !FrustumSides{frame.apex, {w, w, w, w, w}}.mayHold(box);
+    return window;
+}
+
+template <typename Each, typename Everywhere>
+void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
+                          const Everywhere& everywhere) const {
+    const auto noWindow = [&](std::size_t f) {
+        bool behind = false;
+        const std::optional<ImageWindow> window = windowOf(setUp.frame, f, behind);
+        if (window)
+            each(f, spanOf(*window, setUp.focal, setUp.pad));
+        else if (!behind)
+            everywhere(f);
+    };
+    std::size_t f = begin;
+    // Under no Transform, a register of faces at a time.
+    if (chain_.empty())
+        for (; f + kRealLanes <= end; f += kRealLanes) {
+            VertexLanes v[3];
+            for (int j = 0; j < kRealLanes; ++j)
+                for (int k = 0; k < 3; ++k) {
+                    const Vec3& vertex = data_.vertices[data_.faces[f + j][k]];
+                    for (int a = 0; a < 3; ++a) v[k].axis[a][j] = vertex[a];
+                }
+            const TriangleWindows w = setUp.frame.windowsOf(v[0], v[1], v[2]);
+            for (int j = 0; j < kRealLanes; ++j) {
+                if ((w.held >> j) & 1u)
+                    each(f + j, spanOf({w.left[j], w.right[j], w.bottom[j], w.top[j]}, setUp.focal, setUp.pad));
+                else
+                    noWindow(f + j);
+            }
+        }
+    for (; f < end; ++f) noWindow(f);
+}
+
+void ScreenBins::bin(const ScreenView& view, int threads) {
+    blocksX_ = (rect_.width() + kBlockSize - 1) / kBlockSize;
+    blocksY_ = (rect_.height() + kBlockSize - 1) / kBlockSize;
+    const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
+    const PerspectiveCamera& camera = *view.camera;
+    // The largest pad of any pixel's region: the pad grows with the extent.
+    const Real r = view.reach;
+    const SpanSetUp setUp{camera.frame(), FocalTable(view),
+                          PerspectiveCamera::roundingPad(camera.focalX(rect_.x0 - r), camera.focalX(rect_.x1 - 1 + r),
+                                                         camera.focalY(rect_.y0 - r), camera.focalY(rect_.y1 - 1 + r))};
+    const bvh_build::Chunks chunks(data_.faces.size(), threads, bvh_build::kParallelMin);
+    const auto blocksOf = [&](const Span& s, auto&& each) {
+        if (s.empty()) return;
+        for (int by = (s.y0 - rect_.y0) / kBlockSize; by <= (s.y1 - rect_.y0) / kBlockSize; ++by)
+            for (int bx = (s.x0 - rect_.x0) / kBlockSize; bx <= (s.x1 - rect_.x0) / kBlockSize; ++bx)
+                each(std::size_t(by) * blocksX_ + bx, bx, by);
+    };
+    // Per chunk: how many entries each block gets, and the faces of every block.
+    std::vector<std::vector<std::uint32_t>> counts(chunks.chunks, std::vector<std::uint32_t>(blocks, 0));
+    std::vector<std::vector<std::uint32_t>> everywhere(chunks.chunks);
+    runOnThreads(chunks.chunks, [&](int c) {
+        std::vector<std::uint32_t>& count = counts[c];
+        forSpans(
+            chunks.begin(c), chunks.end(c), setUp,
+            [&](std::size_t, const Span& s) { blocksOf(s, [&](std::size_t block, int, int) { ++count[block]; }); },
+            [&](std::size_t f) { everywhere[c].push_back(static_cast<std::uint32_t>(f)); });
+    });
+    // Block by block, chunk by chunk: where each chunk's entries of a block go.
+    start_.assign(blocks + 1, 0);
+    std::vector<std::vector<std::uint32_t>> at(chunks.chunks, std::vector<std::uint32_t>(blocks));
+    std::uint32_t total = 0;
+    for (std::size_t block = 0; block < blocks; ++block) {
+        start_[block] = total;
+        for (int c = 0; c < chunks.chunks; ++c) {
+            at[c][block] = total;
+            total += counts[c][block];
+        }
+    }
+    start_[blocks] = total;
+    entries_ = LargeArray<Entry>(total);
+    // The spans once more (cheaper than keeping 16 bytes a face).
+    runOnThreads(chunks.chunks, [&](int c) {
+        std::vector<std::uint32_t>& next = at[c];
+        forSpans(
+            chunks.begin(c), chunks.end(c), setUp,
+            [&](std::size_t f, const Span& s) {
+                blocksOf(s, [&](std::size_t block, int bx, int by) {
+                    const int x = rect_.x0 + bx * kBlockSize, y = rect_.y0 + by * kBlockSize;
+                    entries_[next[block]++] = {static_cast<std::uint32_t>(f),
+                                               static_cast<std::uint8_t>(std::max(s.x0, x) - x),
+                                               static_cast<std::uint8_t>(std::min(s.x1, x + kBlockSize - 1) - x),
+                                               static_cast<std::uint8_t>(std::max(s.y0, y) - y),
+                                               static_cast<std::uint8_t>(std::min(s.y1, y + kBlockSize - 1) - y)};
+                });
+            },
+            [](std::size_t) {});
+    });
+    for (const auto& some : everywhere) everywhere_.insert(everywhere_.end(), some.begin(), some.end());
+}
+
+void ScreenBins::offer(BlockSearch& block, int p, Real t, std::uint32_t face) const {
+    const int best = block.order[p];
+    if (best >= 0 && !(t < block.t[p] || (t == block.t[p] && (order_ < best || (order_ == best && face < block.face[p])))))
+        return;
+    block.t[p] = t;
+    block.order[p] = order_;
+    block.face[p] = face;
+    // An equal t may still win with a lower file order or face.
+    block.bound[p] = nextUp(t);
+}
+
+template <int Kx, int Ky, int Kz>
+void ScreenBins::testEntry(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
+                           const PixelRect& pixels) const {
+    const auto& f = data_.faces[face];
+    const Vec3 &v0 = data_.vertices[f[0]], &v1 = data_.vertices[f[1]], &v2 = data_.vertices[f[2]];
+    const RealLanes origin[3] = {RealLanes{} + rays.origin[0], RealLanes{} + rays.origin[1],
+                                 RealLanes{} + rays.origin[2]};
+    const auto load = [](const Real* from) {
+        RealLanes lanes;
+        std::memcpy(&lanes, from, sizeof lanes);
+        return lanes;
+    };
+    for (int y = pixels.y0; y < pixels.y1; ++y)
+        for (int x = pixels.x0; x < pixels.x1; x += kRealLanes) {
+            const int p = y * kBlockSize + x;
+            RealLanes t{};
+            const auto hit = intersectTriangleSheared<Kx, Ky, Kz>(origin, load(rays.sx + p), load(rays.sy + p),
+                                                                  load(rays.sz + p), v0, v1, v2,
+                                                                  load(block.bound + p), t);
+            const int inRow = std::min(kRealLanes, pixels.x1 - x);
+            for (unsigned lanes = laneBitsOf(hit) & ((2u << (inRow - 1)) - 1); lanes != 0; lanes &= lanes - 1) {
+                const int l = std::countr_zero(lanes);
+                offer(block, p + l, t[l], face);
+            }
+        }
+}
+
+void ScreenBins::testEntryMixed(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
+                                const PixelRect& pixels) const {
+    const auto& f = data_.faces[face];
+    const Vec3 &v0 = data_.vertices[f[0]], &v1 = data_.vertices[f[1]], &v2 = data_.vertices[f[2]];
+    for (int y = pixels.y0; y < pixels.y1; ++y)
+        for (int x = pixels.x0; x < pixels.x1; ++x) {
+            const int p = y * kBlockSize + x;
+            const WatertightRay& shear = rays.shear[p];
+            withPermutation(shear, [&]<int Kx, int Ky, int Kz>() {
+                Real t = 0;
+                if (intersectTriangleSheared<Kx, Ky, Kz>(rays.origin, shear.sx, shear.sy, shear.sz, v0, v1, v2,
+                                                         block.bound[p], t))
+                    offer(block, p, t, face);
+            });
+        }
+}
+
+template <typename Each>
+void ScreenBins::forBlocksOf(const PixelRect& r, const Each& each) const {
+    if (r.x1 <= rect_.x0 || r.x0 >= rect_.x1 || r.y1 <= rect_.y0 || r.y0 >= rect_.y1) return;
+    const int bx0 = std::max(r.x0 - rect_.x0, 0) / kBlockSize, bx1 = std::min((r.x1 - 1 - rect_.x0) / kBlockSize, blocksX_ - 1);
+    const int by0 = std::max(r.y0 - rect_.y0, 0) / kBlockSize, by1 = std::min((r.y1 - 1 - rect_.y0) / kBlockSize, blocksY_ - 1);
+    for (int by = by0; by <= by1; ++by)
+        for (int bx = bx0; bx <= bx1; ++bx)
+            each(std::size_t(by) * blocksX_ + bx, rect_.x0 + bx * kBlockSize - r.x0, rect_.y0 + by * kBlockSize - r.y0);
+}
+
+bool ScreenBins::lists(const PixelRect& rect) const {
+    bool any = !everywhere_.empty();
+    forBlocksOf(rect, [&](std::size_t b, int, int) { any = any || start_[b] < start_[b + 1]; });
+    return any;
+}
+
+void ScreenBins::search(BlockSearch& block) const {
+    const PixelRect& r = block.rays.rect;
+    // The rays in this mesh's space: the world's are shared by every mesh under no Transform.
+    std::unique_ptr<BlockShears> own;
+    if (chain_.empty() && !block.world) block.world = std::make_unique<BlockShears>(block.rays, chain_);
+    if (!chain_.empty()) own = std::make_unique<BlockShears>(block.rays, chain_);
+    const BlockShears& rays = own ? *own : *block.world;
+    const auto run = [&](auto&& test) {
+        const PixelRect whole{0, 0, r.width(), r.height()};
+        for (const std::uint32_t face : everywhere_) test(face, whole);
+        // (dx, dy): from the searched block's corner to the bin's, whose
+        // entries are clipped to the searched one.
+        forBlocksOf(r, [&](std::size_t b, int dx, int dy) {
+            for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
+                const Entry& entry = entries_[e];
+                const PixelRect pixels{std::max(entry.x0 + dx, 0), std::max(entry.y0 + dy, 0),
+                                       std::min(entry.x1 + dx + 1, r.width()), std::min(entry.y1 + dy + 1, r.height())};
+                if (pixels.x0 < pixels.x1 && pixels.y0 < pixels.y1) test(entry.face, pixels);
+            }
+        });
+    };
+    if (rays.onePermutation) {
+        withPermutation(rays.shear[0], [&]<int Kx, int Ky, int Kz>() {
+            run([&](std::uint32_t face, const PixelRect& pixels) { testEntry<Kx, Ky, Kz>(rays, block, face, pixels); });
+        });
+    } else {
+        run([&](std::uint32_t face, const PixelRect& pixels) { testEntryMixed(rays, block, face, pixels); });
+    }
+}
+
+Hit ScreenBins::hitOf(Real t, std::uint32_t face) const {
+    const auto& f = data_.faces[face];
+    const Vec3& v0 = data_.vertices[f[0]];
+    Vec3 normal = normalize(cross(data_.vertices[f[1]] - v0, data_.vertices[f[2]] - v0));
+    for (auto t = chain_.rbegin(); t != chain_.rend(); ++t) normal = (*t)->normalToWorld(normal);
+    return {t, normal, material_};
+}
+
+}  // namespace raycast
