@@ -51,6 +51,10 @@ add_test(NAME accel.lbvh_mesh
 add_test(NAME accel.screen_bins
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accel/screen_same_bytes.sh $<TARGET_FILE:raycast>
           ${CMAKE_CURRENT_BINARY_DIR}/accel_screen)
+# Which structure --accel auto gives a mesh: the rule README states.
+add_test(NAME accel.default_rule
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accel/default_rule.sh $<TARGET_FILE:raycast>
+          ${CMAKE_CURRENT_BINARY_DIR}/accel_rule)
 
 # The progress bar: on a terminal for long renders only (tests/progress).
 add_test(NAME progress.terminal_only

@@ -50,10 +50,7 @@ public:
     void addMeshes() {
         std::unordered_map<const MeshData*, const MeshBvh*> trees;
         for (const MeshUse& use : meshes_) {
-            if (screen_) {
-                addBins(use);
-                continue;
-            }
+            if (screen_ && addBins(use)) continue;
             const auto [it, added] = trees.try_emplace(use.data, nullptr);
             if (added) it->second = buildTree(*use.data);
             if (it->second->triangleCount() == 0) continue;
@@ -72,15 +69,19 @@ private:
         int order;
     };
 
-    // The bins of a use of a geometry. Of its uses under no Transform only
-    // the first: a later one meets each ray at the same t on the same face,
-    // and loses each such tie by its file order, so it is never seen.
-    void addBins(const MeshUse& use) {
-        if (use.chain.empty() && !firstInWorld_.insert(use.data).second) return;
-        bvh_.screens_.push_back(
-            std::make_unique<ScreenBins>(*use.data, use.chain, use.material, use.order, *screen_, threads_));
+    // The bins of a use of a geometry, unless they would cost more than its
+    // tree (ScreenBins::worthIt: then false). Of its uses under no Transform
+    // only the first: a later one meets each ray at the same t on the same
+    // face, and loses each such tie by its file order, so it is never seen.
+    bool addBins(const MeshUse& use) {
+        if (use.chain.empty() && binnedInWorld_.contains(use.data)) return true;
+        auto bins = std::make_unique<ScreenBins>(*use.data, use.chain, use.material, use.order, *screen_, threads_);
+        if (!bins->worthIt()) return false;
+        if (use.chain.empty()) binnedInWorld_.insert(use.data);
+        bvh_.screens_.push_back(std::move(bins));
         bvh_.binned_.push_back({use.object, use.chain, use.order});
         bvh_.triangles_ += use.data->faces.size();
+        return true;
     }
 
     bool reachable(const Bounds3& box) const { return !sides_ || !chain_.empty() || sides_->mayHold(box); }
@@ -107,7 +108,7 @@ private:
     std::vector<MeshUse> meshes_;
     std::unordered_map<const MeshData*, bool> underTransform_;  // some use of the geometry is under a Transform
     const ScreenView* screen_;
-    std::unordered_set<const MeshData*> firstInWorld_;  // geometries binned under no Transform
+    std::unordered_set<const MeshData*> binnedInWorld_;  // geometries binned under no Transform
 };
 
 SceneBvh::SceneBvh(const Group& root, int threads, const RayFrustum* region, std::optional<BvhBuild> meshBuild,

@@ -160,16 +160,27 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
             for (int bx = (s.x0 - rect_.x0) / kBlockSize; bx <= (s.x1 - rect_.x0) / kBlockSize; ++bx)
                 each(std::size_t(by) * blocksX_ + bx, bx, by);
     };
-    // Per chunk: how many entries each block gets, and the faces of every block.
+    // Per chunk: how many entries each block gets, the faces of every
+    // block, and how many pixels the spans cover.
     std::vector<std::vector<std::uint32_t>> counts(chunks.chunks, std::vector<std::uint32_t>(blocks, 0));
     std::vector<std::vector<std::uint32_t>> everywhere(chunks.chunks);
+    std::vector<double> covered(chunks.chunks, 0);
     runOnThreads(chunks.chunks, [&](int c) {
         std::vector<std::uint32_t>& count = counts[c];
         forSpans(
             chunks.begin(c), chunks.end(c), setUp,
-            [&](std::size_t, const Span& s) { blocksOf(s, [&](std::size_t block, int, int) { ++count[block]; }); },
+            [&](std::size_t, const Span& s) {
+                if (s.empty()) return;
+                covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
+                blocksOf(s, [&](std::size_t block, int, int) { ++count[block]; });
+            },
             [&](std::size_t f) { everywhere[c].push_back(static_cast<std::uint32_t>(f)); });
     });
+    const double pixels = double(rect_.width()) * rect_.height();
+    double tests = 0;
+    for (int c = 0; c < chunks.chunks; ++c) tests += covered[c] + double(everywhere[c].size()) * pixels;
+    worthIt_ = tests <= kMostBinTestsPerPixel * pixels;
+    if (!worthIt_) return;
     // Block by block, chunk by chunk: where each chunk's entries of a block go.
     start_.assign(blocks + 1, 0);
     std::vector<std::vector<std::uint32_t>> at(chunks.chunks, std::vector<std::uint32_t>(blocks));

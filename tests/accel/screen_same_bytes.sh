@@ -17,7 +17,7 @@ source "$(dirname "$0")/../input/setup.sh"  # raycast, work, status, fail
 stability=$(cd "$(dirname "$0")/../stability/scenes" && pwd)
 
 python3 - "$work" <<'PY'
-import math, random, sys
+import random, sys
 work = sys.argv[1]
 rng = random.Random(7)
 vs, fs = [], []
@@ -45,16 +45,6 @@ for k in range(0, 600, 10):
 with open(f"{work}/soup.obj", "w") as f:
     f.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vs)
     f.writelines(f"f {a} {b} {c}\n" for a, b, c in fs)
-# A fine grid (shared edges and shared vertices everywhere), slightly bumped.
-n = 60
-with open(f"{work}/grid.obj", "w") as f:
-    for i in range(n + 1):
-        for j in range(n + 1):
-            f.write(f"v {i / n * 2 - 1!r} {0.02 * math.sin(i * 0.7) * math.cos(j * 0.5)!r} {j / n * 2 - 1!r}\n")
-    for i in range(n):
-        for j in range(n):
-            a, b = i * (n + 1) + j + 1, (i + 1) * (n + 1) + j + 1
-            f.write(f"f {a} {b} {a + 1}\nf {b} {b + 1} {a + 1}\n")
 lights = ("Lights { numLights 2 DirectionalLight { direction 0.2 -0.5 -1 color 0.8 0.8 0.8 }\n"
           "PointLight { position 2 3 4 color 0.6 0.6 0.5 } }\nBackground { color 0.1 0.1 0.2 }\n")
 materials = ("Materials { numMaterials 3 PhongMaterial { diffuseColor 0.7 0.6 0.5 specularColor 0.3 0.3 0.3 shininess 20 }\n"
@@ -74,7 +64,8 @@ scene("mixed", "PerspectiveCamera { center 0.4 1.2 3 direction -0.1 -0.4 -1 up 0
       "Plane { normal 0 1 0 offset -0.5 }\n"
       "Transform { Scale 0.5 0.5 0.5 Translate -1 0.5 0 TriangleMesh { obj_file soup.obj } } }\n")
 PY
-[ -s "$work/soup.obj" ] || { echo "FAIL: no generated meshes"; exit 1; }
+python3 "$(dirname "$0")/make_grid.py" "$work/grid.obj" 60
+[ -s "$work/soup.obj" ] && [ -s "$work/grid.obj" ] || { echo "FAIL: no generated meshes"; exit 1; }
 
 # same NAME SCENE ARGS...: the default and --accel none write the same image,
 # depth and normals.

@@ -68,6 +68,12 @@ struct BlockSearch {
     explicit BlockSearch(const BlockRays& blockRays);
 };
 
+// Bins cost a test for every pixel each face's span covers, where a tree
+// stops at the nearest hit: past this many tests a rendered pixel (a pile
+// of that many layers of faces, or faces far larger than their pixels'
+// share), a mesh gets its tree instead.
+constexpr double kMostBinTestsPerPixel = 64;
+
 class ScreenBins {
 public:
     // The faces of `data` with `material`, under the Transforms of `chain`
@@ -83,6 +89,9 @@ public:
     // The hit of a pixel whose best is `face` at t (MeshBvh::hitOf's
     // normal, carried to the world as SceneBvh carries it).
     Hit hitOf(Real t, std::uint32_t face) const;
+    // False when the faces' spans cover more than kMostBinTestsPerPixel
+    // pixels a rendered pixel: then nothing is binned.
+    bool worthIt() const { return worthIt_; }
     int fileOrder() const { return order_; }
     std::size_t entryCount() const { return entries_.size() + everywhere_.size(); }
 
@@ -142,6 +151,7 @@ private:
     std::vector<std::uint32_t> start_;  // block b's entries: [start_[b], start_[b + 1])
     LargeArray<Entry> entries_;
     std::vector<std::uint32_t> everywhere_;  // faces astride the camera plane: in every block, every pixel
+    bool worthIt_ = true;
 };
 
 }  // namespace raycast
