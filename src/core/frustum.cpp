@@ -73,7 +73,8 @@ CornerWindow<R> cornerWindow(const PinholeFrame& frame, const R (&corner)[3], co
                            widenUp<R>(aHi / select(aHi >= 0, cLo, cHi))};
     };
     const Interval<R> a = quotients(frame.h), b = quotients(frame.u);
-    return {a.lo, a.hi, b.lo, b.hi, (cLo > 0) & (a.lo <= a.hi) & (b.lo <= b.hi)};
+    using Flag = decltype(R{} < R{});
+    return {a.lo, a.hi, b.lo, b.hi, Flag((cLo > 0) & (a.lo <= a.hi) & (b.lo <= b.hi))};
 }
 
 // The window around those of `corners` corners (a convex solid in front of
@@ -92,7 +93,7 @@ CornerWindow<R> windowOfCorners(const PinholeFrame& frame, int corners, const Co
         window = {select(one.left < window.left, one.left, window.left),
                   select(window.right < one.right, one.right, window.right),
                   select(one.bottom < window.bottom, one.bottom, window.bottom),
-                  select(window.top < one.top, one.top, window.top), window.valid & one.valid};
+                  select(window.top < one.top, one.top, window.top), decltype(one.valid)(window.valid & one.valid)};
     }
     return window;
 }

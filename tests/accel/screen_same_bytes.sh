@@ -68,17 +68,23 @@ python3 "$(dirname "$0")/make_grid.py" "$work/grid.obj" 60
 [ -s "$work/soup.obj" ] && [ -s "$work/grid.obj" ] || { echo "FAIL: no generated meshes"; exit 1; }
 
 # same NAME SCENE ARGS...: the default and --accel none write the same image,
-# depth and normals.
+# depth and normals (or, where a scene is beyond the build's range, as with
+# a float build's 1e100, fail alike).
 same() {
     local name=$1 scene=$2
     shift 2
-    local dir
+    local dir code=()
     dir=$(dirname "$scene")
     for accel in auto none; do
         (cd "$dir" && "$raycast" --quiet --accel "$accel" --threads 2 "$@" --depth "$work/$name.$accel.depth.bmp" \
-            --normals "$work/$name.$accel.normals.bmp" "$scene" "$work/$name.$accel.bmp") ||
-            { fail "$name: --accel $accel run"; return; }
+            --normals "$work/$name.$accel.normals.bmp" "$scene" "$work/$name.$accel.bmp" 2> "$work/$name.$accel.err")
+        code+=($?)
     done
+    if ((code[0] != 0 || code[1] != 0)); then
+        ((code[0] == code[1])) && cmp -s "$work/$name.auto.err" "$work/$name.none.err" ||
+            fail "$name: exit ${code[0]} for the default, ${code[1]} for --accel none"
+        return
+    fi
     for part in "" .depth .normals; do
         cmp -s "$work/$name.auto$part.bmp" "$work/$name.none$part.bmp" ||
             fail "$name: the default's${part:- image} differs from --accel none's"

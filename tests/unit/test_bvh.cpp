@@ -1606,4 +1606,162 @@ TEST(bvh_extreme_scales_and_distances) {
     CHECK(tally.hits > 0);
 }
 
+// PinholeFrame::windowsOf, a register of triangles at once, gives each lane
+// the bits windowOf gives its triangle alone, and every point of a triangle
+// (its corners, points inside and on its edges, in long double) projects
+// into its window: triangles from 1e-6 to 1e6 in size, up to 1e6 from the
+// origin, ahead, aside and astride the plane through the apex.
+TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
+    using Long = long double;
+    Rng rng(0x5eed000b);
+    long windows = 0, none = 0, outside = 0, differ = 0;
+    for (int n = 0; n < scaled(1000); ++n) {
+        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
+        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
+        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
+        const PinholeFrame frame =
+            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        VertexLanes lanes[3];
+        Vec3 corners[kRealLanes][3];
+        for (int j = 0; j < kRealLanes; ++j) {
+            const Real ahead = scale * uniform(rng, -0.5, 4), across = scale * uniform(rng, -3, 3);
+            const Vec3 centre = eye + frame.w * ahead + frame.h * across + frame.u * (scale * uniform(rng, -3, 3));
+            const Real size = scale * (pick(rng, 3) == 0 ? Real(1e-6) : Real(0.5));
+            for (int k = 0; k < 3; ++k) {
+                corners[j][k] = centre + uniformVec(rng, -1, 1) * size;
+                for (int a = 0; a < 3; ++a) lanes[k].axis[a][j] = corners[j][k][a];
+            }
+        }
+        const TriangleWindows together = frame.windowsOf(lanes[0], lanes[1], lanes[2]);
+        for (int j = 0; j < kRealLanes; ++j) {
+            const Vec3* c = corners[j];
+            const std::optional<ImageWindow> alone = frame.windowOf(c[0], c[1], c[2]);
+            const bool held = (together.held >> j) & 1u;
+            if (held != alone.has_value() ||
+                (held && !(sameBits(alone->left, together.left[j]) && sameBits(alone->right, together.right[j]) &&
+                           sameBits(alone->bottom, together.bottom[j]) && sameBits(alone->top, together.top[j])))) {
+                if (differ++ < kPrintLimit) check::fail(__FILE__, __LINE__, "a lane's window differs from its triangle's alone");
+            }
+            windows += held, none += !held;
+            if (!alone) continue;
+            for (int k = 0; k < 32; ++k) {
+                // Barycentric mixes: corners, edges (one weight 0) and insides.
+                Long u = k < 3 ? (k == 0) : uniform(rng, 0, 1), v = k < 3 ? (k == 1) : uniform(rng, 0, 1);
+                if (k >= 3 && k % 3 == 0) v = 1 - u;
+                if (u + v > 1) u = 1 - u, v = 1 - v;
+                const Long w = 1 - u - v, p[3] = {u * c[0].x + v * c[1].x + w * c[2].x, u * c[0].y + v * c[1].y + w * c[2].y,
+                                                  u * c[0].z + v * c[1].z + w * c[2].z};
+                const Long d[3] = {p[0] - frame.apex.x, p[1] - frame.apex.y, p[2] - frame.apex.z};
+                const auto along = [&](const Vec3& e) { return Long(e.x) * d[0] + Long(e.y) * d[1] + Long(e.z) * d[2]; };
+                const Long a = along(frame.h) / along(frame.w), b = along(frame.u) / along(frame.w);
+                if ((a < alone->left || a > alone->right || b < alone->bottom || b > alone->top) && outside++ < kPrintLimit)
+                    check::fail(__FILE__, __LINE__, "a point of a triangle projects outside its window");
+            }
+        }
+    }
+    std::printf("      triangle windows: %ld, none: %ld, points outside: %ld, lanes differing: %ld\n", windows, none,
+                outside, differ);
+    CHECK_EQ(outside, 0);
+    CHECK_EQ(differ, 0);
+    CHECK(windows > scaled(1000) * kRealLanes / 3 && none > scaled(1000) * kRealLanes / 20);
+}
+
+namespace {
+
+// Every block of `camera`'s image through the screen bins of `objects`
+// (SceneBvh::intersectBlock, `reach` 0: the pixels' own points, else jittered
+// within it), each pixel's ray against the objects by brute force too.
+void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally) {
+    const Group group(std::move(objects));
+    const PixelRect rect{0, 0, camera.width(), camera.height()};
+    const ScreenView view{&camera, rect, reach};
+    const SceneBvh bvh(group, 2, nullptr, std::nullopt, camera.frame(), &view);
+    CHECK(bvh.answersBlocks());
+    const auto rays = std::make_unique<BlockRays>();
+    const auto hits = std::make_unique<BlockHits>();
+    for (int y0 = 0; y0 < rect.y1; y0 += kBlockSize)
+        for (int x0 = 0; x0 < rect.x1; x0 += kBlockSize) {
+            rays->rect = {x0, y0, std::min(x0 + kBlockSize, rect.x1), std::min(y0 + kBlockSize, rect.y1)};
+            for (int py = 0; py < kBlockPacketsY; ++py)
+                for (int q = 0; q < kBlockPacketsX / 2; ++q) {
+                    Real xs[2][kPacketSize], ys[2][kPacketSize];
+                    Real lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+                    for (int p = 0; p < 2; ++p) {
+                        for (int k = 0; k < kPacketSize; ++k) {
+                            xs[p][k] = x0 + (2 * q + p) * kPacketWidth + k % kPacketWidth + uniform(rng, -reach, reach);
+                            ys[p][k] = y0 + py * kPacketHeight + k / kPacketWidth + uniform(rng, -reach, reach);
+                            lo[0] = std::min(lo[0], xs[p][k]), hi[0] = std::max(hi[0], xs[p][k]);
+                            lo[1] = std::min(lo[1], ys[p][k]), hi[1] = std::max(hi[1], ys[p][k]);
+                        }
+                        camera.generatePacket(xs[p], ys[p], rays->packets[py][2 * q + p]);
+                    }
+                    rays->regions[py][q] = camera.frustum(lo[0], lo[1], hi[0], hi[1]);
+                }
+            bvh.intersectBlock(*rays, *hits);
+            for (int py = 0; py < kBlockPacketsY; ++py)
+                for (int px = 0; px < kBlockPacketsX; ++px)
+                    for (LaneMask rest = rays->lanesOf(px, py); rest != 0; rest &= rest - 1) {
+                        const int k = std::countr_zero(rest);
+                        const Ray& ray = rays->packets[py][px].rays[k];
+                        Hit alone;
+                        const bool expected = group.intersect(ray, alone);
+                        const Hit& found = (*hits)[py][px][k];
+                        ++tally.rays;
+                        tally.hits += expected;
+                        if (expected != found.found() || (expected && !sameHit(alone, found)))
+                            reportMismatch(tally, "a block's pixel differs from brute force: ray " + str(ray.origin) +
+                                                      " " + str(ray.direction) + ": " + str(alone) + " against " +
+                                                      str(found));
+                    }
+        }
+}
+
+}  // namespace
+
+// Screen bins against brute force, pixel by pixel: soups from 1e-6 to 1e6 and
+// up to 1e6 from the origin, with vertices placed on pixels' rays (each a
+// fan of faces: rays through shared vertices and edges), seen from outside
+// and from a camera among the faces (some astride or behind its plane);
+// directly, twice (the second never seen), under a rotation, beside a
+// sphere and a plane; at the pixels' points and jittered half a pixel.
+TEST(screen_bins_match_brute_force_pixel_by_pixel) {
+    Rng rng(0x5eed000c);
+    Tally tally("screen bins");
+    for (const Real scale : {Real(1e-6), Real(1), Real(1e6)})
+        for (const Real offset : {Real(0), Real(1e3), Real(1e6)})
+            for (const bool inside : {false, true}) {
+                const Vec3 o{offset, offset, offset};
+                const Vec3 eye = inside ? o : o + Vec3{Real(0.2), Real(0.1), Real(2.5)} * scale;
+                const PerspectiveCamera camera(eye, inside ? Vec3{0.1, 0.05, -1} : o - eye, {0, 1, 0},
+                                               degreesToRadians(inside ? 100 : 40), 40 + pick(rng, 60),
+                                               30 + pick(rng, 60));
+                MeshData m = soup(rng, scaled(300), scale, offset);
+                // Fans around points on pixels' rays.
+                for (int n = 0; n < scaled(40); ++n) {
+                    const Ray ray = camera.generateRay(pick(rng, camera.width()), pick(rng, camera.height()));
+                    const Vec3 centre = ray.at(scale * uniform(rng, 0.5, 2.5));
+                    const int first = static_cast<int>(m.vertices.size());
+                    m.vertices.push_back(centre);
+                    for (int k = 0; k < 5; ++k) m.vertices.push_back(centre + uniformVec(rng, -1, 1) * (scale * 0.05));
+                    for (int k = 0; k < 5; ++k) m.faces.push_back({first, first + 1 + k, first + 1 + (k + 1) % 5});
+                }
+                const Mat4 turn = Mat4::translation(o) * Mat4::rotation(randomUnit(rng), uniform(rng, 0.2, 3)) *
+                                  Mat4::translation(o * Real(-1));
+                for (const Real reach : {Real(0), Real(0.5)}) {
+                    Objects objects;
+                    objects.push_back(mesh(m, 0));
+                    compareBlocks(std::move(objects), camera, reach, rng, tally);
+                    Objects more;
+                    more.push_back(std::make_unique<Sphere>(o, scale * Real(0.3), 2));
+                    more.push_back(mesh(m, 1));
+                    more.push_back(mesh(m, 2));
+                    more.push_back(placed(turn, mesh(m, 3)));
+                    more.push_back(std::make_unique<Plane>(Vec3{0, 1, 0}, offset - scale, 4));
+                    compareBlocks(std::move(more), camera, reach, rng, tally);
+                }
+            }
+    CHECK_EQ(tally.mismatches, 0);
+    CHECK(tally.hits > tally.rays / 5);
+}
+
 CHECK_MAIN()
