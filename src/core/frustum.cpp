@@ -20,16 +20,35 @@ struct Interval {
 };
 
 // Written once for one corner (R = Real) and for corners side by side (R =
-// RealLanes): the same operations, so the same bits lane by lane.
-template <typename R>
-R coordinateBound(const Vec3& v, const R (&corner)[3], const R (&spread)[3], const Vec3& apex) {
-    R spreadSum{}, magnitude{};
-    for (int i = 0; i < 3; ++i) {
-        spreadSum += std::abs(v[i]) * spread[i];
-        magnitude += std::abs(v[i]) * (magnitudeOf(corner[i]) + std::abs(apex[i]) + Real(2) * spread[i]);
+// RealLanes): the same operations, so the same bits lane by lane. What the
+// bounds of one corner share: its offset from the apex and, per axis, its
+// magnitude terms |corner_i| + |apex_i| + 2 spread_i; without a spread
+// (`Spread` false: a triangle's corners) its terms are left out, which
+// changes no bit (a sum of zeros added to a positive bound).
+template <typename R, bool Spread>
+struct CornerTerms {
+    R d[3], reach[3], spread[3];
+
+    CornerTerms(const Vec3& apex, const R (&corner)[3], const R (&spreadOf)[3]) {
+        for (int i = 0; i < 3; ++i) {
+            d[i] = corner[i] - apex[i];
+            spread[i] = spreadOf[i];
+            reach[i] = Spread ? magnitudeOf(corner[i]) + std::abs(apex[i]) + Real(2) * spread[i]
+                              : magnitudeOf(corner[i]) + std::abs(apex[i]);
+        }
     }
-    return spreadSum + gamma(8) * magnitude + std::numeric_limits<Real>::min();
-}
+    // The bound on the rounding of v.(p - apex), with its own rounding.
+    R bound(const Vec3& v) const {
+        R spreadSum{}, magnitude{};
+        for (int i = 0; i < 3; ++i) {
+            if constexpr (Spread) spreadSum += std::abs(v[i]) * spread[i];
+            magnitude += std::abs(v[i]) * reach[i];
+        }
+        if constexpr (Spread) return spreadSum + gamma(8) * magnitude + std::numeric_limits<Real>::min();
+        return gamma(8) * magnitude + std::numeric_limits<Real>::min();
+    }
+    R along(const Vec3& v) const { return v.x * d[0] + v.y * d[1] + v.z * d[2]; }
+};
 
 template <typename R>
 R widenDown(R x) {
@@ -40,16 +59,10 @@ R widenUp(R x) {
     return x + gamma(4) * magnitudeOf(x) + std::numeric_limits<Real>::min();
 }
 
-template <typename R>
-R dotFrom(const Vec3& v, const R (&d)[3]) {
-    return v.x * d[0] + v.y * d[1] + v.z * d[2];
-}
-
-// The interval of c = w.(p - apex) over the points within `spread` of `corner`.
-template <typename R>
-Interval<R> depthInterval(const PinholeFrame& frame, const R (&corner)[3], const R (&spread)[3]) {
-    const R d[3] = {corner[0] - frame.apex.x, corner[1] - frame.apex.y, corner[2] - frame.apex.z};
-    const R c = dotFrom(frame.w, d), cBound = coordinateBound(frame.w, corner, spread, frame.apex);
+// The interval of c = w.(p - apex) over the points within the spread of a corner.
+template <typename R, bool Spread>
+Interval<R> depthInterval(const PinholeFrame& frame, const CornerTerms<R, Spread>& corner) {
+    const R c = corner.along(frame.w), cBound = corner.bound(frame.w);
     return {c - cBound, c + cBound};
 }
 
@@ -60,14 +73,13 @@ struct CornerWindow {
     decltype(R{} < R{}) valid;
 };
 
-// The window of the points within `spread` of `corner`, valid only where
+// The window of the points within the spread of a corner, valid only where
 // the whole of it lies in front (NaN, from infinite coordinates, fails that).
-template <typename R>
-CornerWindow<R> cornerWindow(const PinholeFrame& frame, const R (&corner)[3], const R (&spread)[3]) {
-    const R d[3] = {corner[0] - frame.apex.x, corner[1] - frame.apex.y, corner[2] - frame.apex.z};
-    const auto [cLo, cHi] = depthInterval(frame, corner, spread);
+template <typename R, bool Spread>
+CornerWindow<R> cornerWindow(const PinholeFrame& frame, const CornerTerms<R, Spread>& corner) {
+    const auto [cLo, cHi] = depthInterval(frame, corner);
     const auto quotients = [&](const Vec3& v) {
-        const R a = dotFrom(v, d), bound = coordinateBound(v, corner, spread, frame.apex);
+        const R a = corner.along(v), bound = corner.bound(v);
         const R aLo = a - bound, aHi = a + bound;
         return Interval<R>{widenDown<R>(aLo / select(aLo >= 0, cHi, cLo)),
                            widenUp<R>(aHi / select(aHi >= 0, cLo, cHi))};
@@ -79,13 +91,13 @@ CornerWindow<R> cornerWindow(const PinholeFrame& frame, const R (&corner)[3], co
 
 // The window around those of `corners` corners (a convex solid in front of
 // the apex has its window at its corners: a/c is monotone along any segment).
-template <typename R, typename CornerAt>
+template <typename R, bool Spread, typename CornerAt>
 CornerWindow<R> windowOfCorners(const PinholeFrame& frame, int corners, const CornerAt& cornerAt) {
     CornerWindow<R> window{};
     for (int k = 0; k < corners; ++k) {
         R corner[3], spread[3];
         cornerAt(k, corner, spread);
-        const CornerWindow<R> one = cornerWindow(frame, corner, spread);
+        const CornerWindow<R> one = cornerWindow(frame, CornerTerms<R, Spread>(frame.apex, corner, spread));
         if (k == 0) {
             window = one;
             continue;
@@ -107,13 +119,13 @@ std::optional<ImageWindow> held(const CornerWindow<Real>& w) {
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const Bounds3& box) const {
     if (box.empty()) return std::nullopt;
-    return held(windowOfCorners<Real>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+    return held(windowOfCorners<Real, false>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
         for (int a = 0; a < 3; ++a) corner[a] = (k >> a) & 1 ? box.hi[a] : box.lo[a], spread[a] = 0;
     }));
 }
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const CarriedBox& box) const {
-    return held(windowOfCorners<Real>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+    return held(windowOfCorners<Real, true>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
         corner[0] = box.x[k], corner[1] = box.y[k], corner[2] = box.z[k];
         spread[0] = box.sx[k], spread[1] = box.sy[k], spread[2] = box.sz[k];
     }));
@@ -121,7 +133,7 @@ std::optional<ImageWindow> PinholeFrame::windowOf(const CarriedBox& box) const {
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const Vec3& a, const Vec3& b, const Vec3& c) const {
     const Vec3* corners[3] = {&a, &b, &c};
-    return held(windowOfCorners<Real>(*this, 3, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+    return held(windowOfCorners<Real, false>(*this, 3, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
         for (int i = 0; i < 3; ++i) corner[i] = (*corners[k])[i], spread[i] = 0;
     }));
 }
@@ -129,7 +141,7 @@ std::optional<ImageWindow> PinholeFrame::windowOf(const Vec3& a, const Vec3& b, 
 TriangleWindows PinholeFrame::windowsOf(const VertexLanes& a, const VertexLanes& b, const VertexLanes& c) const {
     const VertexLanes* corners[3] = {&a, &b, &c};
     const CornerWindow<RealLanes> w =
-        windowOfCorners<RealLanes>(*this, 3, [&](int k, RealLanes (&corner)[3], RealLanes (&spread)[3]) {
+        windowOfCorners<RealLanes, false>(*this, 3, [&](int k, RealLanes (&corner)[3], RealLanes (&spread)[3]) {
             for (int i = 0; i < 3; ++i) corner[i] = (*corners[k])[i], spread[i] = RealLanes{};
         });
     return {w.left, w.right, w.bottom, w.top, laneBitsOf(w.valid)};
@@ -138,7 +150,7 @@ TriangleWindows PinholeFrame::windowsOf(const VertexLanes& a, const VertexLanes&
 bool PinholeFrame::behind(const Vec3& a, const Vec3& b, const Vec3& c) const {
     for (const Vec3* corner : {&a, &b, &c}) {
         const Real at[3] = {corner->x, corner->y, corner->z}, none[3] = {};
-        if (!(depthInterval(*this, at, none).hi < 0)) return false;
+        if (!(depthInterval(*this, CornerTerms<Real, false>(apex, at, none)).hi < 0)) return false;
     }
     return true;
 }
