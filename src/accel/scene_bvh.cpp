@@ -259,6 +259,13 @@ const ScreenBins& SceneBvh::binsOf(int fileOrder) const {
                               [](const auto& bins, int order) { return bins->fileOrder() < order; });
 }
 
+bool SceneBvh::mayHit(const PixelRect& rect) const {
+    if (!instances_.empty() || !planes_.empty()) return true;
+    for (const auto& bins : screens_)
+        if (bins->lists(rect)) return true;
+    return false;
+}
+
 void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
     // Blocks that no bin lists a face for (most of a frame around a small
     // mesh) need no search.

@@ -67,6 +67,7 @@ ScreenBins::FocalTable::FocalTable(const ScreenView& view) : rect(view.rect) {
     const Real r = view.reach;
     for (int i = rect.x0; i < rect.x1; ++i) below.x.push_back(camera.focalX(i - r)), above.x.push_back(camera.focalX(i + r));
     for (int j = rect.y0; j < rect.y1; ++j) below.y.push_back(camera.focalY(j - r)), above.y.push_back(camera.focalY(j + r));
+    reach = r;
     focal = camera.focal();
     halfWidth = Real(camera.width()) / 2;
     halfHeight = Real(camera.height()) / 2;
@@ -81,9 +82,10 @@ ScreenBins::Span ScreenBins::spanOf(const ImageWindow& window, const FocalTable&
     const auto range = [&](const std::vector<Real>& above, const std::vector<Real>& below, int from, Real lo, Real hi,
                            bool vertical) {
         const int last = static_cast<int>(above.size()) - 1;
-        const int first = firstHolding(0, last, std::floor(focal.toPixel(lo - pad, vertical)) - from,
+        // The guesses invert focalX: i + reach >= toPixel(lo - pad), i - reach > toPixel(hi + pad).
+        const int first = firstHolding(0, last, std::ceil(focal.toPixel(lo - pad, vertical) - focal.reach) - from,
                                        [&](int i) { return above[i] + pad >= lo; });
-        const int end = firstHolding(0, last, std::floor(focal.toPixel(hi + pad, vertical)) + 1 - from,
+        const int end = firstHolding(0, last, std::floor(focal.toPixel(hi + pad, vertical) + focal.reach) + 1 - from,
                                      [&](int i) { return !(below[i] - pad <= hi); });
         return std::pair{from + first, from + end - 1};
     };

@@ -159,12 +159,19 @@ private:
     // and averaged pair by pair as tracePackets does.
     void traceWhole(const PixelRect& b) const {
         const PixelRect& rect = grid_.rect();
+        const PixelRect camera{rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
+        if (!blocks_->mayHit(camera)) {
+            // Every sample is the background, and so is their mean (runningMean).
+            for (int y = b.y0; y < b.y1; ++y)
+                for (int x = b.x0; x < b.x1; ++x) store_(x, y, shader_.background(), Hit{}, sampler_.count());
+            return;
+        }
         // (On the heap: some 150 KB.)
         const auto rays = std::make_unique_for_overwrite<BlockRays>();
         const auto first = std::make_unique_for_overwrite<BlockHits>();
         const auto later = std::make_unique_for_overwrite<BlockHits>();
         const auto mean = std::make_unique_for_overwrite<Vec3[][kBlockPacketsX][kPacketSize]>(kBlockPacketsY);
-        rays->rect = {rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
+        rays->rect = camera;
         const int samples = sampler_.count();
         for (int s = 0; s < samples; ++s) {
             for (int py = 0; py < kBlockPacketsY; ++py)

@@ -104,6 +104,8 @@ public:
 
     // The course's Phong sum over all lights at a found hit (no shadows).
     Vec3 shade(const Ray& ray, const Hit& hit) const;
+    // A miss's colour.
+    const Vec3& background() const { return scene_.background; }
 
 private:
     // The colours of a packet's lanes of `lanes`: shade()'s, a register of

@@ -11,7 +11,7 @@
 #   mesh twice in the world and once under a rotation, beside a sphere and a
 #   plane;
 # - with --spp 4 (a grid of samples), --spp 3 (jitter: samples up to half a
-#   pixel off), a --crop, and a --tile band's rows.
+#   pixel off), a --crop (with --depth, and alone), and a --tile band's rows.
 # Usage: screen_same_bytes.sh RAYCAST WORKDIR
 source "$(dirname "$0")/../input/setup.sh"  # raycast, work, status, fail
 stability=$(cd "$(dirname "$0")/../stability/scenes" && pwd)
@@ -104,6 +104,14 @@ for scene in "$work"/soup.txt "$work"/mixed.txt "$stability"/translate_xform_1e7
     same "$name.spp3" "$scene" --spp 3 --seed 5
     same "$name.crop" "$scene" --crop 7 5 41 39
 done
+# A crop alone: the bins cover just its rectangle (with --depth above, whose
+# range comes from the whole frame, they cover the frame).
+for accel in auto none; do
+    "$raycast" --quiet --accel "$accel" --crop 9 3 60 50 "$work/soup.txt" "$work/soup.crop_only.$accel.bmp" ||
+        fail "soup: --crop with --accel $accel"
+done
+cmp -s "$work/soup.crop_only.auto.bmp" "$work/soup.crop_only.none.bmp" ||
+    fail "soup: the default's crop differs from --accel none's"
 # A band of rows, as a --tile renders it (its region culls the trees, its rows the bins).
 for accel in auto none; do
     "$raycast" --quiet --accel "$accel" --tile 2/3 "$work/soup.txt" "$work/soup.$accel.tile" ||

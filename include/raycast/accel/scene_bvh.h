@@ -56,6 +56,8 @@ public:
     bool answersBlocks() const { return !screens_.empty(); }
     // For the rays of the ScreenView's render only.
     void intersectBlock(const BlockRays& rays, BlockHits& hits) const override;
+    // False where no bin lists a face and nothing else is in the scene.
+    bool mayHit(const PixelRect& rect) const override;
     // The top tree and the planes are tested by the region, a lone object
     // too: by its window that costs four comparisons a pair, where a mesh's
     // walk would first test its root's boxes against every ray.

@@ -115,7 +115,7 @@ private:
         struct Axes {
             std::vector<Real> x, y;
         } below, above;  // of i - reach, of i + reach
-        Real focal, halfWidth, halfHeight;
+        Real reach, focal, halfWidth, halfHeight;
         // Roughly the inverse of focalX (vertical false) or focalY: a first guess.
         Real toPixel(Real a, bool vertical) const { return a * focal + (vertical ? halfHeight : halfWidth); }
     };

@@ -53,6 +53,9 @@ public:
     // miss): exactly what the same scene's intersectPacket gives each of
     // them from a cleared hit.
     virtual void intersectBlock(const BlockRays& rays, BlockHits& hits) const = 0;
+    // False only when no ray through the camera pixels of `rect` can hit
+    // anything: then none need be made.
+    virtual bool mayHit(const PixelRect& rect) const = 0;
 };
 
 }  // namespace raycast
