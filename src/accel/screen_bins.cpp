@@ -181,7 +181,7 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     const double pixels = double(rect_.width()) * rect_.height();
     double tests = 0;
     for (int c = 0; c < chunks.chunks; ++c) tests += covered[c] + double(everywhere[c].size()) * pixels;
-    worthIt_ = tests <= kMostBinTestsPerPixel * pixels;
+    worthIt_ = tests <= view.mostTestsPerPixel * pixels;
     if (!worthIt_) return;
     // Block by block, chunk by chunk: where each chunk's entries of a block go.
     start_.assign(blocks + 1, 0);

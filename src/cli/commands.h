@@ -50,13 +50,14 @@ int runExplain(const Args& args);
 // Option values shared by the render and explain.
 std::uint64_t parseSeed(std::string_view value);
 std::pair<int, int> parseSize(const Args& values);  // --size W H
-// --accel auto|bvh|lbvh|none: whether to build trees, how the mesh trees
-// are built (none: each by SceneBvh's rule, meshBuildFor), and whether a
-// render may bin meshes by the screen instead (auto only).
+// --accel auto|bvh|lbvh|screen|none: whether to build trees, how the mesh
+// trees are built (none: each by SceneBvh's rule, meshBuildFor), and when a
+// uniform render bins meshes by the screen instead (screen_bins.h).
 struct Accel {
+    enum class Bins { kNever, kWhereCheaper, kAlways };
     bool trees = true;
     std::optional<BvhBuild> meshBuild;
-    bool screen = true;
+    Bins bins = Bins::kWhereCheaper;
 };
 Accel parseAccel(std::string_view value);
 

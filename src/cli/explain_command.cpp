@@ -40,7 +40,7 @@ Command makeExplainCommand(ExplainArgs& e) {
                  e.width = w;
                  e.height = h;
              }},
-            {"--accel", "auto|bvh|lbvh|none", 1, {}, "the render's --accel (the same bytes every way)",
+            {"--accel", "auto|bvh|lbvh|screen|none", 1, {}, "the render's --accel (the same bytes every way; one ray\nneeds no bins: screen traces by trees)",
              [&e](const Args& v) { e.accel = parseAccel(v[0]); }},
             {"--json", "", 0, {}, "one JSON object instead of text (keys: README)",
              [&e](const Args&) { e.json = true; }},

@@ -82,7 +82,7 @@ Command makeRenderCommand(RenderRequest& r) {
         {
             {"--threads", "N", 1, {}, "render on N threads (default: all hardware threads); the image\nis the same for every N",
              [&r](const Args& v) { r.threads = intValue("--threads", v[0], 1, 1024, "a count 1..1024"); }},
-            {"--accel", "auto|bvh|lbvh|none", 1, {}, "auto (default): bounding volume hierarchies, a mesh's by a Morton\nsort from 500,000 triangles on, else by the SAH; bvh: all by the SAH\n(slower to build, faster to walk); lbvh: every mesh's by the Morton\nsort; none: test every primitive (the reference path); the same\nimage every way",
+            {"--accel", "auto|bvh|lbvh|screen|none", 1, {}, "auto (default): a mesh of a render without --adaptive is binned by\nthe screen (each face listed in the blocks of pixels it may cover)\nunless that costs over 64 tests a pixel, else it gets a BVH, by a\nMorton sort from 500,000 triangles on, else by the SAH; bvh: BVHs\nonly, all by the SAH; lbvh: BVHs only, meshes' by the Morton sort;\nscreen: every mesh binned (not with --adaptive); none: test every\nprimitive (the reference path); the same image every way",
              [&r](const Args& v) { r.accel = parseAccel(v[0]); }},
             {"--spp", "N", 1, {}, "N samples per pixel, averaged (default 1: the course's one ray\nthrough the integer pixel position); a sqrt(N) x sqrt(N) grid\nwhen N is square, else stratified jitter",
              [&r](const Args& v) {
@@ -140,6 +140,9 @@ RenderRequest parseRequest(const Args& args) {
     if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
+    if (r.accel.bins == Accel::Bins::kAlways && r.adaptive)
+        throw UsageFailure{"--accel screen bins a uniform render's samples, and --adaptive places its own as it goes: "
+                           "use --accel auto, bvh or lbvh with it"};
     r.scenePath = std::string(files[0]);
     r.outPath = std::string(files[1]);
     return r;
@@ -197,13 +200,16 @@ std::optional<RayFrustum> tileRegion(const Scene& scene, const RenderRequest& r)
     return camera.frustum(-kWiden, rows.begin - kWiden, camera.width() - 1 + kWiden, rows.end - 1 + kWiden);
 }
 
-// Screen bins serve the uniform renders of --accel auto (a render with
-// --adaptive places its samples as it goes); with --crop and a --depth
-// whose range is taken from the whole frame, they cover the whole frame.
+// Screen bins serve the uniform renders of --accel auto where cheaper than
+// a tree, and of --accel screen (a render with --adaptive places its samples
+// as it goes); with --crop and a --depth whose range is taken from the whole
+// frame, they cover the whole frame.
 std::optional<ScreenView> screenViewOf(const RenderRequest& r, const Scene& scene, RenderOptions options) {
-    if (!r.accel.screen || r.adaptive) return std::nullopt;
+    if (r.accel.bins == Accel::Bins::kNever || r.adaptive) return std::nullopt;
     if (r.crop && !r.depthPath.empty() && !r.depthRange) options.crop.reset();
-    return ScreenView{&scene.camera, renderedRect(scene, options), r.samplesPerPixel > 1 ? Real(0.5) : Real(0)};
+    const double most = r.accel.bins == Accel::Bins::kAlways ? std::numeric_limits<double>::infinity()
+                                                             : kMostBinTestsPerPixel;
+    return ScreenView{&scene.camera, renderedRect(scene, options), r.samplesPerPixel > 1 ? Real(0.5) : Real(0), most};
 }
 
 // The files are read a second time for this, a piece at a time, and only for
@@ -330,11 +336,13 @@ std::pair<int, int> parseSize(const Args& v) {
 }
 
 Accel parseAccel(std::string_view v) {
+    using Bins = Accel::Bins;
     if (v == "auto") return {};
-    if (v == "bvh") return {true, BvhBuild::kSah, false};
-    if (v == "lbvh") return {true, BvhBuild::kMorton, false};
-    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh or none, not '" + std::string(v) + "'"};
-    return {false, std::nullopt, false};
+    if (v == "bvh") return {true, BvhBuild::kSah, Bins::kNever};
+    if (v == "lbvh") return {true, BvhBuild::kMorton, Bins::kNever};
+    if (v == "screen") return {true, std::nullopt, Bins::kAlways};
+    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh, screen or none, not '" + std::string(v) + "'"};
+    return {false, std::nullopt, Bins::kNever};
 }
 
 const Command& renderCommand() {

@@ -2,8 +2,9 @@
 # The rule by which --accel auto picks what serves a mesh (README, --accel):
 # screen bins for a uniform render, unless the faces' spans would cost more
 # than kMostBinTestsPerPixel tests a pixel (a pile of layers); a tree with
-# --adaptive, with --accel bvh or lbvh, and for such a pile. Read from
-# --stats (bin_entries, bvh_nodes); the images are --accel none's.
+# --adaptive, with --accel bvh or lbvh, and for such a pile. --accel screen
+# bins every mesh, the pile too, and refuses --adaptive. Read from --stats
+# (bin_entries, bvh_nodes); the images are --accel none's.
 # Usage: default_rule.sh RAYCAST WORKDIR
 source "$(dirname "$0")/../input/setup.sh"  # raycast, work, status, fail
 
@@ -50,4 +51,12 @@ expect grid_adaptive no yes "$work/grid.txt" --adaptive
 expect grid_bvh no yes "$work/grid.txt" --accel bvh
 expect grid_lbvh no yes "$work/grid.txt" --accel lbvh
 expect pile_default no yes "$work/pile.txt"
+expect pile_screen yes no "$work/pile.txt" --accel screen
+expect grid_screen_spp3 yes no "$work/grid.txt" --accel screen --spp 3
+# --accel screen bins a uniform render's samples: not --adaptive's.
+"$raycast" --quiet --accel screen --adaptive "$work/grid.txt" "$work/refused.bmp" 2> "$work/refused.err"
+code=$?
+((code == 2)) || fail "--accel screen --adaptive: exit $code, not 2 (a usage error)"
+grep -q -- "--adaptive" "$work/refused.err" || fail "--accel screen --adaptive: the message names no --adaptive"
+[ -e "$work/refused.bmp" ] && fail "--accel screen --adaptive wrote an image"
 exit $status

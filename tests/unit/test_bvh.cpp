@@ -1674,7 +1674,7 @@ namespace {
 void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally) {
     const Group group(std::move(objects));
     const PixelRect rect{0, 0, camera.width(), camera.height()};
-    const ScreenView view{&camera, rect, reach};
+    const ScreenView view{&camera, rect, reach, kMostBinTestsPerPixel};
     const SceneBvh bvh(group, 2, nullptr, std::nullopt, camera.frame(), &view);
     CHECK(bvh.answersBlocks());
     const auto rays = std::make_unique<BlockRays>();

@@ -25,6 +25,12 @@
 
 namespace raycast {
 
+// Bins cost a test for every pixel each face's span covers, where a tree
+// stops at the nearest hit: past this many tests a rendered pixel (a pile
+// of that many layers of faces, or faces far larger than their pixels'
+// share), --accel auto gives a mesh its tree instead.
+constexpr double kMostBinTestsPerPixel = 64;
+
 // The camera rays a render casts: through the points of its pixels' samples.
 struct ScreenView {
     const PerspectiveCamera* camera;
@@ -32,6 +38,9 @@ struct ScreenView {
     // How far a sample's point may lie from its pixel (i, j) along each
     // axis: 0 for the course's ray through (i, j), 1/2 for --spp's.
     Real reach;
+    // Past this many tests a rendered pixel a mesh is not binned
+    // (ScreenBins::worthIt); infinity: every mesh is (--accel screen).
+    double mostTestsPerPixel;
 };
 
 // A block's rays as one mesh's triangle tests read them, pixel by pixel
@@ -68,12 +77,6 @@ struct BlockSearch {
     explicit BlockSearch(const BlockRays& blockRays);
 };
 
-// Bins cost a test for every pixel each face's span covers, where a tree
-// stops at the nearest hit: past this many tests a rendered pixel (a pile
-// of that many layers of faces, or faces far larger than their pixels'
-// share), a mesh gets its tree instead.
-constexpr double kMostBinTestsPerPixel = 64;
-
 class ScreenBins {
 public:
     // The faces of `data` with `material`, under the Transforms of `chain`
@@ -89,8 +92,8 @@ public:
     // The hit of a pixel whose best is `face` at t (MeshBvh::hitOf's
     // normal, carried to the world as SceneBvh carries it).
     Hit hitOf(Real t, std::uint32_t face) const;
-    // False when the faces' spans cover more than kMostBinTestsPerPixel
-    // pixels a rendered pixel: then nothing is binned.
+    // False when the faces' spans cover more than the view's
+    // mostTestsPerPixel pixels a rendered pixel: then nothing is binned.
     bool worthIt() const { return worthIt_; }
     int fileOrder() const { return order_; }
     std::size_t entryCount() const { return entries_.size() + everywhere_.size(); }
