@@ -275,32 +275,21 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
             if (!search) search = std::make_unique<BlockSearch>(rays);
             bins->search(*search);
         }
-    const auto orderAt = [&](int px, int py, int k) { return search ? search->order[BlockShears::pixelOf(px, py, k)] : -1; };
-    for (int py = 0; py < kBlockPacketsY; ++py)
-        for (int px = 0; px < kBlockPacketsX; ++px)
-            for (LaneMask rest = rays.lanesOf(px, py); rest != 0; rest &= rest - 1) {
-                const int k = std::countr_zero(rest), order = orderAt(px, py, k);
-                const int pixel = BlockShears::pixelOf(px, py, k);
-                hits[py][px][k] = order >= 0 ? binsOf(order).hitOf(search->t[pixel], search->face[pixel]) : Hit{};
-            }
-    if (instances_.empty() && planes_.empty()) return;
-    // The rest of the scene pair by pair, from the bins' hits.
+    // The bins' hits, then the rest of the scene pair by pair from them.
+    const bool more = !instances_.empty() || !planes_.empty();
     for (int py = 0; py < kBlockPacketsY; ++py)
         for (int q = 0; q < kBlockPacketsX / 2; ++q) {
-            const PairLanes lanes{rays.lanesOf(2 * q, py), rays.lanesOf(2 * q + 1, py)};
-            PacketPairHits pairHits;
+            const PairLanes lanes = rays.lanesOfPair(q, py);
+            PacketPairHits& pairHits = hits.pairs[py][q];
             PairOrders bestOrder = {PacketOrders{} - 1, PacketOrders{} - 1};
             for (int p = 0; p < 2; ++p)
                 for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
-                    const int k = std::countr_zero(rest);
-                    pairHits[p][k] = hits[py][2 * q + p][k];
-                    bestOrder[p][k] = orderAt(2 * q + p, py, k);
+                    const int k = std::countr_zero(rest), pixel = BlockShears::pixelOf(2 * q + p, py, k);
+                    const int order = search ? search->order[pixel] : -1;
+                    pairHits[p][k] = order >= 0 ? binsOf(order).hitOf(search->t[pixel], search->face[pixel]) : Hit{};
+                    bestOrder[p][k] = order;
                 }
-            const PacketPair pair{{rays.packets[py][2 * q], rays.packets[py][2 * q + 1]}, rays.regions[py][q]};
-            searchPair(pair, lanes, pairHits, bestOrder);
-            for (int p = 0; p < 2; ++p)
-                for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1)
-                    hits[py][2 * q + p][std::countr_zero(rest)] = pairHits[p][std::countr_zero(rest)];
+            if (more) searchPair(rays.pairs[py][q], lanes, pairHits, bestOrder);
         }
 }
 

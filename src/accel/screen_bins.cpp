@@ -12,27 +12,32 @@
 
 namespace raycast {
 
-BlockShears::BlockShears(const BlockRays& rays, const std::vector<const Transform*>& chain) {
-    Vec3 from = rays.packets[0][0].rays[0].origin;
+BlockShears::BlockShears(const BlockRays& rays, const std::vector<const Transform*>& chain)
+    : rays_(rays), chain_(chain) {
+    Vec3 from = rays.packet(0, 0).rays[0].origin;
     for (const Transform* t : chain) from = t->pointToObject(from);
     for (int a = 0; a < 3; ++a) origin[a] = from[a];
-    const auto shearOf = [&](const Ray& ray) {
-        Vec3 direction = ray.direction;
-        for (const Transform* t : chain) direction = t->directionToObject(direction);
-        return WatertightRay(direction);
-    };
-    const int permutation = shearOf(rays.packets[0][0].rays[0]).permutation();
-    for (int py = 0; py < kBlockPacketsY; ++py)
-        for (int px = 0; px < kBlockPacketsX; ++px) {
-            const LaneMask inRect = rays.lanesOf(px, py);
-            for (int k = 0; k < kPacketSize; ++k) {
-                const int p = pixelOf(px, py, k);
-                shear[p] = shearOf(rays.packets[py][px].rays[k]);
-                sx[p] = shear[p].sx, sy[p] = shear[p].sy, sz[p] = shear[p].sz;
-                onePermutation = onePermutation && (!((inRect >> k) & 1u) || shear[p].permutation() == permutation);
-            }
+    // The padding: finite lanes (no ray), never in a span.
+    for (int p = kPixels; p < kPadded; ++p) sx[p] = sy[p] = sz[p] = 0;
+}
+
+void BlockShears::prepare(int y0, int y1) {
+    const PixelRect& rect = rays_.rect;
+    for (int y = y0; y <= std::min(y1 + 1, kBlockSize - 1); ++y) {
+        if ((ready_ >> y) & 1u) continue;
+        ready_ |= 1u << y;
+        const int py = y / kPacketHeight, row = y % kPacketHeight;
+        for (int x = 0; x < kBlockSize; ++x) {
+            const int p = y * kBlockSize + x;
+            Vec3 direction = rays_.packet(x / kPacketWidth, py).rays[row * kPacketWidth + x % kPacketWidth].direction;
+            for (const Transform* t : chain_) direction = t->directionToObject(direction);
+            shear[p] = WatertightRay(direction);
+            sx[p] = shear[p].sx, sy[p] = shear[p].sy, sz[p] = shear[p].sz;
+            if (rect.x0 + x >= rect.x1 || rect.y0 + y >= rect.y1) continue;
+            if (!haveFirst_) first = shear[p], haveFirst_ = true;
+            onePermutation = onePermutation && shear[p].permutation() == first.permutation();
         }
-    for (int p = kPixels; p < kPadded; ++p) shear[p] = shear[0], sx[p] = sx[0], sy[p] = sy[0], sz[p] = sz[0];
+    }
 }
 
 BlockSearch::BlockSearch(const BlockRays& blockRays) : rays(blockRays) {
@@ -289,11 +294,21 @@ bool ScreenBins::lists(const PixelRect& rect) const {
 
 void ScreenBins::search(BlockSearch& block) const {
     const PixelRect& r = block.rays.rect;
-    // The rays in this mesh's space: the world's are shared by every mesh under no Transform.
+    // The rays in this mesh's space (the world's are shared by every mesh
+    // under no Transform), in the rows its faces here reach.
     std::unique_ptr<BlockShears> own;
     if (chain_.empty() && !block.world) block.world = std::make_unique<BlockShears>(block.rays, chain_);
     if (!chain_.empty()) own = std::make_unique<BlockShears>(block.rays, chain_);
-    const BlockShears& rays = own ? *own : *block.world;
+    BlockShears& rays = own ? *own : *block.world;
+    int rowsFrom = everywhere_.empty() ? r.height() : 0, rowsTo = everywhere_.empty() ? -1 : r.height() - 1;
+    forBlocksOf(r, [&](std::size_t b, int, int dy) {
+        for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
+            rowsFrom = std::min(rowsFrom, std::max(entries_[e].y0 + dy, 0));
+            rowsTo = std::max(rowsTo, std::min(entries_[e].y1 + dy, r.height() - 1));
+        }
+    });
+    if (rowsFrom > rowsTo) return;
+    rays.prepare(rowsFrom, rowsTo);
     const auto run = [&](auto&& test) {
         const PixelRect whole{0, 0, r.width(), r.height()};
         for (const std::uint32_t face : everywhere_) test(face, whole);
@@ -309,7 +324,7 @@ void ScreenBins::search(BlockSearch& block) const {
         });
     };
     if (rays.onePermutation) {
-        withPermutation(rays.shear[0], [&]<int Kx, int Ky, int Kz>() {
+        withPermutation(rays.first, [&]<int Kx, int Ky, int Kz>() {
             run([&](std::uint32_t face, const PixelRect& pixels) { testEntry<Kx, Ky, Kz>(rays, block, face, pixels); });
         });
     } else {

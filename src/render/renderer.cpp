@@ -110,14 +110,24 @@ public:
     // Renders blocks until none is left, calling afterBlock() after each.
     template <typename AfterBlock>
     void run(AfterBlock&& afterBlock) const {
-        takeBlocks(grid_, counters_, [this](const PixelRect& b) { return renderBlock(b); }, afterBlock);
+        // A thread's buffers for whole blocks, made once (some 150 KB).
+        const std::unique_ptr<WholeBlock> whole = blocks_ ? std::make_unique_for_overwrite<WholeBlock>() : nullptr;
+        takeBlocks(grid_, counters_, [&](const PixelRect& b) { return renderBlock(b, whole.get()); }, afterBlock);
     }
 
 private:
+    // A block's rays of one sample, the hits of its first sample and of a
+    // later one, and each pixel's running mean.
+    struct WholeBlock {
+        BlockRays rays;
+        BlockHits first, later;
+        Vec3 mean[kBlockPacketsY][kBlockPacketsX][kPacketSize];
+    };
+
     // Returns the rays cast.
-    std::uint64_t renderBlock(const PixelRect& b) const {
+    std::uint64_t renderBlock(const PixelRect& b, WholeBlock* whole) const {
         if (blocks_) {
-            traceWhole(b);
+            traceWhole(b, *whole);
             return std::uint64_t(sampler_.count()) * b.width() * b.height();
         }
         for (int y = b.y0; y < b.y1; y += kPacketHeight)
@@ -157,7 +167,7 @@ private:
 
     // The whole block's rays of each sample at once, from blocks_, shaded
     // and averaged pair by pair as tracePackets does.
-    void traceWhole(const PixelRect& b) const {
+    void traceWhole(const PixelRect& b, WholeBlock& whole) const {
         const PixelRect& rect = grid_.rect();
         const PixelRect camera{rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
         if (!blocks_->mayHit(camera)) {
@@ -166,12 +176,8 @@ private:
                 for (int x = b.x0; x < b.x1; ++x) store_(x, y, shader_.background(), Hit{}, sampler_.count());
             return;
         }
-        // (On the heap: some 150 KB.)
-        const auto rays = std::make_unique_for_overwrite<BlockRays>();
-        const auto first = std::make_unique_for_overwrite<BlockHits>();
-        const auto later = std::make_unique_for_overwrite<BlockHits>();
-        const auto mean = std::make_unique_for_overwrite<Vec3[][kBlockPacketsX][kPacketSize]>(kBlockPacketsY);
-        rays->rect = camera;
+        BlockRays& rays = whole.rays;
+        rays.rect = camera;
         const int samples = sampler_.count();
         for (int s = 0; s < samples; ++s) {
             for (int py = 0; py < kBlockPacketsY; ++py)
@@ -180,10 +186,10 @@ private:
                     PairPoints points;
                     const PairLanes lanes = pairLanes<2>(x0, y0, b.x1, b.y1);
                     for (int p = 0; p < 2; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
-                    shader_.generate<2>(points, rays->packets[py] + 2 * q, rays->regions[py][q]);
+                    shader_.generate<2>(points, rays.pairs[py][q].packets, rays.pairs[py][q].region);
                 }
-            BlockHits& hits = s == 0 ? *first : *later;
-            blocks_->intersectBlock(*rays, hits);
+            BlockHits& hits = s == 0 ? whole.first : whole.later;
+            blocks_->intersectBlock(rays, hits);
             for (int py = 0; py < kBlockPacketsY; ++py)
                 for (int q = 0; q < kBlockPacketsX / 2; ++q) {
                     const int x0 = b.x0 + 2 * q * kPacketWidth, y0 = b.y0 + py * kPacketHeight;
@@ -191,8 +197,8 @@ private:
                     if ((lanes[0] | lanes[1]) == 0) continue;
                     PairColours colours;
                     for (int p = 0; p < 2; ++p)
-                        shader_.shadeFound(rays->packets[py][2 * q + p], hits[py][2 * q + p], lanes[p], colours[p]);
-                    accumulate(x0, y0, lanes, s, colours, (*first)[py] + 2 * q, mean[py] + 2 * q);
+                        shader_.shadeFound(rays.pairs[py][q].packets[p], hits.pairs[py][q][p], lanes[p], colours[p]);
+                    accumulate(x0, y0, lanes, s, colours, whole.first.pairs[py][q], whole.mean[py] + 2 * q);
                 }
         }
     }

@@ -1693,19 +1693,19 @@ void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach,
                             lo[0] = std::min(lo[0], xs[p][k]), hi[0] = std::max(hi[0], xs[p][k]);
                             lo[1] = std::min(lo[1], ys[p][k]), hi[1] = std::max(hi[1], ys[p][k]);
                         }
-                        camera.generatePacket(xs[p], ys[p], rays->packets[py][2 * q + p]);
+                        camera.generatePacket(xs[p], ys[p], rays->pairs[py][q].packets[p]);
                     }
-                    rays->regions[py][q] = camera.frustum(lo[0], lo[1], hi[0], hi[1]);
+                    rays->pairs[py][q].region = camera.frustum(lo[0], lo[1], hi[0], hi[1]);
                 }
             bvh.intersectBlock(*rays, *hits);
             for (int py = 0; py < kBlockPacketsY; ++py)
                 for (int px = 0; px < kBlockPacketsX; ++px)
                     for (LaneMask rest = rays->lanesOf(px, py); rest != 0; rest &= rest - 1) {
                         const int k = std::countr_zero(rest);
-                        const Ray& ray = rays->packets[py][px].rays[k];
+                        const Ray& ray = rays->packet(px, py).rays[k];
                         Hit alone;
                         const bool expected = group.intersect(ray, alone);
-                        const Hit& found = (*hits)[py][px][k];
+                        const Hit& found = hits->packet(px, py)[k];
                         ++tally.rays;
                         tally.hits += expected;
                         if (expected != found.found() || (expected && !sameHit(alone, found)))

@@ -45,21 +45,34 @@ struct ScreenView {
 
 // A block's rays as one mesh's triangle tests read them, pixel by pixel
 // (row by row, kBlockSize to a row, from the block's corner): in the mesh's
-// space, their shared origin and each one's shear (WatertightRay). Lanes past
-// the last pixel repeat the first.
+// space, their shared origin and each one's shear (WatertightRay), set up
+// row by row as the mesh's faces need them (a small mesh needs a few rows).
 struct BlockShears {
     static constexpr int kPixels = kBlockSize * kBlockSize, kPadded = kPixels + kRealLanes;
     Real origin[3];
-    bool onePermutation = true;  // every ray of the rect has the first one's permutation
+    // Among the rows set up, the rays of the rect all have the permutation
+    // of `first` (the first ray set up).
+    bool onePermutation = true;
+    WatertightRay first;
     WatertightRay shear[kPadded];
     alignas(64) Real sx[kPadded], sy[kPadded], sz[kPadded];
 
     // The rays of `rays`, carried into object space by `chain` (outermost
-    // first, as SceneBvh carries a pair's rays: the origin once).
+    // first, as SceneBvh carries a pair's rays: the origin once); both must
+    // outlive it. No row is set up yet.
     BlockShears(const BlockRays& rays, const std::vector<const Transform*>& chain);
+    // Sets up rows y0 to y1 (from the block's corner) and the row after,
+    // which a register read from a row's last pixels reaches into.
+    void prepare(int y0, int y1);
     static int pixelOf(int px, int py, int k) {
         return (py * kPacketHeight + k / kPacketWidth) * kBlockSize + px * kPacketWidth + k % kPacketWidth;
     }
+
+private:
+    const BlockRays& rays_;
+    const std::vector<const Transform*>& chain_;
+    std::uint32_t ready_ = 0;  // bit y: row y is set up
+    bool haveFirst_ = false;
 };
 
 // One block's search over all the screen bins: the rays, their shears in the

@@ -19,16 +19,17 @@ constexpr int kBlockSize = 32;
 constexpr int kBlockPacketsX = kBlockSize / kPacketWidth, kBlockPacketsY = kBlockSize / kPacketHeight;
 static_assert(kBlockPacketsX % 2 == 0, "a block's row of packets is whole pairs");
 
-// The rays of one sample of a block, packet by packet: lane k of packet
-// (px, py) is the pixel (rect.x0 + px kPacketWidth + k % kPacketWidth,
+// The rays of one sample of a block, in the pairs of packets the renderer
+// traces: lane k of packet (px, py), which is packet px % 2 of pair
+// (px / 2, py), is the pixel (rect.x0 + px kPacketWidth + k % kPacketWidth,
 // rect.y0 + py kPacketHeight + k / kPacketWidth). Lanes outside `rect` hold
-// rays too (ignored). Where the objects read regions (usesRegion), pair q of
-// row py (packets 2q and 2q + 1) has the region of its rays.
+// rays too (ignored). Where the objects read regions (usesRegion), each
+// pair has the region of its rays.
 struct BlockRays {
     PixelRect rect;  // camera pixels, at most kBlockSize square
-    RayPacket packets[kBlockPacketsY][kBlockPacketsX];
-    std::optional<RayFrustum> regions[kBlockPacketsY][kBlockPacketsX / 2];
+    PacketPair pairs[kBlockPacketsY][kBlockPacketsX / 2];
 
+    const RayPacket& packet(int px, int py) const { return pairs[py][px / 2].packets[px % 2]; }
     // The lanes of packet (px, py) inside `rect`.
     LaneMask lanesOf(int px, int py) const {
         LaneMask lanes = 0;
@@ -38,12 +39,15 @@ struct BlockRays {
                 lanes |= 1u << k;
         return lanes;
     }
+    PairLanes lanesOfPair(int q, int py) const { return {lanesOf(2 * q, py), lanesOf(2 * q + 1, py)}; }
 };
-// A hit per ray of BlockRays, packet by packet alike.
+
+// A hit per ray of BlockRays, pair by pair alike.
 struct BlockHits {
-    Hit packets[kBlockPacketsY][kBlockPacketsX][kPacketSize];
-    Hit (&operator[](int py))[kBlockPacketsX][kPacketSize] { return packets[py]; }
-    const Hit (&operator[](int py) const)[kBlockPacketsX][kPacketSize] { return packets[py]; }
+    PacketPairHits pairs[kBlockPacketsY][kBlockPacketsX / 2];
+
+    Hit (&packet(int px, int py))[kPacketSize] { return pairs[py][px / 2][px % 2]; }
+    const Hit (&packet(int px, int py) const)[kPacketSize] { return pairs[py][px / 2][px % 2]; }
 };
 
 class BlockQuery {
