@@ -7,7 +7,6 @@
 #include <limits>
 
 #include "accel/bvh_build.h"
-#include "raycast/accel/mesh_bvh.h"
 #include "raycast/core/threads.h"
 
 namespace raycast {
@@ -107,9 +106,9 @@ std::optional<ImageWindow> ScreenBins::windowOf(const PinholeFrame& frame, std::
         behind = !window && frame.behind(v0, v1, v2);
         return window;
     }
-    // Under Transforms, the face's box carried to the world as SceneBvh
-    // carries an instance's, rounding and all.
-    CarriedBox box(faceBounds(data_, face));
+    // Under Transforms, the face carried to the world as SceneBvh carries an
+    // instance's box, rounding and all.
+    CarriedBox box(v0, v1, v2);
     for (auto t = chain_.rbegin(); t != chain_.rend(); ++t) box = box.carried((*t)->objectToWorld());
     std::optional<ImageWindow> window = frame.windowOf(box);
     // Behind for certain: the half-space in front of the camera plane holds none of it.
@@ -124,10 +123,9 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
     const auto noWindow = [&](std::size_t f) {
         bool behind = false;
         const std::optional<ImageWindow> window = windowOf(setUp.frame, f, behind);
-        if (window)
-            each(f, spanOf(*window, setUp.focal, setUp.pad));
-        else if (!behind)
-            everywhere(f);
+        if (window) return each(f, spanOf(*window, setUp.focal, setUp.pad));
+        each(f, Span{1, 0, 1, 0});
+        if (!behind) everywhere(f);
     };
     std::size_t f = begin;
     // Under no Transform, a register of faces at a time.
@@ -172,11 +170,13 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     std::vector<std::vector<std::uint32_t>> counts(chunks.chunks, std::vector<std::uint32_t>(blocks, 0));
     std::vector<std::vector<std::uint32_t>> everywhere(chunks.chunks);
     std::vector<double> covered(chunks.chunks, 0);
+    LargeArray<Span> spans(data_.faces.size());
     runOnThreads(chunks.chunks, [&](int c) {
         std::vector<std::uint32_t>& count = counts[c];
         forSpans(
             chunks.begin(c), chunks.end(c), setUp,
-            [&](std::size_t, const Span& s) {
+            [&](std::size_t f, const Span& s) {
+                spans[f] = s;
                 if (s.empty()) return;
                 covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
                 blocksOf(s, [&](std::size_t block, int, int) { ++count[block]; });
@@ -201,22 +201,19 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     }
     start_[blocks] = total;
     entries_ = LargeArray<Entry>(total);
-    // The spans once more (cheaper than keeping 16 bytes a face).
     runOnThreads(chunks.chunks, [&](int c) {
         std::vector<std::uint32_t>& next = at[c];
-        forSpans(
-            chunks.begin(c), chunks.end(c), setUp,
-            [&](std::size_t f, const Span& s) {
-                blocksOf(s, [&](std::size_t block, int bx, int by) {
-                    const int x = rect_.x0 + bx * kBlockSize, y = rect_.y0 + by * kBlockSize;
-                    entries_[next[block]++] = {static_cast<std::uint32_t>(f),
-                                               static_cast<std::uint8_t>(std::max(s.x0, x) - x),
-                                               static_cast<std::uint8_t>(std::min(s.x1, x + kBlockSize - 1) - x),
-                                               static_cast<std::uint8_t>(std::max(s.y0, y) - y),
-                                               static_cast<std::uint8_t>(std::min(s.y1, y + kBlockSize - 1) - y)};
-                });
-            },
-            [](std::size_t) {});
+        for (std::size_t f = chunks.begin(c), end = chunks.end(c); f < end; ++f) {
+            const Span& s = spans[f];
+            blocksOf(s, [&](std::size_t block, int bx, int by) {
+                const int x = rect_.x0 + bx * kBlockSize, y = rect_.y0 + by * kBlockSize;
+                entries_[next[block]++] = {static_cast<std::uint32_t>(f),
+                                           static_cast<std::uint8_t>(std::max(s.x0, x) - x),
+                                           static_cast<std::uint8_t>(std::min(s.x1, x + kBlockSize - 1) - x),
+                                           static_cast<std::uint8_t>(std::max(s.y0, y) - y),
+                                           static_cast<std::uint8_t>(std::min(s.y1, y + kBlockSize - 1) - y)};
+            });
+        }
     });
     for (const auto& some : everywhere) everywhere_.insert(everywhere_.end(), some.begin(), some.end());
 }

@@ -125,7 +125,7 @@ std::optional<ImageWindow> PinholeFrame::windowOf(const Bounds3& box) const {
 }
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const CarriedBox& box) const {
-    return held(windowOfCorners<Real, true>(*this, 8, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
+    return held(windowOfCorners<Real, true>(*this, box.corners, [&](int k, Real (&corner)[3], Real (&spread)[3]) {
         corner[0] = box.x[k], corner[1] = box.y[k], corner[2] = box.z[k];
         spread[0] = box.sx[k], spread[1] = box.sy[k], spread[2] = box.sz[k];
     }));

@@ -1659,8 +1659,47 @@ TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
             }
         }
     }
-    std::printf("      triangle windows: %ld, none: %ld, points outside: %ld, lanes differing: %ld\n", windows, none,
-                outside, differ);
+    // Triangles carried through rotations (CarriedBox of three corners):
+    // every mix of the carried corners, each moved to a corner of its box of
+    // rounding, projects into the window.
+    long carried = 0;
+    for (int n = 0; n < scaled(2000); ++n) {
+        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
+        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
+        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
+        const PinholeFrame frame =
+            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        const Vec3 centre = eye + frame.w * (scale * uniform(rng, -0.5, 4)) + frame.h * (scale * uniform(rng, -3, 3));
+        Vec3 c[3];
+        for (Vec3& v : c) v = centre + uniformVec(rng, -1, 1) * (scale * Real(0.5));
+        const Mat4 turn = Mat4::translation(centre) * Mat4::rotation(randomUnit(rng), uniform(rng, 0, 3)) *
+                          Mat4::translation(centre * Real(-1));
+        const CarriedBox box = CarriedBox(c[0], c[1], c[2]).carried(turn);
+        const std::optional<ImageWindow> window = frame.windowOf(box);
+        if (!window) continue;
+        ++carried;
+        for (int k = 0; k < 32; ++k) {
+            Long u = uniform(rng, 0, 1), v = uniform(rng, 0, 1);
+            if (u + v > 1) u = 1 - u, v = 1 - v;
+            const Long w[3] = {u, v, 1 - u - v};
+            Long p[3] = {0, 0, 0};
+            for (int j = 0; j < 3; ++j) {
+                const Real side = (k >> j) & 1 ? Real(1) : Real(-1);
+                p[0] += w[j] * (Long(box.x[j]) + side * box.sx[j]);
+                p[1] += w[j] * (Long(box.y[j]) + side * box.sy[j]);
+                p[2] += w[j] * (Long(box.z[j]) + side * box.sz[j]);
+            }
+            const Long d[3] = {p[0] - frame.apex.x, p[1] - frame.apex.y, p[2] - frame.apex.z};
+            const auto along = [&](const Vec3& e) { return Long(e.x) * d[0] + Long(e.y) * d[1] + Long(e.z) * d[2]; };
+            const Long a = along(frame.h) / along(frame.w), b = along(frame.u) / along(frame.w);
+            if ((a < window->left || a > window->right || b < window->bottom || b > window->top) &&
+                outside++ < kPrintLimit)
+                check::fail(__FILE__, __LINE__, "a point of a carried triangle projects outside its window");
+        }
+    }
+    std::printf("      triangle windows: %ld, none: %ld, carried: %ld, points outside: %ld, lanes differing: %ld\n",
+                windows, none, carried, outside, differ);
+    CHECK(carried > scaled(2000) / 3);
     CHECK_EQ(outside, 0);
     CHECK_EQ(differ, 0);
     CHECK(windows > scaled(1000) * kRealLanes / 3 && none > scaled(1000) * kRealLanes / 20);

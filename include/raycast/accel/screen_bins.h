@@ -141,8 +141,9 @@ private:
         FocalTable focal;
         Real pad;  // the largest any pixel's region is moved out by
     };
-    // Calls each(face, its span) for the faces of [begin, end) that have a
-    // window, everywhere(face) for those that may lie in front without one.
+    // Calls each(face, its span) for the faces of [begin, end) (empty for
+    // those without a window), and everywhere(face) for those that may lie
+    // in front without one.
     template <typename Each, typename Everywhere>
     void forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
                   const Everywhere& everywhere) const;

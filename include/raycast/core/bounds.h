@@ -56,11 +56,15 @@ struct Bounds3 {
 // Bounds3::transformed's, carried through each later map's absolute values).
 // Under a rotation it stays the box it was, where Bounds3::transformed grows
 // to the box around it.
+//
+// A triangle is carried the same way, by its three corners (`corners` 3; the
+// other lanes repeat the last, so that tests of all eight lanes hold).
 struct CarriedBox {
     using Corners = Lanes<Real, 8>;
     Corners x{}, y{}, z{};     // the corners
     Corners sx{}, sy{}, sz{};  // their rounding bounds
     Vec3 reach;                // per axis, the largest 2 |corner| + bound
+    int corners = 8;           // the distinct ones, from lane 0
 
     explicit CarriedBox(const Bounds3& box) {
         for (int c = 0; c < 8; ++c) {
@@ -70,9 +74,23 @@ struct CarriedBox {
         }
         reach = reachOf(*this);
     }
+    CarriedBox(const Vec3& a, const Vec3& b, const Vec3& c) : corners(3) {
+        const Vec3* points[3] = {&a, &b, &c};
+        for (int k = 0; k < 8; ++k) {
+            const Vec3& p = *points[std::min(k, 2)];
+            x[k] = p.x, y[k] = p.y, z[k] = p.z;
+        }
+        reach = reachOf(*this);
+    }
     CarriedBox carried(const Mat4& m) const {
         CarriedBox out = *this;
         for (int c = 0; c < 8; ++c) {
+            if (c >= corners) {
+                const int last = corners - 1;
+                out.x[c] = out.x[last], out.y[c] = out.y[last], out.z[c] = out.z[last];
+                out.sx[c] = out.sx[last], out.sy[c] = out.sy[last], out.sz[c] = out.sz[last];
+                continue;
+            }
             const Vec3 p{x[c], y[c], z[c]};
             const auto bound = [&](int i) {
                 return std::abs(m.m[i][0]) * sx[c] + std::abs(m.m[i][1]) * sy[c] + std::abs(m.m[i][2]) * sz[c] +

@@ -41,8 +41,8 @@ struct PinholeFrame {
     // point of `box`, rounding and all (frustum.cpp); none where some of
     // it may lie on or behind the plane through the apex facing w.
     std::optional<ImageWindow> windowOf(const Bounds3& box) const;
-    // The same for every corner's box of rounding of a box carried through
-    // maps (bounds.h), and so for the solid they span.
+    // The same for every corner's box of rounding of a box (or triangle)
+    // carried through maps (bounds.h), and so for the solid they span.
     std::optional<ImageWindow> windowOf(const CarriedBox& box) const;
     // The same for a triangle (the solid its corners span), and for
     // triangles side by side (the same operations lane by lane).
