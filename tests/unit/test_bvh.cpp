@@ -1710,12 +1710,13 @@ namespace {
 // Every block of `camera`'s image through the screen bins of `objects`
 // (SceneBvh::intersectBlock, `reach` 0: the pixels' own points, else jittered
 // within it), each pixel's ray against the objects by brute force too.
-void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally) {
+// Returns whether the scene was binned (in float, a frame of NaNs, from an
+// eye 1e-6 from 1e6, has no windows: the meshes get trees).
+bool compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally) {
     const Group group(std::move(objects));
     const PixelRect rect{0, 0, camera.width(), camera.height()};
     const ScreenView view{&camera, rect, reach, kMostBinTestsPerPixel};
     const SceneBvh bvh(group, 2, nullptr, std::nullopt, camera.frame(), &view);
-    CHECK(bvh.answersBlocks());
     const auto rays = std::make_unique<BlockRays>();
     const auto hits = std::make_unique<BlockHits>();
     for (int y0 = 0; y0 < rect.y1; y0 += kBlockSize)
@@ -1724,7 +1725,8 @@ void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach,
             for (int py = 0; py < kBlockPacketsY; ++py)
                 for (int q = 0; q < kBlockPacketsX / 2; ++q) {
                     Real xs[2][kPacketSize], ys[2][kPacketSize];
-                    Real lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+                    const Real most = std::numeric_limits<Real>::max();
+                    Real lo[2] = {most, most}, hi[2] = {-most, -most};
                     for (int p = 0; p < 2; ++p) {
                         for (int k = 0; k < kPacketSize; ++k) {
                             xs[p][k] = x0 + (2 * q + p) * kPacketWidth + k % kPacketWidth + uniform(rng, -reach, reach);
@@ -1753,6 +1755,7 @@ void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach,
                                                       str(found));
                     }
         }
+    return bvh.answersBlocks();
 }
 
 }  // namespace
@@ -1766,6 +1769,7 @@ void compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach,
 TEST(screen_bins_match_brute_force_pixel_by_pixel) {
     Rng rng(0x5eed000c);
     Tally tally("screen bins");
+    int runs = 0, binned = 0;
     for (const Real scale : {Real(1e-6), Real(1), Real(1e6)})
         for (const Real offset : {Real(0), Real(1e3), Real(1e6)})
             for (const bool inside : {false, true}) {
@@ -1789,18 +1793,24 @@ TEST(screen_bins_match_brute_force_pixel_by_pixel) {
                 for (const Real reach : {Real(0), Real(0.5)}) {
                     Objects objects;
                     objects.push_back(mesh(m, 0));
-                    compareBlocks(std::move(objects), camera, reach, rng, tally);
+                    binned += compareBlocks(std::move(objects), camera, reach, rng, tally);
                     Objects more;
                     more.push_back(std::make_unique<Sphere>(o, scale * Real(0.3), 2));
                     more.push_back(mesh(m, 1));
                     more.push_back(mesh(m, 2));
                     more.push_back(placed(turn, mesh(m, 3)));
                     more.push_back(std::make_unique<Plane>(Vec3{0, 1, 0}, offset - scale, 4));
-                    compareBlocks(std::move(more), camera, reach, rng, tally);
+                    binned += compareBlocks(std::move(more), camera, reach, rng, tally);
+                    runs += 2;
                 }
             }
+    std::printf("      %d of %d scenes binned\n", binned, runs);
     CHECK_EQ(tally.mismatches, 0);
     CHECK(tally.hits > tally.rays / 5);
+    if constexpr (std::is_same_v<Real, double>)
+        CHECK_EQ(binned, runs);
+    else
+        CHECK(binned > runs / 2);
 }
 
 CHECK_MAIN()
