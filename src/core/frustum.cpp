@@ -77,7 +77,8 @@ struct CornerWindow {
 // the whole of it lies in front (NaN, from infinite coordinates, fails that).
 template <typename R, bool Spread>
 CornerWindow<R> cornerWindow(const PinholeFrame& frame, const CornerTerms<R, Spread>& corner) {
-    const auto [cLo, cHi] = depthInterval(frame, corner);
+    const Interval<R> depth = depthInterval(frame, corner);
+    const R cLo = depth.lo, cHi = depth.hi;
     const auto quotients = [&](const Vec3& v) {
         const R a = corner.along(v), bound = corner.bound(v);
         const R aLo = a - bound, aHi = a + bound;
