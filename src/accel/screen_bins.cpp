@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -151,7 +152,6 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
 void ScreenBins::bin(const ScreenView& view, int threads) {
     blocksX_ = (rect_.width() + kBlockSize - 1) / kBlockSize;
     blocksY_ = (rect_.height() + kBlockSize - 1) / kBlockSize;
-    const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     const PerspectiveCamera& camera = *view.camera;
     // The largest pad of any pixel's region: the pad grows with the extent.
     const Real r = view.reach;
@@ -159,36 +159,53 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
                           PerspectiveCamera::roundingPad(camera.focalX(rect_.x0 - r), camera.focalX(rect_.x1 - 1 + r),
                                                          camera.focalY(rect_.y0 - r), camera.focalY(rect_.y1 - 1 + r))};
     const bvh_build::Chunks chunks(data_.faces.size(), threads, bvh_build::kParallelMin);
-    const auto blocksOf = [&](const Span& s, auto&& each) {
-        if (s.empty()) return;
-        for (int by = (s.y0 - rect_.y0) / kBlockSize; by <= (s.y1 - rect_.y0) / kBlockSize; ++by)
-            for (int bx = (s.x0 - rect_.x0) / kBlockSize; bx <= (s.x1 - rect_.x0) / kBlockSize; ++bx)
-                each(std::size_t(by) * blocksX_ + bx, bx, by);
-    };
-    // Per chunk: how many entries each block gets, the faces of every
-    // block, and how many pixels the spans cover.
-    std::vector<std::vector<std::uint32_t>> counts(chunks.chunks, std::vector<std::uint32_t>(blocks, 0));
-    std::vector<std::vector<std::uint32_t>> everywhere(chunks.chunks);
-    std::vector<double> covered(chunks.chunks, 0);
     LargeArray<Span> spans(data_.faces.size());
+    ChunkCounts counts = countSpans(setUp, chunks, spans);
+    const double pixels = double(rect_.width()) * rect_.height();
+    double tests = 0, entries = 0;
+    for (int c = 0; c < chunks.chunks; ++c) {
+        tests += counts.covered[c] + double(counts.everywhere[c].size()) * pixels;
+        for (const std::uint32_t n : counts.entries[c]) entries += n;
+    }
+    // (Entries are numbered in 32 bits: more, in an image of 2^28 pixels, go to a tree too.)
+    worthIt_ = tests <= view.mostTestsPerPixel * pixels && entries <= double(UINT32_MAX);
+    if (!worthIt_) return;
+    fillEntries(chunks, spans, counts);
+    for (const auto& some : counts.everywhere) everywhere_.insert(everywhere_.end(), some.begin(), some.end());
+}
+
+template <typename Each>
+void ScreenBins::forBlocksOfSpan(const Span& s, const Each& each) const {
+    if (s.empty()) return;
+    for (int by = (s.y0 - rect_.y0) / kBlockSize; by <= (s.y1 - rect_.y0) / kBlockSize; ++by)
+        for (int bx = (s.x0 - rect_.x0) / kBlockSize; bx <= (s.x1 - rect_.x0) / kBlockSize; ++bx)
+            each(std::size_t(by) * blocksX_ + bx, bx, by);
+}
+
+ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks,
+                                               LargeArray<Span>& spans) const {
+    const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
+    ChunkCounts counts{std::vector<std::vector<std::uint32_t>>(chunks.chunks, std::vector<std::uint32_t>(blocks, 0)),
+                       std::vector<std::vector<std::uint32_t>>(chunks.chunks), std::vector<double>(chunks.chunks, 0)};
     runOnThreads(chunks.chunks, [&](int c) {
-        std::vector<std::uint32_t>& count = counts[c];
+        std::vector<std::uint32_t>& count = counts.entries[c];
         forSpans(
             chunks.begin(c), chunks.end(c), setUp,
             [&](std::size_t f, const Span& s) {
                 spans[f] = s;
                 if (s.empty()) return;
-                covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
-                blocksOf(s, [&](std::size_t block, int, int) { ++count[block]; });
+                counts.covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
+                forBlocksOfSpan(s, [&](std::size_t block, int, int) { ++count[block]; });
             },
-            [&](std::size_t f) { everywhere[c].push_back(static_cast<std::uint32_t>(f)); });
+            [&](std::size_t f) { counts.everywhere[c].push_back(static_cast<std::uint32_t>(f)); });
     });
-    const double pixels = double(rect_.width()) * rect_.height();
-    double tests = 0;
-    for (int c = 0; c < chunks.chunks; ++c) tests += covered[c] + double(everywhere[c].size()) * pixels;
-    worthIt_ = tests <= view.mostTestsPerPixel * pixels;
-    if (!worthIt_) return;
+    return counts;
+}
+
+void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const LargeArray<Span>& spans,
+                             const ChunkCounts& counts) {
     // Block by block, chunk by chunk: where each chunk's entries of a block go.
+    const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     start_.assign(blocks + 1, 0);
     std::vector<std::vector<std::uint32_t>> at(chunks.chunks, std::vector<std::uint32_t>(blocks));
     std::uint32_t total = 0;
@@ -196,7 +213,7 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
         start_[block] = total;
         for (int c = 0; c < chunks.chunks; ++c) {
             at[c][block] = total;
-            total += counts[c][block];
+            total += counts.entries[c][block];
         }
     }
     start_[blocks] = total;
@@ -205,7 +222,7 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
         std::vector<std::uint32_t>& next = at[c];
         for (std::size_t f = chunks.begin(c), end = chunks.end(c); f < end; ++f) {
             const Span& s = spans[f];
-            blocksOf(s, [&](std::size_t block, int bx, int by) {
+            forBlocksOfSpan(s, [&](std::size_t block, int bx, int by) {
                 const int x = rect_.x0 + bx * kBlockSize, y = rect_.y0 + by * kBlockSize;
                 entries_[next[block]++] = {static_cast<std::uint32_t>(f),
                                            static_cast<std::uint8_t>(std::max(s.x0, x) - x),
@@ -215,7 +232,6 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
             });
         }
     });
-    for (const auto& some : everywhere) everywhere_.insert(everywhere_.end(), some.begin(), some.end());
 }
 
 void ScreenBins::offer(BlockSearch& block, int p, Real t, std::uint32_t face) const {

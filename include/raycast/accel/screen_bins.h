@@ -25,6 +25,10 @@
 
 namespace raycast {
 
+namespace bvh_build {
+struct Chunks;  // src/accel/bvh_build.h: a range cut into chunks for threads
+}
+
 // Bins cost a test for every pixel each face's span covers, where a tree
 // stops at the nearest hit: past this many tests a rendered pixel (a pile
 // of that many layers of faces, or faces far larger than their pixels'
@@ -147,7 +151,19 @@ private:
     template <typename Each, typename Everywhere>
     void forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
                   const Everywhere& everywhere) const;
+    // What the first pass over the faces found, per chunk of faces: each
+    // block's entries, the faces with no window in front, the pixels covered.
+    struct ChunkCounts {
+        std::vector<std::vector<std::uint32_t>> entries, everywhere;
+        std::vector<double> covered;
+    };
+    // The two passes: spans and counts (and whether bins are worth it), then entries.
     void bin(const ScreenView& view, int threads);
+    ChunkCounts countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks, LargeArray<Span>& spans) const;
+    void fillEntries(const bvh_build::Chunks& chunks, const LargeArray<Span>& spans, const ChunkCounts& counts);
+    // Calls each(block index, bx, by) for the blocks a span overlaps.
+    template <typename Each>
+    void forBlocksOfSpan(const Span& s, const Each& each) const;
     // The window of a face, none where it may lie on or behind the camera
     // plane; `behind` where all of it lies behind for certain.
     std::optional<ImageWindow> windowOf(const PinholeFrame& frame, std::size_t face, bool& behind) const;
