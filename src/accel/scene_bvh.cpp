@@ -277,6 +277,19 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
         }
     // The bins' hits, then the rest of the scene pair by pair from them.
     const bool more = !instances_.empty() || !planes_.empty();
+    // Neighbouring pixels mostly hit one face: its hit but t is kept.
+    int lastOrder = -1;
+    std::uint32_t lastFace = 0;
+    Hit last;
+    const auto hitOf = [&](int order, int pixel) {
+        if (order != lastOrder || search->face[pixel] != lastFace) {
+            lastOrder = order, lastFace = search->face[pixel];
+            last = binsOf(order).hitOf(search->t[pixel], lastFace);
+        }
+        Hit hit = last;
+        hit.t = search->t[pixel];
+        return hit;
+    };
     for (int py = 0; py < kBlockPacketsY; ++py)
         for (int q = 0; q < kBlockPacketsX / 2; ++q) {
             const PairLanes lanes = rays.lanesOfPair(q, py);
@@ -286,7 +299,7 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
                 for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                     const int k = std::countr_zero(rest), pixel = BlockShears::pixelOf(2 * q + p, py, k);
                     const int order = search ? search->order[pixel] : -1;
-                    pairHits[p][k] = order >= 0 ? binsOf(order).hitOf(search->t[pixel], search->face[pixel]) : Hit{};
+                    pairHits[p][k] = order >= 0 ? hitOf(order, pixel) : Hit{};
                     bestOrder[p][k] = order;
                 }
             if (more) searchPair(rays.pairs[py][q], lanes, pairHits, bestOrder);

@@ -31,20 +31,19 @@ void BlockShears::prepare(int y0, int y1) {
             const int p = y * kBlockSize + x;
             Vec3 direction = rays_.packet(x / kPacketWidth, py).rays[row * kPacketWidth + x % kPacketWidth].direction;
             for (const Transform* t : chain_) direction = t->directionToObject(direction);
-            shear[p] = WatertightRay(direction);
-            sx[p] = shear[p].sx, sy[p] = shear[p].sy, sz[p] = shear[p].sz;
+            const WatertightRay shear(direction);
+            sx[p] = shear.sx, sy[p] = shear.sy, sz[p] = shear.sz;
+            permutation[p] = static_cast<std::uint8_t>(shear.permutation());
             if (rect.x0 + x >= rect.x1 || rect.y0 + y >= rect.y1) continue;
-            if (!haveFirst_) first = shear[p], haveFirst_ = true;
-            onePermutation = onePermutation && shear[p].permutation() == first.permutation();
+            if (!haveFirst_) first = permutation[p], haveFirst_ = true;
+            onePermutation = onePermutation && permutation[p] == first;
         }
     }
 }
 
 BlockSearch::BlockSearch(const BlockRays& blockRays) : rays(blockRays) {
     std::fill(std::begin(bound), std::end(bound), std::numeric_limits<Real>::infinity());
-    std::fill(std::begin(t), std::end(t), std::numeric_limits<Real>::infinity());
     std::fill(std::begin(order), std::end(order), -1);
-    std::fill(std::begin(face), std::end(face), 0u);
 }
 
 ScreenBins::ScreenBins(const MeshData& data, std::vector<const Transform*> chain, int material, int fileOrder,
@@ -67,7 +66,8 @@ int firstHolding(int lo, int hi, Real guess, const Holds& holds) {
 
 }  // namespace
 
-ScreenBins::FocalTable::FocalTable(const ScreenView& view) : rect(view.rect) {
+ScreenBins::FocalTable::FocalTable(const ScreenView& view) {
+    const PixelRect& rect = view.rect;
     const PerspectiveCamera& camera = *view.camera;
     const Real r = view.reach;
     for (int i = rect.x0; i < rect.x1; ++i) below.x.push_back(camera.focalX(i - r)), above.x.push_back(camera.focalX(i + r));
@@ -279,10 +279,9 @@ void ScreenBins::testEntryMixed(const BlockShears& rays, BlockSearch& block, std
     for (int y = pixels.y0; y < pixels.y1; ++y)
         for (int x = pixels.x0; x < pixels.x1; ++x) {
             const int p = y * kBlockSize + x;
-            const WatertightRay& shear = rays.shear[p];
-            withPermutation(shear, [&]<int Kx, int Ky, int Kz>() {
+            withPermutation(rays.permutation[p], [&]<int Kx, int Ky, int Kz>() {
                 Real t = 0;
-                if (intersectTriangleSheared<Kx, Ky, Kz>(rays.origin, shear.sx, shear.sy, shear.sz, v0, v1, v2,
+                if (intersectTriangleSheared<Kx, Ky, Kz>(rays.origin, rays.sx[p], rays.sy[p], rays.sz[p], v0, v1, v2,
                                                          block.bound[p], t))
                     offer(block, p, t, face);
             });

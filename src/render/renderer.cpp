@@ -178,14 +178,16 @@ private:
         }
         BlockRays& rays = whole.rays;
         rays.rect = camera;
+        PairLanes lanes[kBlockPacketsY][kBlockPacketsX / 2];
+        for (int py = 0; py < kBlockPacketsY; ++py)
+            for (int q = 0; q < kBlockPacketsX / 2; ++q) lanes[py][q] = rays.lanesOfPair(q, py);
         const int samples = sampler_.count();
         for (int s = 0; s < samples; ++s) {
             for (int py = 0; py < kBlockPacketsY; ++py)
                 for (int q = 0; q < kBlockPacketsX / 2; ++q) {
                     const int x0 = b.x0 + 2 * q * kPacketWidth, y0 = b.y0 + py * kPacketHeight;
                     PairPoints points;
-                    const PairLanes lanes = pairLanes<2>(x0, y0, b.x1, b.y1);
-                    for (int p = 0; p < 2; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
+                    for (int p = 0; p < 2; ++p) samplePoints(x0, y0, p, lanes[py][q][p], s, points);
                     shader_.generate<2>(points, rays.pairs[py][q].packets, rays.pairs[py][q].region);
                 }
             BlockHits& hits = s == 0 ? whole.first : whole.later;
@@ -193,12 +195,12 @@ private:
             for (int py = 0; py < kBlockPacketsY; ++py)
                 for (int q = 0; q < kBlockPacketsX / 2; ++q) {
                     const int x0 = b.x0 + 2 * q * kPacketWidth, y0 = b.y0 + py * kPacketHeight;
-                    const PairLanes lanes = pairLanes<2>(x0, y0, b.x1, b.y1);
-                    if ((lanes[0] | lanes[1]) == 0) continue;
+                    const PairLanes& in = lanes[py][q];
+                    if ((in[0] | in[1]) == 0) continue;
                     PairColours colours;
                     for (int p = 0; p < 2; ++p)
-                        shader_.shadeFound(rays.pairs[py][q].packets[p], hits.pairs[py][q][p], lanes[p], colours[p]);
-                    accumulate(x0, y0, lanes, s, colours, whole.first.pairs[py][q], whole.mean[py] + 2 * q);
+                        shader_.shadeFound(rays.pairs[py][q].packets[p], hits.pairs[py][q][p], in[p], colours[p]);
+                    accumulate(x0, y0, in, s, colours, whole.first.pairs[py][q], whole.mean[py] + 2 * q);
                 }
         }
     }

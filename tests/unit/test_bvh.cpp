@@ -657,6 +657,41 @@ TEST(bvh_pair_regions_cull_no_hit_of_a_lone_object) {
     if constexpr (std::is_same_v<Real, double>) CHECK(tally.aimedHits > 9 * 4 * scaled(300) / 2 / 10);
 }
 
+namespace {
+
+// A camera for the window tests: `scale` from 1e-6 to 1e6, the eye up to 1e6
+// from the origin, any direction, a field of view from 1 to 150 degrees.
+struct RandomFrame {
+    Real scale;
+    Vec3 eye;
+    PinholeFrame frame;
+};
+RandomFrame randomFrame(Rng& rng) {
+    const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
+    const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
+    const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
+    return {scale, eye,
+            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2)
+                .frame()};
+}
+
+// A point in the frame's axes (h, u, w), from the apex, in long double: its
+// image-plane point is (a / c, b / c) where c > 0.
+struct Projected {
+    long double a, b, c;
+};
+Projected projected(const PinholeFrame& f, const long double (&p)[3]) {
+    using Long = long double;
+    const Long d[3] = {p[0] - f.apex.x, p[1] - f.apex.y, p[2] - f.apex.z};
+    const auto along = [&](const Vec3& v) { return Long(v.x) * d[0] + Long(v.y) * d[1] + Long(v.z) * d[2]; };
+    return {along(f.h), along(f.u), along(f.w)};
+}
+Projected projected(const PinholeFrame& f, const Vec3& p) {
+    return projected(f, {p.x, p.y, p.z});
+}
+
+}  // namespace
+
 // PinholeFrame::windowOf against the projections of points of the box,
 // computed in long double: boxes and boxes carried through rotations, from
 // 1e-6 to 1e6 in size and up to 1e6 from the origin, seen from near and far
@@ -664,20 +699,10 @@ TEST(bvh_pair_regions_cull_no_hit_of_a_lone_object) {
 // on its faces; a carried box's corners' rounding boxes) projects into its
 // window, and a box that reaches the plane through the apex gets none.
 TEST(pinhole_windows_hold_every_point_of_their_boxes) {
-    using Long = long double;
     Rng rng(0x5eed0005);
     long windows = 0, none = 0, outside = 0, wrongNone = 0;
-    const auto project = [](const PinholeFrame& f, const Vec3& p, Long& a, Long& b, Long& c) {
-        const Long d[3] = {Long(p.x) - f.apex.x, Long(p.y) - f.apex.y, Long(p.z) - f.apex.z};
-        const auto along = [&](const Vec3& v) { return Long(v.x) * d[0] + Long(v.y) * d[1] + Long(v.z) * d[2]; };
-        a = along(f.h), b = along(f.u), c = along(f.w);
-    };
     for (int n = 0; n < scaled(4000); ++n) {
-        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
-        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
-        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
-        const PinholeFrame frame =
-            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        const auto [scale, eye, frame] = randomFrame(rng);
         // A box ahead, to one side, or astride the plane through the apex.
         const Real ahead = scale * uniform(rng, -0.5, 4), across = scale * uniform(rng, -3, 3);
         const Vec3 centre = eye + frame.w * ahead + frame.h * across + frame.u * (scale * uniform(rng, -3, 3));
@@ -705,8 +730,7 @@ TEST(pinhole_windows_hold_every_point_of_their_boxes) {
         };
         bool behind = false;
         for (int k = 0; k < 64; ++k) {
-            Long a, b, c;
-            project(frame, pointOf(k), a, b, c);
+            const auto [a, b, c] = projected(frame, pointOf(k));
             behind |= c <= 0;
             if (!window || c <= 0) continue;
             if ((a / c < window->left || a / c > window->right || b / c < window->bottom || b / c > window->top) &&
@@ -1616,11 +1640,7 @@ TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
     Rng rng(0x5eed000b);
     long windows = 0, none = 0, outside = 0, differ = 0;
     for (int n = 0; n < scaled(1000); ++n) {
-        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
-        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
-        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
-        const PinholeFrame frame =
-            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        const auto [scale, eye, frame] = randomFrame(rng);
         VertexLanes lanes[3];
         Vec3 corners[kRealLanes][3];
         for (int j = 0; j < kRealLanes; ++j) {
@@ -1651,9 +1671,8 @@ TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
                 if (u + v > 1) u = 1 - u, v = 1 - v;
                 const Long w = 1 - u - v, p[3] = {u * c[0].x + v * c[1].x + w * c[2].x, u * c[0].y + v * c[1].y + w * c[2].y,
                                                   u * c[0].z + v * c[1].z + w * c[2].z};
-                const Long d[3] = {p[0] - frame.apex.x, p[1] - frame.apex.y, p[2] - frame.apex.z};
-                const auto along = [&](const Vec3& e) { return Long(e.x) * d[0] + Long(e.y) * d[1] + Long(e.z) * d[2]; };
-                const Long a = along(frame.h) / along(frame.w), b = along(frame.u) / along(frame.w);
+                const Projected q = projected(frame, p);
+                const Long a = q.a / q.c, b = q.b / q.c;
                 if ((a < alone->left || a > alone->right || b < alone->bottom || b > alone->top) && outside++ < kPrintLimit)
                     check::fail(__FILE__, __LINE__, "a point of a triangle projects outside its window");
             }
@@ -1664,11 +1683,7 @@ TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
     // rounding, projects into the window.
     long carried = 0;
     for (int n = 0; n < scaled(2000); ++n) {
-        const Real scale = std::pow(Real(10), Real(pick(rng, 13) - 6));
-        const Vec3 origin = uniformVec(rng, -1, 1) * (pick(rng, 2) ? Real(1e6) : scale);
-        const Vec3 eye = origin + uniformVec(rng, -1, 1) * scale;
-        const PinholeFrame frame =
-            PerspectiveCamera(eye, randomUnit(rng), randomUnit(rng), degreesToRadians(uniform(rng, 1, 150)), 2, 2).frame();
+        const auto [scale, eye, frame] = randomFrame(rng);
         const Vec3 centre = eye + frame.w * (scale * uniform(rng, -0.5, 4)) + frame.h * (scale * uniform(rng, -3, 3));
         Vec3 c[3];
         for (Vec3& v : c) v = centre + uniformVec(rng, -1, 1) * (scale * Real(0.5));
@@ -1689,9 +1704,8 @@ TEST(pinhole_windows_of_triangles_in_lanes_as_alone) {
                 p[1] += w[j] * (Long(box.y[j]) + side * box.sy[j]);
                 p[2] += w[j] * (Long(box.z[j]) + side * box.sz[j]);
             }
-            const Long d[3] = {p[0] - frame.apex.x, p[1] - frame.apex.y, p[2] - frame.apex.z};
-            const auto along = [&](const Vec3& e) { return Long(e.x) * d[0] + Long(e.y) * d[1] + Long(e.z) * d[2]; };
-            const Long a = along(frame.h) / along(frame.w), b = along(frame.u) / along(frame.w);
+            const Projected q = projected(frame, p);
+            const Long a = q.a / q.c, b = q.b / q.c;
             if ((a < window->left || a > window->right || b < window->bottom || b > window->top) &&
                 outside++ < kPrintLimit)
                 check::fail(__FILE__, __LINE__, "a point of a carried triangle projects outside its window");

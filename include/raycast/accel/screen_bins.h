@@ -55,10 +55,10 @@ struct BlockShears {
     static constexpr int kPixels = kBlockSize * kBlockSize, kPadded = kPixels + kRealLanes;
     Real origin[3];
     // Among the rows set up, the rays of the rect all have the permutation
-    // of `first` (the first ray set up).
+    // `first` (the first ray's); each pixel's is in `permutation`.
     bool onePermutation = true;
-    WatertightRay first;
-    WatertightRay shear[kPadded];
+    int first = 0;
+    std::uint8_t permutation[kPixels];
     alignas(64) Real sx[kPadded], sy[kPadded], sz[kPadded];
 
     // The rays of `rays`, carried into object space by `chain` (outermost
@@ -87,8 +87,10 @@ struct BlockSearch {
     const BlockRays& rays;
     std::unique_ptr<BlockShears> world;
     alignas(64) Real bound[BlockShears::kPadded];  // the t a hit must be below: just above the best t, or infinity
+    // The best hit's t, file order and face: order -1 for none, and then
+    // t and face are not read (nor set).
     Real t[kPixels];
-    int order[kPixels];  // the file order of the best hit's object; -1: none
+    int order[kPixels];
     std::uint32_t face[kPixels];
 
     explicit BlockSearch(const BlockRays& blockRays);
@@ -131,7 +133,6 @@ private:
     // samples' reach, along x and along y, from the rect's corner.
     struct FocalTable {
         explicit FocalTable(const ScreenView& view);
-        PixelRect rect;
         struct Axes {
             std::vector<Real> x, y;
         } below, above;  // of i - reach, of i + reach

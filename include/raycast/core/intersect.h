@@ -145,8 +145,8 @@ inline bool intersectTriangle(const Ray& ray, const WatertightRay& shear, const 
 // Calls body.template operator()<Kx, Ky, Kz>() for the ray's permutation: one
 // switch per call, so that loops inside `body` run with fixed axes.
 template <typename Body>
-inline decltype(auto) withPermutation(const WatertightRay& shear, Body&& body) {
-    switch (shear.permutation()) {
+inline decltype(auto) withPermutation(int permutation, Body&& body) {
+    switch (permutation) {
         case 0: return body.template operator()<1, 2, 0>();
         case 1: return body.template operator()<2, 1, 0>();
         case 2: return body.template operator()<2, 0, 1>();
@@ -154,6 +154,10 @@ inline decltype(auto) withPermutation(const WatertightRay& shear, Body&& body) {
         case 4: return body.template operator()<0, 1, 2>();
         default: return body.template operator()<1, 0, 2>();
     }
+}
+template <typename Body>
+inline decltype(auto) withPermutation(const WatertightRay& shear, Body&& body) {
+    return withPermutation(shear.permutation(), std::forward<Body>(body));
 }
 
 // The single-triangle form, shear and all.
