@@ -99,34 +99,65 @@ ScreenBins::Span ScreenBins::spanOf(const ImageWindow& window, const FocalTable&
     return {x0, x1, y0, y1};
 }
 
-std::optional<ImageWindow> ScreenBins::windowOf(const PinholeFrame& frame, std::size_t face, bool& behind) const {
+CarriedBox ScreenBins::inWorld(std::size_t face) const {
     const auto& f = data_.faces[face];
-    const Vec3 &v0 = data_.vertices[f[0]], &v1 = data_.vertices[f[1]], &v2 = data_.vertices[f[2]];
-    if (chain_.empty()) {
-        std::optional<ImageWindow> window = frame.windowOf(v0, v1, v2);
-        behind = !window && frame.behind(v0, v1, v2);
-        return window;
-    }
-    // Under Transforms, the face carried to the world as SceneBvh carries an
-    // instance's box, rounding and all.
-    CarriedBox box(v0, v1, v2);
+    CarriedBox box(data_.vertices[f[0]], data_.vertices[f[1]], data_.vertices[f[2]]);
     for (auto t = chain_.rbegin(); t != chain_.rend(); ++t) box = box.carried((*t)->objectToWorld());
-    std::optional<ImageWindow> window = frame.windowOf(box);
-    // Behind for certain: the half-space in front of the camera plane holds none of it.
-    const Vec3& w = frame.w;
-    behind = !window && !FrustumSides{frame.apex, {w, w, w, w, w}}.mayHold(box);
-    return window;
+    return box;
 }
 
-template <typename Each, typename Everywhere>
+PixelRect ScreenBins::pixelsOfBlock(std::size_t b) const {
+    const int bx = static_cast<int>(b % blocksX_), by = static_cast<int>(b / blocksX_);
+    return {0, 0, std::min(kBlockSize, rect_.width() - bx * kBlockSize),
+            std::min(kBlockSize, rect_.height() - by * kBlockSize)};
+}
+
+template <typename Each>
+void ScreenBins::forBlocksReaching(const CarriedBox& face, const SpanSetUp& setUp, const Each& each) const {
+    const Real r = setUp.focal.reach;
+    // Blocks [bx0, bx1) x [by0, by1): their samples' region holds every ray
+    // of each one's (its window and pad are the larger), so a rectangle
+    // ruled out rules out its halves.
+    const auto visit = [&](const auto& self, int bx0, int by0, int bx1, int by1) -> void {
+        const int x0 = rect_.x0 + bx0 * kBlockSize, x1 = std::min(rect_.x0 + bx1 * kBlockSize, rect_.x1) - 1;
+        const int y0 = rect_.y0 + by0 * kBlockSize, y1 = std::min(rect_.y0 + by1 * kBlockSize, rect_.y1) - 1;
+        if (!setUp.camera.frustum(x0 - r, y0 - r, x1 + r, y1 + r).mayMeetTriangle(face)) return;
+        if (bx1 - bx0 == 1 && by1 - by0 == 1) return each(std::size_t(by0) * blocksX_ + bx0);
+        if (bx1 - bx0 >= by1 - by0) {
+            const int mid = (bx0 + bx1) / 2;
+            self(self, bx0, by0, mid, by1), self(self, mid, by0, bx1, by1);
+        } else {
+            const int mid = (by0 + by1) / 2;
+            self(self, bx0, by0, bx1, mid), self(self, bx0, mid, bx1, by1);
+        }
+    };
+    visit(visit, 0, 0, blocksX_, blocksY_);
+}
+
+template <typename Each, typename Whole>
 void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
-                          const Everywhere& everywhere) const {
+                          const Whole& whole) const {
+    // A face that may lie on or behind the camera plane has no window (its
+    // points near the plane project arbitrarily far out): it goes to the
+    // blocks whose rays may reach it, all their pixels.
     const auto noWindow = [&](std::size_t f) {
-        bool behind = false;
-        const std::optional<ImageWindow> window = windowOf(setUp.frame, f, behind);
-        if (window) return each(f, spanOf(*window, setUp.focal, setUp.pad));
         each(f, Span{1, 0, 1, 0});
-        if (!behind) everywhere(f);
+        forBlocksReaching(inWorld(f), setUp, [&](std::size_t block) { whole(f, block); });
+    };
+    const auto one = [&](std::size_t f) {
+        if (!chain_.empty()) {
+            // Under Transforms, the face carried to the world as SceneBvh
+            // carries an instance's box.
+            const CarriedBox box = inWorld(f);
+            const std::optional<ImageWindow> window = setUp.frame.windowOf(box);
+            if (!window) return noWindow(f);
+            return each(f, spanOf(*window, setUp.focal, setUp.pad));
+        }
+        const auto& face = data_.faces[f];
+        const std::optional<ImageWindow> window =
+            setUp.frame.windowOf(data_.vertices[face[0]], data_.vertices[face[1]], data_.vertices[face[2]]);
+        if (!window) return noWindow(f);
+        each(f, spanOf(*window, setUp.focal, setUp.pad));
     };
     std::size_t f = begin;
     // Under no Transform, a register of faces at a time.
@@ -146,7 +177,7 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
                     noWindow(f + j);
             }
         }
-    for (; f < end; ++f) noWindow(f);
+    for (; f < end; ++f) one(f);
 }
 
 void ScreenBins::bin(const ScreenView& view, int threads) {
@@ -155,7 +186,7 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     const PerspectiveCamera& camera = *view.camera;
     // The largest pad of any pixel's region: the pad grows with the extent.
     const Real r = view.reach;
-    const SpanSetUp setUp{camera.frame(), FocalTable(view),
+    const SpanSetUp setUp{camera, camera.frame(), FocalTable(view),
                           PerspectiveCamera::roundingPad(camera.focalX(rect_.x0 - r), camera.focalX(rect_.x1 - 1 + r),
                                                          camera.focalY(rect_.y0 - r), camera.focalY(rect_.y1 - 1 + r))};
     const bvh_build::Chunks chunks(data_.faces.size(), threads, bvh_build::kParallelMin);
@@ -164,14 +195,13 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     const double pixels = double(rect_.width()) * rect_.height();
     double tests = 0, entries = 0;
     for (int c = 0; c < chunks.chunks; ++c) {
-        tests += counts.covered[c] + double(counts.everywhere[c].size()) * pixels;
+        tests += counts.covered[c];
         for (const std::uint32_t n : counts.entries[c]) entries += n;
     }
     // (Entries are numbered in 32 bits: more, in an image of 2^28 pixels, go to a tree too.)
     worthIt_ = tests <= view.mostTestsPerPixel * pixels && entries <= double(UINT32_MAX);
     if (!worthIt_) return;
     fillEntries(chunks, spans, counts);
-    for (const auto& some : counts.everywhere) everywhere_.insert(everywhere_.end(), some.begin(), some.end());
 }
 
 template <typename Each>
@@ -186,7 +216,7 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
                                                LargeArray<Span>& spans) const {
     const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     ChunkCounts counts{std::vector<std::vector<std::uint32_t>>(chunks.chunks, std::vector<std::uint32_t>(blocks, 0)),
-                       std::vector<std::vector<std::uint32_t>>(chunks.chunks), std::vector<double>(chunks.chunks, 0)};
+                       std::vector<std::vector<BlockOfFace>>(chunks.chunks), std::vector<double>(chunks.chunks, 0)};
     runOnThreads(chunks.chunks, [&](int c) {
         std::vector<std::uint32_t>& count = counts.entries[c];
         forSpans(
@@ -197,7 +227,12 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
                 counts.covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
                 forBlocksOfSpan(s, [&](std::size_t block, int, int) { ++count[block]; });
             },
-            [&](std::size_t f) { counts.everywhere[c].push_back(static_cast<std::uint32_t>(f)); });
+            [&](std::size_t f, std::size_t block) {
+                counts.wholeBlocks[c].push_back({static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(block)});
+                ++count[block];
+                const PixelRect pixels = pixelsOfBlock(block);
+                counts.covered[c] += double(pixels.width()) * pixels.height();
+            });
     });
     return counts;
 }
@@ -230,6 +265,11 @@ void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const LargeArray<S
                                            static_cast<std::uint8_t>(std::max(s.y0, y) - y),
                                            static_cast<std::uint8_t>(std::min(s.y1, y + kBlockSize - 1) - y)};
             });
+        }
+        for (const BlockOfFace& whole : counts.wholeBlocks[c]) {
+            const PixelRect pixels = pixelsOfBlock(whole.block);
+            entries_[next[whole.block]++] = {whole.face, 0, static_cast<std::uint8_t>(pixels.x1 - 1), 0,
+                                             static_cast<std::uint8_t>(pixels.y1 - 1)};
         }
     });
 }
@@ -299,7 +339,7 @@ void ScreenBins::forBlocksOf(const PixelRect& r, const Each& each) const {
 }
 
 bool ScreenBins::lists(const PixelRect& rect) const {
-    bool any = !everywhere_.empty();
+    bool any = false;
     forBlocksOf(rect, [&](std::size_t b, int, int) { any = any || start_[b] < start_[b + 1]; });
     return any;
 }
@@ -312,7 +352,7 @@ void ScreenBins::search(BlockSearch& block) const {
     if (chain_.empty() && !block.world) block.world = std::make_unique<BlockShears>(block.rays, chain_);
     if (!chain_.empty()) own = std::make_unique<BlockShears>(block.rays, chain_);
     BlockShears& rays = own ? *own : *block.world;
-    int rowsFrom = everywhere_.empty() ? r.height() : 0, rowsTo = everywhere_.empty() ? -1 : r.height() - 1;
+    int rowsFrom = r.height(), rowsTo = -1;
     forBlocksOf(r, [&](std::size_t b, int, int dy) {
         for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
             rowsFrom = std::min(rowsFrom, std::max(entries_[e].y0 + dy, 0));
@@ -322,8 +362,6 @@ void ScreenBins::search(BlockSearch& block) const {
     if (rowsFrom > rowsTo) return;
     rays.prepare(rowsFrom, rowsTo);
     const auto run = [&](auto&& test) {
-        const PixelRect whole{0, 0, r.width(), r.height()};
-        for (const std::uint32_t face : everywhere_) test(face, whole);
         // (dx, dy): from the searched block's corner to the bin's, whose
         // entries are clipped to the searched one.
         forBlocksOf(r, [&](std::size_t b, int dx, int dy) {

@@ -116,7 +116,69 @@ std::optional<ImageWindow> held(const CornerWindow<Real>& w) {
     return ImageWindow{w.left, w.right, w.bottom, w.top};
 }
 
+Vec3 absOf(const Vec3& v) { return {std::abs(v.x), std::abs(v.y), std::abs(v.z)}; }
+
+// The terms of a cross product of magnitudes (a, b >= 0), added.
+Vec3 crossMagnitude(const Vec3& a, const Vec3& b) {
+    return {a.y * b.z + a.z * b.y, a.z * b.x + a.x * b.z, a.x * b.y + a.y * b.x};
+}
+
+// The triple product a.(b x c) as computed, and a bound on how far it lies
+// from the exact one of any points within ea, eb and ec of a, b and c (per
+// axis): each of its six products a_i b_j c_k moves by at most
+// A_i B_j C_k - |a_i b_j c_k| with A = |a| + ea (and B, C alike), so the
+// whole by `moved - exact`, those sums; the rounding of the product itself
+// and of the bound's own sums (a few products and sums each, pbrt-v4's
+// section 6.8) is covered by gamma(24) of `moved`, and the smallest normal
+// covers products that underflow.
+struct Triple {
+    Real value, bound;
+};
+Triple tripleOf(const Vec3& a, const Vec3& ea, const Vec3& b, const Vec3& eb, const Vec3& c, const Vec3& ec) {
+    const Real exact = dot(absOf(a), crossMagnitude(absOf(b), absOf(c)));
+    const Real moved = dot(absOf(a) + ea, crossMagnitude(absOf(b) + eb, absOf(c) + ec));
+    return {dot(a, cross(b, c)), (moved - exact) + gamma(24) * moved + std::numeric_limits<Real>::min()};
+}
+
 }  // namespace
+
+bool RayFrustum::mayMeetTriangle(const CarriedBox& triangle) const {
+    if (!sides().mayHold(triangle)) return false;
+    const auto& [apex, h, u, w] = frame;
+    // The region's edges: the directions of its window's corners (its rays
+    // are their positive mixes, the window's pad covering the rays'
+    // rounding), each off by the rounding of two products and two sums.
+    Vec3 edge[4], edgeError[4];
+    for (int k = 0; k < 4; ++k) {
+        const Real a = k & 1 ? window.right : window.left, b = k & 2 ? window.top : window.bottom;
+        edge[k] = h * a + u * b + w;
+        edgeError[k] = gamma(3) * (absOf(h * a) + absOf(u * b) + absOf(w));
+    }
+    // The corners from the apex: off by their boxes of rounding and the difference's.
+    Vec3 corner[3], cornerError[3];
+    for (int k = 0; k < 3; ++k) {
+        const Vec3 p{triangle.x[k], triangle.y[k], triangle.z[k]};
+        corner[k] = p - apex;
+        cornerError[k] = Vec3{triangle.sx[k], triangle.sy[k], triangle.sz[k]} + gamma(1) * (absOf(p) + absOf(apex));
+    }
+    // The rays from the apex that meet the triangle are the positive mixes of
+    // its corners: all on the third corner's side of the plane through the
+    // apex and the other two, x.(p x q) of that sign.
+    for (int e = 0; e < 3; ++e) {
+        const int p = e, q = (e + 1) % 3, r = (e + 2) % 3;
+        const Triple third = tripleOf(corner[r], cornerError[r], corner[p], cornerError[p], corner[q], cornerError[q]);
+        // (The apex may lie in the triangle's plane: no side to take.)
+        if (!(std::abs(third.value) > third.bound)) continue;
+        const Real side = third.value > 0 ? 1 : -1;
+        bool parted = true;
+        for (int k = 0; k < 4 && parted; ++k) {
+            const Triple at = tripleOf(edge[k], edgeError[k], corner[p], cornerError[p], corner[q], cornerError[q]);
+            parted = side * at.value + at.bound < 0;
+        }
+        if (parted) return false;
+    }
+    return true;
+}
 
 std::optional<ImageWindow> PinholeFrame::windowOf(const Bounds3& box) const {
     if (box.empty()) return std::nullopt;
@@ -146,14 +208,6 @@ TriangleWindows PinholeFrame::windowsOf(const VertexLanes& a, const VertexLanes&
             for (int i = 0; i < 3; ++i) corner[i] = (*corners[k])[i], spread[i] = RealLanes{};
         });
     return {w.left, w.right, w.bottom, w.top, laneBitsOf(w.valid)};
-}
-
-bool PinholeFrame::behind(const Vec3& a, const Vec3& b, const Vec3& c) const {
-    for (const Vec3* corner : {&a, &b, &c}) {
-        const Real at[3] = {corner->x, corner->y, corner->z}, none[3] = {};
-        if (!(depthInterval(*this, CornerTerms<Real, false>(apex, at, none)).hi < 0)) return false;
-    }
-    return true;
 }
 
 }  // namespace raycast

@@ -21,6 +21,25 @@ with open(f"{work}/pile.obj", "w") as f:
 rest = ("Lights { numLights 1 DirectionalLight { direction 0.2 -0.5 -1 color 0.8 0.8 0.8 } }\n"
         "Background { color 0.1 0.1 0.2 }\n"
         "Materials { numMaterials 1 PhongMaterial { diffuseColor 0.7 0.6 0.5 } }\n")
+# A closed sphere of 60 x 30 quads: from its centre a ring of faces lies
+# astride the camera plane, reaching (by their regions) few blocks if any.
+rings, segments = 30, 60
+with open(f"{work}/ball.obj", "w") as f:
+    import math
+    f.write("v 0 1 0\nv 0 -1 0\n")
+    for i in range(1, rings):
+        for j in range(segments):
+            t, p = math.pi * i / rings, 2 * math.pi * j / segments
+            f.write(f"v {math.sin(t) * math.cos(p):.6f} {math.cos(t):.6f} {math.sin(t) * math.sin(p):.6f}\n")
+    at = lambda i, j: 3 + (i - 1) * segments + j % segments
+    for j in range(segments):
+        f.write(f"f 1 {at(1, j + 1)} {at(1, j)}\nf 2 {at(rings - 1, j)} {at(rings - 1, j + 1)}\n")
+    for i in range(1, rings - 1):
+        for j in range(segments):
+            f.write(f"f {at(i, j)} {at(i, j + 1)} {at(i + 1, j + 1)}\nf {at(i, j)} {at(i + 1, j + 1)} {at(i + 1, j)}\n")
+with open(f"{work}/ball.txt", "w") as f:
+    f.write("PerspectiveCamera { center 0.05 0.02 0 direction 0.3 0.1 -1 up 0 1 0 angle 70 width 256 height 192 }\n" +
+            rest + "Group { numObjects 1 MaterialIndex 0 TriangleMesh { obj_file ball.obj } }\n")
 with open(f"{work}/grid.txt", "w") as f:
     f.write("PerspectiveCamera { center 0 2 2.5 direction 0 -0.6 -1 up 0 1 0 angle 45 width 64 height 48 }\n" + rest +
             "Group { numObjects 1 MaterialIndex 0 TriangleMesh { obj_file grid.obj } }\n")
@@ -51,6 +70,10 @@ expect grid_adaptive no yes "$work/grid.txt" --adaptive
 expect grid_bvh no yes "$work/grid.txt" --accel bvh
 expect grid_lbvh no yes "$work/grid.txt" --accel lbvh
 expect pile_default no yes "$work/pile.txt"
+# A camera inside a mesh: the faces astride its plane go to the blocks their
+# regions may meet, not to every pixel, and the mesh keeps its bins.
+expect ball_inside yes no "$work/ball.txt"
+expect ball_inside_spp2 yes no "$work/ball.txt" --spp 2
 expect pile_screen yes no "$work/pile.txt" --accel screen
 expect grid_screen_spp3 yes no "$work/grid.txt" --accel screen --spp 3
 # --accel screen bins a uniform render's samples: not --adaptive's.

@@ -1725,8 +1725,10 @@ namespace {
 // (SceneBvh::intersectBlock, `reach` 0: the pixels' own points, else jittered
 // within it), each pixel's ray against the objects by brute force too.
 // Returns whether the scene was binned (in float, a frame of NaNs, from an
-// eye 1e-6 from 1e6, has no windows: the meshes get trees).
-bool compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally) {
+// eye 1e-6 from 1e6, has no windows: the meshes get trees); `entries`, if
+// given, gets the bins' entries.
+bool compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach, Rng& rng, Tally& tally,
+                   std::size_t* entries = nullptr) {
     const Group group(std::move(objects));
     const PixelRect rect{0, 0, camera.width(), camera.height()};
     const ScreenView view{&camera, rect, reach, kMostBinTestsPerPixel};
@@ -1769,6 +1771,7 @@ bool compareBlocks(Objects objects, const PerspectiveCamera& camera, Real reach,
                                                       str(found));
                     }
         }
+    if (entries) *entries = bvh.binEntryCount();
     return bvh.answersBlocks();
 }
 
@@ -1825,6 +1828,80 @@ TEST(screen_bins_match_brute_force_pixel_by_pixel) {
         CHECK_EQ(binned, runs);
     else
         CHECK(binned > runs / 2);
+}
+
+// Faces astride the camera plane have no window: they are listed for the
+// blocks whose rays may reach them, found by the blocks' regions. Wedges
+// whose part in front of the camera covers a strip of the image just across
+// a block's edge, seen only by a neighbouring pixel's samples jittered half
+// a pixel (the strips x in (31.1, 31.4), reached only from column 31, and
+// (31.6, 31.9), only from column 32; the same across rows), directly and
+// under a rotation, from 1e-6 to 1e6 in size and up to 1e6 from the origin.
+// A wedge: two corners in front at the strip's ends, one behind the camera
+// whose image (through the apex) lies far (1e3 focal units) down the strip's
+// middle, so that the front part's image runs down the strip and off the
+// screen.
+TEST(screen_bins_reach_faces_astride_the_camera_plane_across_block_edges) {
+    Rng rng(0x5eed000d);
+    Tally tally("astride faces");
+    int runs = 0, binned = 0, wrongBlocks = 0;
+    for (const Real scale : {Real(1e-6), Real(1), Real(1e6)})
+        for (const Real offset : {Real(0), Real(1e3), Real(1e6)})
+            for (const bool turned : {false, true}) {
+                const Vec3 eye = Vec3{offset, offset, offset} + uniformVec(rng, -1, 1) * scale;
+                const PerspectiveCamera camera(eye, randomUnit(rng), randomUnit(rng),
+                                               degreesToRadians(uniform(rng, 20, 120)), 64, 64);
+                const PinholeFrame frame = camera.frame();
+                // The world point of camera coordinates (a, b, c), c along w.
+                const auto at = [&](Real a, Real b, Real c) { return eye + (frame.h * a + frame.u * b + frame.w * c) * scale; };
+                const Real far = 1e3;
+                MeshData m;
+                for (const Real from : {Real(31.1), Real(31.6)}) {
+                    const Real x1 = camera.focalX(from), x2 = camera.focalX(from + Real(0.3)), xm = (x1 + x2) / 2;
+                    const Real y1 = camera.focalY(from), y2 = camera.focalY(from + Real(0.3)), ym = (y1 + y2) / 2;
+                    const Real top = camera.focalY(-4), left = camera.focalX(-4);
+                    const int v = static_cast<int>(m.vertices.size());
+                    // Down a column strip (its image's far corner at (xm, top - far)), then along a row strip.
+                    for (const Vec3& p : {at(x1, top, 1), at(x2, top, 1), at(-xm, far - top, -1), at(left, y1, 1),
+                                          at(left, y2, 1), at(far - left, -ym, -1)})
+                        m.vertices.push_back(p);
+                    m.faces.push_back({v, v + 1, v + 2});
+                    m.faces.push_back({v + 3, v + 4, v + 5});
+                }
+                Objects objects;
+                if (turned) {
+                    const Mat4 turn = Mat4::translation(eye) * Mat4::rotation(randomUnit(rng), uniform(rng, 0.2, 3)) *
+                                      Mat4::translation(eye * Real(-1));
+                    const Mat4 back = *turn.inverse();
+                    for (Vec3& p : m.vertices) p = back.transformPoint(p);
+                    objects.push_back(placed(turn, mesh(std::move(m), 0)));
+                } else {
+                    objects.push_back(mesh(std::move(m), 0));
+                }
+                std::size_t entries = 0;
+                binned += compareBlocks(std::move(objects), camera, Real(0.5), rng, tally, &entries);
+                // Each strip lies in one column (row) of the 2 x 2 blocks: its
+                // wedge is listed for those two blocks (the sides of a block
+                // alone do not part the others from it, the edges' planes do).
+                // Not where rounding is as large as the strips' distance to a
+                // block's edge: in float, or a turn about a point 1e6 away
+                // (its rounding, 1e6 epsilon) of wedges 1e-6 in size.
+                const bool fine = std::is_same_v<Real, double> && (!turned || offset * Real(1e-12) < scale);
+                if (fine && entries != 8 && wrongBlocks++ < kPrintLimit)
+                    check::fail(__FILE__, __LINE__, "the wedges are listed " + std::to_string(entries) + " times, not 8 (scale " + std::to_string(scale) + ", offset " + std::to_string(offset) + (turned ? ", turned)" : ")"));
+                ++runs;
+            }
+    std::printf("      %d of %d scenes binned, %ld of %ld rays hit\n", binned, runs, tally.hits, tally.rays);
+    CHECK_EQ(tally.mismatches, 0);
+    CHECK_EQ(wrongBlocks, 0);
+    // Each strip takes some 30% of its neighbouring column's (row's) samples
+    // (in float, only where the scale is well above the offset's rounding).
+    if constexpr (std::is_same_v<Real, double>) {
+        CHECK(tally.hits > runs * 4 * 64 / 5);
+        CHECK_EQ(binned, runs);
+    } else {
+        CHECK(tally.hits > 0);
+    }
 }
 
 CHECK_MAIN()

@@ -1,10 +1,11 @@
 #pragma once
-// Screen bins: what a mesh under no Transform needs for the camera's rays of
-// one render, in place of a tree (issue 18's "build only what the frame
-// needs"). Each triangle's window (PinholeFrame::windowOf: the image-plane
-// points whose rays may reach it, rounding and all) gives the pixels whose
-// samples may reach it, and the triangle is listed in each block of the
-// render that holds some of them, with those pixels. A block's rays then
+// Screen bins: what a mesh needs for the camera's rays of one render, in
+// place of a tree (issue 18's "build only what the frame needs"). Each
+// triangle's window (PinholeFrame::windowOf: the image-plane points whose
+// rays may reach it, rounding and all) gives the pixels whose samples may
+// reach it, and the triangle is listed in each block of the render that
+// holds some of them, with those pixels; one astride the camera plane, which
+// has no window, in each block whose rays may reach it, all its pixels. A block's rays then
 // test only its list, each triangle against its own pixels, eight pixels of
 // a row at a time, by the same watertight test as the trees' leaves
 // (intersectTriangleSheared): the same t bit for bit, and the nearest kept
@@ -115,7 +116,7 @@ public:
     // mostTestsPerPixel pixels a rendered pixel: then nothing is binned.
     bool worthIt() const { return worthIt_; }
     int fileOrder() const { return order_; }
-    std::size_t entryCount() const { return entries_.size() + everywhere_.size(); }
+    std::size_t entryCount() const { return entries_.size(); }
 
 private:
     // A face and the pixels of one block its samples may reach (inclusive,
@@ -142,20 +143,33 @@ private:
     };
     Span spanOf(const ImageWindow& window, const FocalTable& focal, Real pad) const;
     struct SpanSetUp {
+        const PerspectiveCamera& camera;
         PinholeFrame frame;
         FocalTable focal;
         Real pad;  // the largest any pixel's region is moved out by
     };
+    // A face listed for all the pixels of one block: one astride the camera
+    // plane, which has no window.
+    struct BlockOfFace {
+        std::uint32_t face, block;
+    };
     // Calls each(face, its span) for the faces of [begin, end) (empty for
-    // those without a window), and everywhere(face) for those that may lie
-    // in front without one.
-    template <typename Each, typename Everywhere>
+    // those without a window), and whole(face, block) for each block whose
+    // rays may reach a face without one.
+    template <typename Each, typename Whole>
     void forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
-                  const Everywhere& everywhere) const;
+                  const Whole& whole) const;
+    // Calls each(block) for the blocks whose regions may meet `face`
+    // (the corners of a face in the world), halving rectangles of blocks
+    // from the whole render: the blocks a face without a window may reach.
+    template <typename Each>
+    void forBlocksReaching(const CarriedBox& face, const SpanSetUp& setUp, const Each& each) const;
     // What the first pass over the faces found, per chunk of faces: each
-    // block's entries, the faces with no window in front, the pixels covered.
+    // block's entries, the whole blocks of faces without a window, the
+    // pixels covered.
     struct ChunkCounts {
-        std::vector<std::vector<std::uint32_t>> entries, everywhere;
+        std::vector<std::vector<std::uint32_t>> entries;
+        std::vector<std::vector<BlockOfFace>> wholeBlocks;
         std::vector<double> covered;
     };
     // The two passes: spans and counts (and whether bins are worth it), then entries.
@@ -165,9 +179,11 @@ private:
     // Calls each(block index, bx, by) for the blocks a span overlaps.
     template <typename Each>
     void forBlocksOfSpan(const Span& s, const Each& each) const;
-    // The window of a face, none where it may lie on or behind the camera
-    // plane; `behind` where all of it lies behind for certain.
-    std::optional<ImageWindow> windowOf(const PinholeFrame& frame, std::size_t face, bool& behind) const;
+    // The face's corners in the world, rounding and all (as SceneBvh
+    // carries an instance's box).
+    CarriedBox inWorld(std::size_t face) const;
+    // The pixels of block b inside the render, from its corner.
+    PixelRect pixelsOfBlock(std::size_t b) const;
     template <int Kx, int Ky, int Kz>
     void testEntry(const BlockShears& rays, BlockSearch& block, std::uint32_t face, const PixelRect& pixels) const;
     void testEntryMixed(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
@@ -184,7 +200,6 @@ private:
     int blocksX_ = 0, blocksY_ = 0;
     std::vector<std::uint32_t> start_;  // block b's entries: [start_[b], start_[b + 1])
     LargeArray<Entry> entries_;
-    std::vector<std::uint32_t> everywhere_;  // faces astride the camera plane: in every block, every pixel
     bool worthIt_ = true;
 };
 

@@ -48,10 +48,6 @@ struct PinholeFrame {
     // triangles side by side (the same operations lane by lane).
     std::optional<ImageWindow> windowOf(const Vec3& a, const Vec3& b, const Vec3& c) const;
     TriangleWindows windowsOf(const VertexLanes& a, const VertexLanes& b, const VertexLanes& c) const;
-    // True when every point of the triangle lies behind the plane through
-    // the apex facing w for certain, rounding and all: no ray of the frame
-    // (they go forward, w.d > 0) meets it at t > 0.
-    bool behind(const Vec3& a, const Vec3& b, const Vec3& c) const;
 };
 
 // The five half-spaces of a region (RayFrustum::sides): inside,
@@ -125,6 +121,16 @@ struct RayFrustum {
     bool mayHold(const Box& box, const ImageWindow* window) const {
         return window ? window->overlaps(this->window) : sides().mayHold(box);
     }
+
+    // False only when no ray of the region meets the triangle whose corners
+    // (each within its box of rounding) are those of `triangle`, a
+    // CarriedBox of three, for certain: a side of the region has all of it
+    // outside (FrustumSides::mayHold), or a plane through the apex and an
+    // edge of the triangle has the region's four edges on the side away from
+    // the triangle. The second parts what the first cannot: a triangle
+    // astride the plane through the apex, whose corner behind the apex lies
+    // inside the far sides (frustum.cpp).
+    bool mayMeetTriangle(const CarriedBox& triangle) const;
 };
 
 }  // namespace raycast
