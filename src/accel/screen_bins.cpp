@@ -140,9 +140,9 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
     // A face that may lie on or behind the camera plane has no window (its
     // points near the plane project arbitrarily far out): it goes to the
     // blocks whose rays may reach it, all their pixels.
-    const auto noWindow = [&](std::size_t f) {
+    const auto noWindow = [&](std::size_t f, const CarriedBox& box) {
         each(f, Span{1, 0, 1, 0});
-        forBlocksReaching(inWorld(f), setUp, [&](std::size_t block) { whole(f, block); });
+        forBlocksReaching(box, setUp, [&](std::size_t block) { whole(f, block); });
     };
     const auto one = [&](std::size_t f) {
         if (!chain_.empty()) {
@@ -150,13 +150,13 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
             // carries an instance's box.
             const CarriedBox box = inWorld(f);
             const std::optional<ImageWindow> window = setUp.frame.windowOf(box);
-            if (!window) return noWindow(f);
+            if (!window) return noWindow(f, box);
             return each(f, spanOf(*window, setUp.focal, setUp.pad));
         }
         const auto& face = data_.faces[f];
         const std::optional<ImageWindow> window =
             setUp.frame.windowOf(data_.vertices[face[0]], data_.vertices[face[1]], data_.vertices[face[2]]);
-        if (!window) return noWindow(f);
+        if (!window) return noWindow(f, inWorld(f));
         each(f, spanOf(*window, setUp.focal, setUp.pad));
     };
     std::size_t f = begin;
@@ -174,7 +174,7 @@ void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& s
                 if ((w.held >> j) & 1u)
                     each(f + j, spanOf({w.left[j], w.right[j], w.bottom[j], w.top[j]}, setUp.focal, setUp.pad));
                 else
-                    noWindow(f + j);
+                    noWindow(f + j, inWorld(f + j));
             }
         }
     for (; f < end; ++f) one(f);
