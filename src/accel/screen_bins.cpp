@@ -137,12 +137,9 @@ void ScreenBins::forBlocksReaching(const CarriedBox& face, const SpanSetUp& setU
 template <typename Each, typename Whole>
 void ScreenBins::forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
                           const Whole& whole) const {
-    // A face that may lie on or behind the camera plane has no window (its
-    // points near the plane project arbitrarily far out): it goes to the
-    // blocks whose rays may reach it, all their pixels.
     const auto noWindow = [&](std::size_t f, const CarriedBox& box) {
         each(f, Span{1, 0, 1, 0});
-        forBlocksReaching(box, setUp, [&](std::size_t block) { whole(f, block); });
+        whole(f, box);
     };
     const auto one = [&](std::size_t f) {
         if (!chain_.empty()) {
@@ -191,8 +188,8 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
                                                          camera.focalY(rect_.y0 - r), camera.focalY(rect_.y1 - 1 + r))};
     const bvh_build::Chunks chunks(data_.faces.size(), threads, bvh_build::kParallelMin);
     LargeArray<Span> spans(data_.faces.size());
-    ChunkCounts counts = countSpans(setUp, chunks, spans);
     const double pixels = double(rect_.width()) * rect_.height();
+    ChunkCounts counts = countSpans(setUp, chunks, view.mostTestsPerPixel * pixels, spans);
     double tests = 0, entries = 0;
     for (int c = 0; c < chunks.chunks; ++c) {
         tests += counts.covered[c];
@@ -213,7 +210,7 @@ void ScreenBins::forBlocksOfSpan(const Span& s, const Each& each) const {
 }
 
 ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks,
-                                               LargeArray<Span>& spans) const {
+                                               double mostTests, LargeArray<Span>& spans) const {
     const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     ChunkCounts counts{std::vector<std::vector<std::uint32_t>>(chunks.chunks, std::vector<std::uint32_t>(blocks, 0)),
                        std::vector<std::vector<BlockOfFace>>(chunks.chunks), std::vector<double>(chunks.chunks, 0)};
@@ -227,11 +224,20 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
                 counts.covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
                 forBlocksOfSpan(s, [&](std::size_t block, int, int) { ++count[block]; });
             },
-            [&](std::size_t f, std::size_t block) {
-                counts.wholeBlocks[c].push_back({static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(block)});
-                ++count[block];
-                const PixelRect pixels = pixelsOfBlock(block);
-                counts.covered[c] += double(pixels.width()) * pixels.height();
+            [&](std::size_t f, const CarriedBox& box) {
+                // A face that may lie on or behind the camera plane has no
+                // window (its points near the plane project arbitrarily far
+                // out): it goes to the blocks whose rays may reach it, all
+                // their pixels. Not once the chunk alone has passed the
+                // bins' budget: the faces then get a tree anyway, and each
+                // such search costs up to twice the blocks.
+                if (counts.covered[c] > mostTests) return;
+                forBlocksReaching(box, setUp, [&](std::size_t block) {
+                    counts.wholeBlocks[c].push_back({static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(block)});
+                    ++count[block];
+                    const PixelRect pixels = pixelsOfBlock(block);
+                    counts.covered[c] += double(pixels.width()) * pixels.height();
+                });
             });
     });
     return counts;

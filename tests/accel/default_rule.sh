@@ -40,6 +40,15 @@ with open(f"{work}/ball.obj", "w") as f:
 with open(f"{work}/ball.txt", "w") as f:
     f.write("PerspectiveCamera { center 0.05 0.02 0 direction 0.3 0.1 -1 up 0 1 0 angle 70 width 256 height 192 }\n" +
             rest + "Group { numObjects 1 MaterialIndex 0 TriangleMesh { obj_file ball.obj } }\n")
+# 3,000 floors under the camera, each astride its plane and covering the
+# lower half of the view: far more than 64 tests a pixel, so a tree.
+with open(f"{work}/floors.obj", "w") as f:
+    for k in range(3000):
+        y = -1 - k * 0.001
+        f.write(f"v -100 {y} -100\nv 100 {y} -100\nv 0 {y} 100\nf {3 * k + 1} {3 * k + 3} {3 * k + 2}\n")
+with open(f"{work}/floors.txt", "w") as f:
+    f.write("PerspectiveCamera { center 0 0 0 direction 0 -0.2 -1 up 0 1 0 angle 60 width 64 height 48 }\n" + rest +
+            "Group { numObjects 1 MaterialIndex 0 TriangleMesh { obj_file floors.obj } }\n")
 with open(f"{work}/grid.txt", "w") as f:
     f.write("PerspectiveCamera { center 0 2 2.5 direction 0 -0.6 -1 up 0 1 0 angle 45 width 64 height 48 }\n" + rest +
             "Group { numObjects 1 MaterialIndex 0 TriangleMesh { obj_file grid.obj } }\n")
@@ -74,6 +83,8 @@ expect pile_default no yes "$work/pile.txt"
 # regions may meet, not to every pixel, and the mesh keeps its bins.
 expect ball_inside yes no "$work/ball.txt"
 expect ball_inside_spp2 yes no "$work/ball.txt" --spp 2
+expect floors_default no yes "$work/floors.txt"
+expect floors_screen yes no "$work/floors.txt" --accel screen
 expect pile_screen yes no "$work/pile.txt" --accel screen
 expect grid_screen_spp3 yes no "$work/grid.txt" --accel screen --spp 3
 # --accel screen bins a uniform render's samples: not --adaptive's.

@@ -154,8 +154,8 @@ private:
         std::uint32_t face, block;
     };
     // Calls each(face, its span) for the faces of [begin, end) (empty for
-    // those without a window), and whole(face, block) for each block whose
-    // rays may reach a face without one.
+    // those without a window), and whole(face, its corners in the world) for
+    // those without one.
     template <typename Each, typename Whole>
     void forSpans(std::size_t begin, std::size_t end, const SpanSetUp& setUp, const Each& each,
                   const Whole& whole) const;
@@ -174,7 +174,9 @@ private:
     };
     // The two passes: spans and counts (and whether bins are worth it), then entries.
     void bin(const ScreenView& view, int threads);
-    ChunkCounts countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks, LargeArray<Span>& spans) const;
+    // (`mostTests`: the tests past which nothing is binned.)
+    ChunkCounts countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks, double mostTests,
+                           LargeArray<Span>& spans) const;
     void fillEntries(const bvh_build::Chunks& chunks, const LargeArray<Span>& spans, const ChunkCounts& counts);
     // Calls each(block index, bx, by) for the blocks a span overlaps.
     template <typename Each>
