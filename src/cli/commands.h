@@ -34,7 +34,7 @@ std::string_view currentStage();
 
 // Output k of `set` is `image`'s file in `format`, written as it is encoded.
 inline void stageImage(OutputSet& set, std::size_t k, const RgbImage& image, ImageFormat format) {
-    set.stage(k, [&](const ByteSink& sink) { writeImage(image, format, sink); });
+    set.stage(k, [&](const ByteSink& sink) { writeImage(image, format, sink); }, imageFileSize(image, format));
 }
 
 // The command tables (their usage and help) and the runs.

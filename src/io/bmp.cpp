@@ -29,9 +29,13 @@ std::uint32_t get(std::string_view bytes, std::size_t offset, int size) {
 
 }  // namespace
 
+std::size_t bmpFileSize(int width, int height) {
+    return kFileHeaderSize + kInfoHeaderSize + (3 * static_cast<std::size_t>(width) + 3) / 4 * 4 * height;
+}
+
 void writeBmp(const RgbImage& image, const ByteSink& sink) {
     const std::size_t rowBytes = (3 * static_cast<std::size_t>(image.width) + 3) / 4 * 4;
-    const std::size_t dataSize = rowBytes * image.height;
+    const std::size_t dataSize = bmpFileSize(image.width, image.height) - kFileHeaderSize - kInfoHeaderSize;
     PieceWriter out(sink);
     char* h = out.room(kFileHeaderSize + kInfoHeaderSize);
     *h++ = 'B', *h++ = 'M';

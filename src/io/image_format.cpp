@@ -61,6 +61,15 @@ void writeImage(const RgbImage& image, ImageFormat format, const ByteSink& sink)
     throw IoError("unknown image format");
 }
 
+std::optional<std::size_t> imageFileSize(const RgbImage& image, ImageFormat format) {
+    switch (format) {
+        case ImageFormat::Bmp: return bmpFileSize(image.width, image.height);
+        case ImageFormat::Ppm: return ppmFileSize(image.width, image.height);
+        case ImageFormat::Png: break;
+    }
+    return std::nullopt;
+}
+
 LargeString encodeImage(const RgbImage& image, ImageFormat format) {
     return collectBytes([&](const ByteSink& sink) { writeImage(image, format, sink); });
 }

@@ -267,7 +267,26 @@ void OutputSet::stage(std::size_t k, std::string_view bytes) {
     stage(k, [bytes](const ByteSink& sink) { sink(bytes); });
 }
 
-void OutputSet::stage(std::size_t k, const std::function<void(const ByteSink&)>& write) {
+namespace {
+
+// Blocks for the `size` bytes about to be written to `fd`, its size left as
+// it is (so a wrong size changes no byte). ext4 writes out a file's delayed
+// blocks before renaming it over another (its auto_da_alloc, against empty
+// files after a crash), which makes the rename wait for the disk; a file
+// whose blocks are reserved has none delayed (docs/PERFORMANCE.md). A file
+// system that cannot reserve them writes as before.
+void reserveBlocks(int fd, std::size_t size) {
+#ifdef FALLOC_FL_KEEP_SIZE
+    (void)::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, static_cast<off_t>(size));
+#else
+    (void)fd, (void)size;
+#endif
+}
+
+}  // namespace
+
+void OutputSet::stage(std::size_t k, const std::function<void(const ByteSink&)>& write,
+                      std::optional<std::size_t> size) {
     Output& out = *outputs_.at(k);
     if (out.stream) {
         out.pending.clear();
@@ -279,6 +298,7 @@ void OutputSet::stage(std::size_t k, const std::function<void(const ByteSink&)>&
         // A replaced file keeps its permissions.
         if (out.exists && ::fchmod(fd, out.mode & 07777) != 0)
             throw IoError("cannot set the permissions of " + inQuotes(out.temporary) + ": " + errnoText(errno));
+        if (out.exists && size) reserveBlocks(fd, *size);
         const std::string what = inQuotes(out.temporary) + " (for " + describe(out.role, out.path) + ")";
         write([fd, &what](std::string_view piece) { writeAll(fd, piece, what); });
     } catch (...) {

@@ -47,11 +47,19 @@ private:
     std::size_t pos_ = 0;
 };
 
+std::string ppmHeader(int width, int height) {
+    return "P6\n" + std::to_string(width) + " " + std::to_string(height) + "\n255\n";
+}
+
 }  // namespace
+
+std::size_t ppmFileSize(int width, int height) {
+    return ppmHeader(width, height).size() + 3 * static_cast<std::size_t>(width) * height;
+}
 
 void writePpm(const RgbImage& image, const ByteSink& sink) {
     PieceWriter out(sink);
-    out.append("P6\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n");
+    out.append(ppmHeader(image.width, image.height));
     const std::size_t rowBytes = 3 * static_cast<std::size_t>(image.width);
     for (int y = image.height - 1; y >= 0; --y)
         out.append({reinterpret_cast<const char*>(image.rgb.data()) + rowBytes * y, rowBytes});

@@ -109,6 +109,18 @@ stream_fails_nothing_replaced)
     wait
     expect_code 4; expect_message "Broken pipe"
     [ "$(cat d.bmp)" = precious ] || fail "--depth replaced although OUT failed"; no_temporaries ;;
+replaced_holds_only_its_bytes)
+    # A file that replaces another gets blocks for its size before it is
+    # written (output_set.cpp, reserveBlocks): the same bytes as a fresh
+    # file, and no more blocks than one.
+    for ext in bmp ppm png; do
+        "$raycast" --quiet scene.txt "fresh.$ext" || fail "the fresh render (.$ext)"
+        head -c 1000000 /dev/zero > "out.$ext"
+        run scene.txt "out.$ext"; expect_code 0
+        cmp -s "out.$ext" "fresh.$ext" || fail "the replaced .$ext is not the image"
+        blocks=$(stat -c %b "out.$ext") fresh=$(stat -c %b "fresh.$ext")
+        ((blocks <= fresh)) || fail "the replaced .$ext holds $blocks blocks, a fresh one $fresh"
+    done; no_temporaries ;;
 keeps_permissions)
     render_reference scene.txt; printf precious > out.bmp; chmod 640 out.bmp
     run scene.txt out.bmp; expect_code 0; cmp -s out.bmp reference.bmp || fail "not the image"

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -250,4 +251,19 @@ TEST(bmp_and_ppm_are_written_in_pieces_of_bounded_size) {
             CHECK_EQ(back.width, size.width);
             CHECK(back.rgb == image.rgb);
         }
+}
+
+// imageFileSize: the bytes writeImage writes, for BMP and PPM at widths of
+// every padding and heights up to two-digit headers; none for a PNG (its
+// size is the compressor's).
+TEST(image_file_size_is_what_is_written) {
+    for (const int width : {1, 2, 3, 4, 5, 9, 10, 99, 100, 333})
+        for (const int height : {1, 2, 7, 10, 64})
+            for (const ImageFormat format : {ImageFormat::Bmp, ImageFormat::Ppm}) {
+                const RgbImage image = pattern(width, height);
+                const std::optional<std::size_t> size = imageFileSize(image, format);
+                CHECK(size.has_value());
+                CHECK_EQ(size.value_or(0), encodeImage(image, format).size());
+            }
+    CHECK(!imageFileSize(pattern(3, 2), ImageFormat::Png).has_value());
 }

@@ -10,6 +10,8 @@ namespace raycast {
 // A 24-bit uncompressed BMP (BITMAPINFOHEADER): BGR, rows bottom-up, each row
 // padded to a multiple of 4 bytes.
 void writeBmp(const RgbImage& image, const ByteSink& sink);
+// The bytes writeBmp writes for a width x height image.
+std::size_t bmpFileSize(int width, int height);
 LargeString encodeBmp(const RgbImage& image);  // writeBmp's bytes in one string
 
 // Reads uncompressed 24- and 32-bit BMPs, bottom-up or top-down, as other

@@ -30,6 +30,9 @@ ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> giv
 // The file of `image` in `format`, handed to `sink` a piece at a time.
 void writeImage(const RgbImage& image, ImageFormat format, const ByteSink& sink);
 LargeString encodeImage(const RgbImage& image, ImageFormat format);  // writeImage's bytes in one string
+// The bytes writeImage writes, where the format fixes them (BMP, PPM; not a
+// compressed PNG).
+std::optional<std::size_t> imageFileSize(const RgbImage& image, ImageFormat format);
 
 // Decodes a BMP, PNG or PPM, told apart by their first bytes; IoError naming
 // `name` for anything else.

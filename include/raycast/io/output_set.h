@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,8 +44,11 @@ public:
 
     // The complete content of output k, which `write` hands the sink it is
     // given a piece at a time: written to its temporary file as it comes, or
-    // kept for a stream until commit.
-    void stage(std::size_t k, const std::function<void(const ByteSink&)>& write);
+    // kept for a stream until commit. `size`, where known, is how many bytes
+    // it will be: a file that replaces another gets its blocks first (see
+    // output_set.cpp); a wrong size changes no byte.
+    void stage(std::size_t k, const std::function<void(const ByteSink&)>& write,
+               std::optional<std::size_t> size = std::nullopt);
     // The same, all of it at once.
     void stage(std::size_t k, std::string_view bytes);
     // Streams first, then the renames over existing files, then the new
