@@ -115,13 +115,14 @@ PixelRect ScreenBins::pixelsOfBlock(std::size_t b) const {
 template <typename Each>
 void ScreenBins::forBlocksReaching(const CarriedBox& face, const SpanSetUp& setUp, const Each& each) const {
     const Real r = setUp.focal.reach;
+    const ApexTriangle seen(setUp.frame.apex, face);
     // Blocks [bx0, bx1) x [by0, by1): their samples' region holds every ray
     // of each one's (its window and pad are the larger), so a rectangle
     // ruled out rules out its halves.
     const auto visit = [&](const auto& self, int bx0, int by0, int bx1, int by1) -> void {
         const int x0 = rect_.x0 + bx0 * kBlockSize, x1 = std::min(rect_.x0 + bx1 * kBlockSize, rect_.x1) - 1;
         const int y0 = rect_.y0 + by0 * kBlockSize, y1 = std::min(rect_.y0 + by1 * kBlockSize, rect_.y1) - 1;
-        if (!setUp.camera.frustum(x0 - r, y0 - r, x1 + r, y1 + r).mayMeetTriangle(face)) return;
+        if (!setUp.camera.frustum(x0 - r, y0 - r, x1 + r, y1 + r).mayMeetTriangle(seen)) return;
         if (bx1 - bx0 == 1 && by1 - by0 == 1) return each(std::size_t(by0) * blocksX_ + bx0);
         if (bx1 - bx0 >= by1 - by0) {
             const int mid = (bx0 + bx1) / 2;

@@ -116,8 +116,6 @@ std::optional<ImageWindow> held(const CornerWindow<Real>& w) {
     return ImageWindow{w.left, w.right, w.bottom, w.top};
 }
 
-Vec3 absOf(const Vec3& v) { return {std::abs(v.x), std::abs(v.y), std::abs(v.z)}; }
-
 // The terms of a cross product of magnitudes (a, b >= 0), added.
 Vec3 crossMagnitude(const Vec3& a, const Vec3& b) {
     return {a.y * b.z + a.z * b.y, a.z * b.x + a.x * b.z, a.x * b.y + a.y * b.x};
@@ -142,8 +140,25 @@ Triple tripleOf(const Vec3& a, const Vec3& ea, const Vec3& b, const Vec3& eb, co
 
 }  // namespace
 
-bool RayFrustum::mayMeetTriangle(const CarriedBox& triangle) const {
-    if (!sides().mayHold(triangle)) return false;
+ApexTriangle::ApexTriangle(const Vec3& apex, const CarriedBox& box) : box(box) {
+    // The corners from the apex: off by their boxes of rounding and the difference's.
+    for (int k = 0; k < 3; ++k) {
+        const Vec3 p{box.x[k], box.y[k], box.z[k]};
+        corner[k] = p - apex;
+        cornerError[k] = Vec3{box.sx[k], box.sy[k], box.sz[k]} + gamma(1) * (absOf(p) + absOf(apex));
+    }
+    // The rays from the apex that meet the triangle are the positive mixes of
+    // its corners: all on the third corner's side of the plane through the
+    // apex and the other two, x.(p x q) of that sign.
+    for (int e = 0; e < 3; ++e) {
+        const int p = e, q = (e + 1) % 3, r = (e + 2) % 3;
+        const Triple third = tripleOf(corner[r], cornerError[r], corner[p], cornerError[p], corner[q], cornerError[q]);
+        side[e] = !(std::abs(third.value) > third.bound) ? 0 : third.value > 0 ? 1 : -1;
+    }
+}
+
+bool RayFrustum::mayMeetTriangle(const ApexTriangle& triangle) const {
+    if (!sides().mayHold(triangle.box)) return false;
     const auto& [apex, h, u, w] = frame;
     // The region's edges: the directions of its window's corners (its rays
     // are their positive mixes, the window's pad covering the rays'
@@ -154,26 +169,15 @@ bool RayFrustum::mayMeetTriangle(const CarriedBox& triangle) const {
         edge[k] = h * a + u * b + w;
         edgeError[k] = gamma(3) * (absOf(h * a) + absOf(u * b) + absOf(w));
     }
-    // The corners from the apex: off by their boxes of rounding and the difference's.
-    Vec3 corner[3], cornerError[3];
-    for (int k = 0; k < 3; ++k) {
-        const Vec3 p{triangle.x[k], triangle.y[k], triangle.z[k]};
-        corner[k] = p - apex;
-        cornerError[k] = Vec3{triangle.sx[k], triangle.sy[k], triangle.sz[k]} + gamma(1) * (absOf(p) + absOf(apex));
-    }
-    // The rays from the apex that meet the triangle are the positive mixes of
-    // its corners: all on the third corner's side of the plane through the
-    // apex and the other two, x.(p x q) of that sign.
+    const auto& corner = triangle.corner;
+    const auto& cornerError = triangle.cornerError;
     for (int e = 0; e < 3; ++e) {
-        const int p = e, q = (e + 1) % 3, r = (e + 2) % 3;
-        const Triple third = tripleOf(corner[r], cornerError[r], corner[p], cornerError[p], corner[q], cornerError[q]);
-        // (The apex may lie in the triangle's plane: no side to take.)
-        if (!(std::abs(third.value) > third.bound)) continue;
-        const Real side = third.value > 0 ? 1 : -1;
+        if (triangle.side[e] == 0) continue;
+        const int p = e, q = (e + 1) % 3;
         bool parted = true;
         for (int k = 0; k < 4 && parted; ++k) {
             const Triple at = tripleOf(edge[k], edgeError[k], corner[p], cornerError[p], corner[q], cornerError[q]);
-            parted = side * at.value + at.bound < 0;
+            parted = triangle.side[e] * at.value + at.bound < 0;
         }
         if (parted) return false;
     }

@@ -84,7 +84,7 @@ struct FrustumSides {
     bool mayHold(const CarriedBox& box) const {
         for (const Vec3& n : normals) {
             const Real offset = n.x * apex.x + n.y * apex.y + n.z * apex.z;
-            const Vec3 m{std::abs(n.x), std::abs(n.y), std::abs(n.z)};
+            const Vec3 m = absOf(n);
             const Real scale = m.x * (box.reach.x + 2 * std::abs(apex.x)) + m.y * (box.reach.y + 2 * std::abs(apex.y)) +
                                m.z * (box.reach.z + 2 * std::abs(apex.z));
             const CarriedBox::Corners at =
@@ -93,6 +93,22 @@ struct FrustumSides {
         }
         return true;
     }
+};
+
+// A triangle seen from a pinhole's apex, for tests of it by many regions
+// from that apex (RayFrustum::mayMeetTriangle): what depends on the
+// triangle alone, made once. `box` holds its corners, each within its box
+// of rounding (a CarriedBox of three), and must outlive this.
+struct ApexTriangle {
+    ApexTriangle(const Vec3& apex, const CarriedBox& box);
+
+    const CarriedBox& box;
+    // The corners from the apex, and how far each may be off per axis.
+    std::array<Vec3, 3> corner, cornerError;
+    // Per edge (corners e and e + 1), the sign of the third corner's side of
+    // the plane through the apex and the edge; 0 where that sign is not
+    // certain (the apex may lie in the triangle's plane).
+    std::array<Real, 3> side;
 };
 
 // The rays from one apex whose directions lie inside five half-spaces
@@ -122,15 +138,13 @@ struct RayFrustum {
         return window ? window->overlaps(this->window) : sides().mayHold(box);
     }
 
-    // False only when no ray of the region meets the triangle whose corners
-    // (each within its box of rounding) are those of `triangle`, a
-    // CarriedBox of three, for certain: a side of the region has all of it
-    // outside (FrustumSides::mayHold), or a plane through the apex and an
-    // edge of the triangle has the region's four edges on the side away from
-    // the triangle. The second parts what the first cannot: a triangle
-    // astride the plane through the apex, whose corner behind the apex lies
-    // inside the far sides (frustum.cpp).
-    bool mayMeetTriangle(const CarriedBox& triangle) const;
+    // False only when no ray of the region meets `triangle` for certain: a
+    // side of the region has all of it outside (FrustumSides::mayHold), or a
+    // plane through the apex and an edge of the triangle has the region's
+    // four edges on the side away from the triangle. The second parts what
+    // the first cannot: a triangle astride the plane through the apex, whose
+    // corner behind the apex lies inside the far sides (frustum.cpp).
+    bool mayMeetTriangle(const ApexTriangle& triangle) const;
 };
 
 }  // namespace raycast

@@ -32,6 +32,7 @@ constexpr Real dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y 
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
+inline Vec3 absOf(const Vec3& a) { return {std::abs(a.x), std::abs(a.y), std::abs(a.z)}; }
 inline Real length(const Vec3& a) { return std::sqrt(dot(a, a)); }
 // a / |a|. When |a|^2 would overflow or underflow (components beyond about
 // 1e154 or below 1e-154 in double), a is first scaled by its largest
