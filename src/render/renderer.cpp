@@ -149,20 +149,31 @@ private:
     template <int N>
     void tracePackets(int x0, int y0, int x1, int y1) const {
         const PairLanes lanes = pairLanes<N>(x0, y0, x1, y1);
-        // The first sample's hits stay for `store`; later samples' go to
-        // `later`, cleared for each (a hit only replaces a nearer one).
-        PacketPairHits first, later;
-        Vec3 mean[2][kPacketSize];
+        // The first sample's hits stay for `store`.
+        PacketPairHits first;
         PairColours colours;
         PairPoints points;
+        traceSample<N>(x0, y0, lanes, 0, points, first, colours);
+        // One sample is its own mean: no means kept (accumulate reads none).
         const int samples = sampler_.count();
-        for (int s = 0; s < samples; ++s) {
-            for (int p = 0; p < N; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
-            if (s > 0)
-                for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
-            shader_.trace<N>(points, lanes, s == 0 ? first : later, colours);
+        if (samples == 1) return accumulate(x0, y0, lanes, 0, colours, first, nullptr);
+        Vec3 mean[2][kPacketSize];
+        accumulate(x0, y0, lanes, 0, colours, first, mean);
+        // Later samples' hits, cleared for each (a hit only replaces a nearer one).
+        PacketPairHits later;
+        for (int s = 1; s < samples; ++s) {
+            for (auto& packetHits : later) std::fill(std::begin(packetHits), std::end(packetHits), Hit{});
+            traceSample<N>(x0, y0, lanes, s, points, later, colours);
             accumulate(x0, y0, lanes, s, colours, first, mean);
         }
+    }
+
+    // Sample s's colours of N packets from (x0, y0), into hits that come cleared.
+    template <int N>
+    void traceSample(int x0, int y0, const PairLanes& lanes, int s, PairPoints& points, PacketPairHits& hits,
+                     PairColours& colours) const {
+        for (int p = 0; p < N; ++p) samplePoints(x0, y0, p, lanes[p], s, points);
+        shader_.trace<N>(points, lanes, hits, colours);
     }
 
     // The whole block's rays of each sample at once, from blocks_, shaded
@@ -208,6 +219,8 @@ private:
     // The lanes of N packets from (x0, y0) short of the block's corner (x1, y1).
     template <int N>
     static PairLanes pairLanes(int x0, int y0, int x1, int y1) {
+        constexpr LaneMask kAll = kPacketSize >= 32 ? ~0u : (1u << kPacketSize) - 1;
+        if (column(x0, N - 1, kPacketWidth - 1) < x1 && y0 + kPacketHeight <= y1) return {kAll, N == 2 ? kAll : 0};
         PairLanes lanes{};
         for (int p = 0; p < N; ++p)
             for (int k = 0; k < kPacketSize; ++k)
@@ -217,14 +230,15 @@ private:
 
     // Sample s's colours of the pair from (x0, y0) into the running means
     // of its two packets; after the last sample each pixel goes to store_
-    // with its first sample's hit.
+    // with its first sample's hit. `mean` is read from the second sample on
+    // and written before the last: under one sample, not at all.
     void accumulate(int x0, int y0, const PairLanes& lanes, int s, const PairColours& colours,
                     const Hit (*first)[kPacketSize], Vec3 (*mean)[kPacketSize]) const {
         const int samples = sampler_.count();
         for (int p = 0; p < 2; ++p)
             for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                 const int k = std::countr_zero(rest);
-                const Vec3 sofar = runningMean(mean[p][k], colours[p][k], s);
+                const Vec3 sofar = s == 0 ? colours[p][k] : runningMean(mean[p][k], colours[p][k], s);
                 if (s + 1 < samples)
                     mean[p][k] = sofar;
                 else
