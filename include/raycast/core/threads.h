@@ -7,13 +7,15 @@ namespace raycast {
 
 // Where the tasks of one runOnThreads call run. kAnywhere: where the system
 // puts them (tasks that start runOnThreads of their own need that: their
-// threads would inherit one CPU). kOwnCpus, for tasks that share their work
-// as they go (the renderer's blocks): task k on the k-th CPU the calling
-// thread may use, when the tasks are exactly as many as those CPUs, so that
-// no two of them wait for one CPU while another idles, as they were seen to
-// for tens of milliseconds; with fewer tasks than CPUs (other processes may
-// be running beside this one) or more, anywhere. The calling thread gets
-// back the CPUs it had when the tasks are done (threads.cpp).
+// threads would inherit one CPU). kOwnCpus, for tasks that start none (the
+// renderer's blocks, the builds' and the bins' chunks): task k on the k-th
+// CPU the calling thread may use, when the tasks are exactly as many as
+// those CPUs, so that no two of them wait for one CPU while another idles,
+// as they were seen to for tens of milliseconds (a system may put a new
+// thread beside its creator and move it only later); with fewer tasks than
+// CPUs (other processes may be running beside this one) or more, anywhere.
+// The calling thread gets back the CPUs it had when the tasks are done
+// (threads.cpp).
 enum class Spread { kAnywhere, kOwnCpus };
 
 class CpuPlacement {
