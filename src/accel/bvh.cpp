@@ -333,7 +333,7 @@ RootRange makePrimRefs(std::span<PrimRef> prims, const std::function<Bounds3(std
         for (int a = 0; a < 3; ++a)
             out.reach = std::max(
                 {out.reach, std::abs(double(out.whole.bounds.lo[a])), std::abs(double(out.whole.bounds.hi[a]))});
-    }, Spread::kOwnCpus);
+    });
     RootRange root{{0, static_cast<std::uint32_t>(count), {}, {}}};
     for (const RootRange& c : results) {
         root.whole.bounds.extend(c.whole.bounds);

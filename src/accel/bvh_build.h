@@ -99,13 +99,17 @@ void buildSiblingsAtOnce(LargeVector<BinaryNode>& nodes, std::uint32_t children,
     LargeVector<BinaryNode> secondNodes;
     secondNodes.reserve(2 * secondSize);
     secondNodes.resize(1);
-    runOnThreads(2, [&](int half) {
-        if (half == 0) {
-            buildFirst(nodes);
-        } else {
-            buildSecond(secondNodes);
-        }
-    });
+    // Each half may split again on threads of its own: placed anywhere.
+    runOnThreads(
+        2,
+        [&](int half) {
+            if (half == 0) {
+                buildFirst(nodes);
+            } else {
+                buildSecond(secondNodes);
+            }
+        },
+        Spread::kAnywhere);
     const auto base = static_cast<std::uint32_t>(nodes.size());
     for (BinaryNode& n : secondNodes)
         if (n.count == 0) n.first = n.first - 1 + base;

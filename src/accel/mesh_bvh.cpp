@@ -38,7 +38,7 @@ LargeArray<MeshBvh::SlotTriangle> MeshBvh::slotTriangles(const MeshData& data, c
             triangles[slot] = {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
                                static_cast<std::uint32_t>(f[2]), face};
         }
-    }, Spread::kOwnCpus);
+    });
     return triangles;
 }
 

@@ -76,7 +76,7 @@ LargeArray<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& 
     runOnThreads(chunks.chunks, [&](int c) {
         for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i)
             keys[i] = (std::uint64_t{grid.code(prims[i].centroid())} << 32) | i;
-    }, Spread::kOwnCpus);
+    });
     std::vector<std::array<std::size_t, kBuckets>> offsets(chunks.chunks);
     for (int pass = 0; pass < kRadixPasses; ++pass) {
         const int shift = 32 + pass * kRadixBits;
@@ -84,7 +84,7 @@ LargeArray<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& 
         runOnThreads(chunks.chunks, [&](int c) {
             offsets[c].fill(0);
             for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i) ++offsets[c][digit(keys[i])];
-        }, Spread::kOwnCpus);
+        });
         // Bucket by bucket, chunk by chunk: where each chunk's keys of a bucket go.
         std::size_t next = 0;
         for (std::size_t b = 0; b < kBuckets; ++b)
@@ -95,7 +95,7 @@ LargeArray<std::uint64_t> sortedKeys(std::span<const PrimRef> prims, const Box& 
             }
         runOnThreads(chunks.chunks, [&](int c) {
             for (std::size_t i = chunks.begin(c); i < chunks.end(c); ++i) spare[offsets[c][digit(keys[i])]++] = keys[i];
-        }, Spread::kOwnCpus);
+        });
         std::swap(keys, spare);
     }
     return keys;
@@ -201,7 +201,7 @@ MortonTree buildMorton(std::span<const PrimRef> prims, const Box& centroids, int
     runOnThreads(chunks.chunks, [&](int c) {
         for (std::size_t slot = chunks.begin(c), end = chunks.end(c); slot < end; ++slot)
             tree.order[slot] = static_cast<std::uint32_t>(keys[slot]);
-    }, Spread::kOwnCpus);
+    });
     return tree;
 }
 

@@ -240,7 +240,7 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
                     counts.covered[c] += double(pixels.width()) * pixels.height();
                 });
             });
-    }, Spread::kOwnCpus);
+    });
     return counts;
 }
 
@@ -278,7 +278,7 @@ void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const LargeArray<S
             entries_[next[whole.block]++] = {whole.face, 0, static_cast<std::uint8_t>(pixels.x1 - 1), 0,
                                              static_cast<std::uint8_t>(pixels.y1 - 1)};
         }
-    }, Spread::kOwnCpus);
+    });
 }
 
 void ScreenBins::offer(BlockSearch& block, int p, Real t, std::uint32_t face) const {

@@ -303,7 +303,7 @@ void runTracer(const Tracer& tracer, const RenderOptions& options, RenderCounter
             tracer.run([] {});
         }
     };
-    runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), task, Spread::kOwnCpus);
+    runOnThreads(std::clamp(options.threads, 1, tracer.blocks()), task);
     if (options.progress) options.progress(1.0);
 }
 

@@ -7,9 +7,9 @@ namespace raycast {
 
 // Where the tasks of one runOnThreads call run. kAnywhere: where the system
 // puts them (tasks that start runOnThreads of their own need that: their
-// threads would inherit one CPU). kOwnCpus, for tasks that start none (the
-// renderer's blocks, the builds' and the bins' chunks): task k on the k-th
-// CPU the calling thread may use, when the tasks are exactly as many as
+// threads would inherit one CPU). kOwnCpus, the default, for tasks that
+// start none (the renderer's blocks, the builds' and the bins' chunks):
+// task k on the k-th CPU the calling thread may use, when the tasks are exactly as many as
 // those CPUs, so that no two of them wait for one CPU while another idles,
 // as they were seen to for tens of milliseconds (a system may put a new
 // thread beside its creator and move it only later); with fewer tasks than
@@ -41,7 +41,7 @@ private:
 // aborted; callers give tasks that do not depend on running side by side.
 // Each helper thread holds its own copy of `task`.
 template <typename Task>
-void runOnThreads(int count, const Task& task, Spread spread = Spread::kAnywhere) {
+void runOnThreads(int count, const Task& task, Spread spread = Spread::kOwnCpus) {
     const CpuPlacement placement(count, spread);
     std::vector<std::jthread> helpers;  // joined on return, and when a task throws
     helpers.reserve(count > 1 ? static_cast<std::size_t>(count - 1) : 0);
