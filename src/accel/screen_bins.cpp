@@ -99,6 +99,27 @@ ScreenBins::Span ScreenBins::spanOf(const ImageWindow& window, const FocalTable&
     return {x0, x1, y0, y1};
 }
 
+ScreenBins::SpanPacking::SpanPacking(const PixelRect& rect)
+    : x0_(rect.x0), y0_(rect.y0), xBits_(std::bit_width(unsigned(rect.width()))),
+      yBits_(std::bit_width(unsigned(rect.height()))), fits_(2 * (xBits_ + yBits_) <= 64) {}
+
+// From the corner: the first pixel and one past the last, each in [0, side];
+// an empty span is 0 (first and end alike).
+std::uint64_t ScreenBins::SpanPacking::pack(const Span& s) const {
+    if (s.empty()) return 0;
+    const auto field = [](int value, int shift) { return std::uint64_t(unsigned(value)) << shift; };
+    return field(s.x0 - x0_, 0) | field(s.x1 + 1 - x0_, xBits_) | field(s.y0 - y0_, 2 * xBits_) |
+           field(s.y1 + 1 - y0_, 2 * xBits_ + yBits_);
+}
+
+ScreenBins::Span ScreenBins::SpanPacking::unpack(std::uint64_t packed) const {
+    const auto field = [&](int shift, int bits) {
+        return static_cast<int>((packed >> shift) & ((std::uint64_t(1) << bits) - 1));
+    };
+    return {x0_ + field(0, xBits_), x0_ + field(xBits_, xBits_) - 1, y0_ + field(2 * xBits_, yBits_),
+            y0_ + field(2 * xBits_ + yBits_, yBits_) - 1};
+}
+
 CarriedBox ScreenBins::inWorld(std::size_t face) const {
     const auto& f = data_.faces[face];
     CarriedBox box(data_.vertices[f[0]], data_.vertices[f[1]], data_.vertices[f[2]]);
@@ -187,10 +208,14 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     const SpanSetUp setUp{camera, camera.frame(), FocalTable(view),
                           PerspectiveCamera::roundingPad(camera.focalX(rect_.x0 - r), camera.focalX(rect_.x1 - 1 + r),
                                                          camera.focalY(rect_.y0 - r), camera.focalY(rect_.y1 - 1 + r))};
+    // (Too wide a render for spans of 64 bits, past the scene parser's limit, goes to a tree.)
+    const SpanPacking packing(rect_);
+    worthIt_ = packing.fits();
+    if (!worthIt_) return;
     const bvh_build::Chunks chunks(data_.faces.size(), threads, bvh_build::kParallelMin);
-    LargeArray<Span> spans(data_.faces.size());
+    LargeArray<std::uint64_t> spans(data_.faces.size());
     const double pixels = double(rect_.width()) * rect_.height();
-    ChunkCounts counts = countSpans(setUp, chunks, view.mostTestsPerPixel * pixels, spans);
+    ChunkCounts counts = countSpans(setUp, chunks, view.mostTestsPerPixel * pixels, packing, spans);
     double tests = 0, entries = 0;
     for (int c = 0; c < chunks.chunks; ++c) {
         tests += counts.covered[c];
@@ -199,7 +224,7 @@ void ScreenBins::bin(const ScreenView& view, int threads) {
     // (Entries are numbered in 32 bits: more, in an image of 2^28 pixels, go to a tree too.)
     worthIt_ = tests <= view.mostTestsPerPixel * pixels && entries <= double(UINT32_MAX);
     if (!worthIt_) return;
-    fillEntries(chunks, spans, counts);
+    fillEntries(chunks, packing, spans, counts);
 }
 
 template <typename Each>
@@ -211,7 +236,8 @@ void ScreenBins::forBlocksOfSpan(const Span& s, const Each& each) const {
 }
 
 ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks,
-                                               double mostTests, LargeArray<Span>& spans) const {
+                                               double mostTests, const SpanPacking& packing,
+                                               LargeArray<std::uint64_t>& spans) const {
     const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     ChunkCounts counts{std::vector<std::vector<std::uint32_t>>(chunks.chunks, std::vector<std::uint32_t>(blocks, 0)),
                        std::vector<std::vector<BlockOfFace>>(chunks.chunks), std::vector<double>(chunks.chunks, 0)};
@@ -220,7 +246,7 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
         forSpans(
             chunks.begin(c), chunks.end(c), setUp,
             [&](std::size_t f, const Span& s) {
-                spans[f] = s;
+                spans[f] = packing.pack(s);
                 if (s.empty()) return;
                 counts.covered[c] += double(s.x1 - s.x0 + 1) * (s.y1 - s.y0 + 1);
                 forBlocksOfSpan(s, [&](std::size_t block, int, int) { ++count[block]; });
@@ -244,8 +270,8 @@ ScreenBins::ChunkCounts ScreenBins::countSpans(const SpanSetUp& setUp, const bvh
     return counts;
 }
 
-void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const LargeArray<Span>& spans,
-                             const ChunkCounts& counts) {
+void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const SpanPacking& packing,
+                             const LargeArray<std::uint64_t>& spans, const ChunkCounts& counts) {
     // Block by block, chunk by chunk: where each chunk's entries of a block go.
     const std::size_t blocks = std::size_t(blocksX_) * blocksY_;
     start_.assign(blocks + 1, 0);
@@ -263,7 +289,7 @@ void ScreenBins::fillEntries(const bvh_build::Chunks& chunks, const LargeArray<S
     runOnThreads(chunks.chunks, [&](int c) {
         std::vector<std::uint32_t>& next = at[c];
         for (std::size_t f = chunks.begin(c), end = chunks.end(c); f < end; ++f) {
-            const Span& s = spans[f];
+            const Span s = packing.unpack(spans[f]);
             forBlocksOfSpan(s, [&](std::size_t block, int bx, int by) {
                 const int x = rect_.x0 + bx * kBlockSize, y = rect_.y0 + by * kBlockSize;
                 entries_[next[block]++] = {static_cast<std::uint32_t>(f),

@@ -130,6 +130,21 @@ private:
         int x0, x1, y0, y1;
         bool empty() const { return x0 > x1 || y0 > y1; }
     };
+    // Spans as the two passes keep them, one a face: 64 bits, each end from
+    // the render's corner in as many bits as the render's side needs (the
+    // first pass's fresh memory, half that of four ints). An image of at most
+    // 2^28 pixels (the scene parser's limit) needs 60 bits at most.
+    class SpanPacking {
+    public:
+        explicit SpanPacking(const PixelRect& rect);
+        bool fits() const { return fits_; }
+        std::uint64_t pack(const Span& s) const;
+        Span unpack(std::uint64_t packed) const;
+
+    private:
+        int x0_, y0_, xBits_, yBits_;
+        bool fits_;
+    };
     // The image-plane coordinates (focal units) of the ends of each pixel's
     // samples' reach, along x and along y, from the rect's corner.
     struct FocalTable {
@@ -176,8 +191,9 @@ private:
     void bin(const ScreenView& view, int threads);
     // (`mostTests`: the tests past which nothing is binned.)
     ChunkCounts countSpans(const SpanSetUp& setUp, const bvh_build::Chunks& chunks, double mostTests,
-                           LargeArray<Span>& spans) const;
-    void fillEntries(const bvh_build::Chunks& chunks, const LargeArray<Span>& spans, const ChunkCounts& counts);
+                           const SpanPacking& packing, LargeArray<std::uint64_t>& spans) const;
+    void fillEntries(const bvh_build::Chunks& chunks, const SpanPacking& packing,
+                     const LargeArray<std::uint64_t>& spans, const ChunkCounts& counts);
     // Calls each(block index, bx, by) for the blocks a span overlaps.
     template <typename Each>
     void forBlocksOfSpan(const Span& s, const Each& each) const;
