@@ -440,18 +440,70 @@ struct VertexCounter {
     }
 };
 
-// Where SplitReader cuts a piece in two: at the first line end from this
-// share of it on. The first part is the larger: the second part's thread
-// first counts the first part's lines and vertices.
-constexpr std::size_t kFirstSharePercent = 58;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// What one piece cost each of SplitReader's threads: the calling thread
+// parses the first part, then reads the next piece; the second counts the
+// first part's lines and vertices, parses the rest, then appends it.
+struct PieceTimes {
+    std::size_t firstBytes = 0, restBytes = 0;
+    double first = 0, read = 0;         // the calling thread's, in seconds
+    double count = 0, rest = 0, add = 0;  // the second thread's
+};
+
+// Where SplitReader cuts each piece in two: at the first line end past a
+// share of it. The share that keeps both threads equally long depends on
+// the machine of the moment more than on the text: the two virtual CPUs of
+// a busy host run at different speeds from second to second, and fresh
+// memory costs whichever thread first writes a huge page of the mesh, every
+// few pieces. So each share is the one at which the pieces before would
+// have kept both equally long, from running averages of their per-byte
+// times. Where the cut falls changes no result.
+class CutShare {
+public:
+    explicit CutShare(bool balanced) : balanced_(balanced) {}
+    std::size_t from(std::size_t size) const { return static_cast<std::size_t>(double(size) * share_); }
+    void learn(const PieceTimes& t) {
+        if (!balanced_ || t.firstBytes == 0 || t.restBytes == 0) return;
+        const double bytes = double(t.firstBytes + t.restBytes);
+        const Costs now{t.first / double(t.firstBytes), t.count / double(t.firstBytes), t.rest / double(t.restBytes),
+                        t.read / bytes, t.add / bytes};
+        mean_ = learned_ ? mean_.movedTowards(now) : now;
+        learned_ = true;
+        // The calling thread takes first * s + read, the second count * s +
+        // rest * (1 - s) + add, for a share s of the bytes.
+        const double perShare = mean_.first - mean_.count + mean_.rest;
+        if (perShare > 0) share_ = std::clamp((mean_.rest + mean_.add - mean_.read) / perShare, kLeast, kMost);
+    }
+
+private:
+    struct Costs {
+        double first, count, rest, read, add;  // seconds a byte (of the part, or of the piece)
+        Costs movedTowards(const Costs& c) const {
+            const auto m = [](double from, double to) { return from + (to - from) * kWeight; };
+            return {m(first, c.first), m(count, c.count), m(rest, c.rest), m(read, c.read), m(add, c.add)};
+        }
+    };
+    // The first share (the second thread also counts the first part's
+    // lines), the bounds of any, and the weight of a piece in the averages.
+    static constexpr double kFirst = 0.58, kLeast = 0.25, kMost = 0.8, kWeight = 0.25;
+    bool balanced_;
+    bool learned_ = false;
+    Costs mean_{};
+    double share_ = kFirst;
+};
 
 // Waits until `turn` reaches `target` (it only grows): first by yielding for
 // a while (an idle virtual CPU that halts can take milliseconds to wake
 // again, longer than a piece's hand-over), then asleep.
 void awaitTurn(const std::atomic<std::uint32_t>& turn, std::uint32_t target) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(2);
+    const auto until = Clock::now() + std::chrono::milliseconds(2);
     std::uint32_t now = turn.load(std::memory_order_acquire);
-    while (now < target && std::chrono::steady_clock::now() < until) {
+    while (now < target && Clock::now() < until) {
         std::this_thread::yield();
         now = turn.load(std::memory_order_acquire);
     }
@@ -469,8 +521,8 @@ void awaitTurn(const std::atomic<std::uint32_t>& turn, std::uint32_t target) {
 // the one thrown: a single thread reading in order would meet it first.
 class SplitReader {
 public:
-    SplitReader(FileReader& file, std::string_view fileName, std::size_t block)
-        : file_(file), block_(block), later_(fileName, block) {}
+    SplitReader(FileReader& file, std::string_view fileName, std::size_t block, bool balanced)
+        : file_(file), block_(block), later_(fileName, block), share_(balanced) {}
     ~SplitReader() {
         if (!worker_.joinable()) return;
         quit_ = true;
@@ -500,6 +552,7 @@ private:
         char* tailEnd = nullptr;   // the worker copies the unfinished last line to end here
         std::size_t tail = 0;
         std::exception_ptr failure;
+        PieceTimes times;  // the worker's
     };
 
     void advance(std::uint32_t to) {
@@ -524,6 +577,7 @@ private:
     LargeArray<char> buffers_[2] = {LargeArray<char>(kMaxLineLength + block_),
                                     LargeArray<char>(kMaxLineLength + block_)};
     ObjParser later_;  // (on lines of its own: ObjParser's alignment)
+    CutShare share_;
     std::optional<Piece> piece_;
     bool quit_ = false;
     bool alone_ = false;  // no second thread could be started
@@ -555,9 +609,12 @@ void SplitReader::doPiece(Piece& piece, std::uint32_t base) {
         const std::string_view first = piece.text.substr(0, piece.cut), rest = piece.text.substr(piece.cut);
         LineSplitter lines = piece.lines;  // on this thread's stack: the other thread writes beside the original
         VertexCounter counter;
+        const Clock::time_point start = Clock::now();
         lines.feed(first, false, counter);
+        piece.times.count = secondsSince(start);
         later_.startAfter(piece.earlier, counter.vertices);
         const std::string_view unfinished = rest.substr(lines.feed(rest, piece.atEnd, later_));
+        piece.times.rest = secondsSince(start) - piece.times.count;
         piece.lines = lines;
         piece.tail = unfinished.size();  // at most kMaxLineLength, or feed would have refused it
         std::memcpy(piece.tailEnd - piece.tail, unfinished.data(), piece.tail);
@@ -567,7 +624,9 @@ void SplitReader::doPiece(Piece& piece, std::uint32_t base) {
     awaitTurn(turn_, base + kFirstDone);
     if (piece.failure || piece.firstFailed) return;
     try {
+        const Clock::time_point start = Clock::now();
         piece.parser->append(later_);
+        piece.times.add = secondsSince(start);
     } catch (...) {
         piece.failure = std::current_exception();
     }
@@ -578,7 +637,7 @@ void SplitReader::run(LineSplitter& lines, ObjParser& parser) {
     std::string_view text(fresh(0), fill(0, atEnd));
     for (int current = 0;; current ^= 1) {
         const int next = current ^ 1;
-        const std::size_t cut = text.find('\n', text.size() / 100 * kFirstSharePercent);
+        const std::size_t cut = text.find('\n', share_.from(text.size()));
         std::size_t tail = 0;
         bool nextAtEnd = false;
         std::size_t got = 0;
@@ -594,9 +653,10 @@ void SplitReader::run(LineSplitter& lines, ObjParser& parser) {
             parser.reserveFor(cut + 1);
             const std::uint32_t base = turn_.load(std::memory_order_relaxed);
             const std::span<const Vec3> earlier(parser.vertices().data(), parser.vertices().size());
-            piece_.emplace(Piece{text, cut + 1, atEnd, &parser, earlier, lines, false, fresh(next), 0, {}});
+            piece_.emplace(Piece{text, cut + 1, atEnd, &parser, earlier, lines, false, fresh(next), 0, {}, {}});
             advance(base + kPosted);
             std::exception_ptr failure;
+            const Clock::time_point start = Clock::now();
             try {
                 lines.feed(text.substr(0, cut + 1), false, parser);  // all of it: it ends with a line end
             } catch (...) {
@@ -604,15 +664,21 @@ void SplitReader::run(LineSplitter& lines, ObjParser& parser) {
                 piece_->firstFailed = true;
             }
             advance(base + kFirstDone);
+            const double first = secondsSince(start);
             std::exception_ptr readFailure;  // thrown after the errors of the text before
             try {
                 if (!atEnd && !failure) got = fill(next, nextAtEnd);
             } catch (...) {
                 readFailure = std::current_exception();
             }
+            const double read = secondsSince(start) - first;
             awaitTurn(turn_, base + kJoined);
             for (const std::exception_ptr& f : {failure, piece_->failure, readFailure})
                 if (f) std::rethrow_exception(f);
+            PieceTimes& times = piece_->times;
+            times.firstBytes = cut + 1, times.restBytes = text.size() - (cut + 1);
+            times.first = first, times.read = read;
+            share_.learn(times);
             lines = piece_->lines;
             if (atEnd) return;
             tail = piece_->tail;
@@ -643,7 +709,7 @@ ObjResult loadObj(const std::string& path, int threads, const ObjSplit& split) {
             // does not keep one thread waiting for the other long.
             const std::size_t piece =
                 std::min<std::uint64_t>(split.block, std::max<std::uint64_t>(file.size() / 4, split.block / 4));
-            SplitReader(file, path, piece).run(lines, parser);
+            SplitReader(file, path, piece, split.balanced).run(lines, parser);
             return parser.finish(lines.lineCount());
         }
         const std::size_t chunk = file.chunkSize();

@@ -226,7 +226,8 @@ std::vector<std::string> textsForTwoParts() {
 
 // loadObj on two threads (ObjSplit) cuts pieces of the file in two and
 // joins what each part read: for pieces from a few bytes (cuts at every
-// line) to the whole file, the result is the one thread's, in memory.
+// line) to the whole file, the result is the one thread's, in memory;
+// cut at a fixed share (every cut met in turn) or where the times put it.
 TEST(obj_file_read_in_two_parts_gives_what_one_thread_gives) {
     const TempDir dir;
     const std::vector<std::string> texts = textsForTwoParts();
@@ -235,13 +236,15 @@ TEST(obj_file_read_in_two_parts_gives_what_one_thread_gives) {
         const ObjResult one = parseObj(texts[t], path);
         CHECK(one.degenerateFaces > 0);
         bool same = true;
-        for (std::size_t block = 1; block <= texts[t].size() + 1; block += block < 64 ? 1 : 37) {
-            const ObjResult two = loadObj(path, 2, ObjSplit{0, block});
-            if (!sameResult(two, one)) {
-                std::printf("  text %zu, pieces of %zu bytes: not the one thread's result\n", t, block);
-                same = false;
+        for (const bool balanced : {false, true})
+            for (std::size_t block = 1; block <= texts[t].size() + 1; block += block < 64 ? 1 : 37) {
+                const ObjResult two = loadObj(path, 2, ObjSplit{0, block, balanced});
+                if (!sameResult(two, one)) {
+                    std::printf("  text %zu, pieces of %zu bytes%s: not the one thread's result\n", t, block,
+                                balanced ? ", balanced" : "");
+                    same = false;
+                }
             }
-        }
         CHECK(same);
     }
 }
@@ -268,9 +271,9 @@ TEST(obj_file_read_in_two_parts_fails_where_one_thread_fails) {
         CHECK(expected.find(": error: ") != std::string::npos);
         bool same = true;
         for (std::size_t block = 5; block <= bad[b].size() + 1; block += block < 80 ? 3 : 101)
-            if (what([&] { loadObj(path, 2, ObjSplit{0, block}); }) != expected) {
+            if (what([&] { loadObj(path, 2, ObjSplit{0, block, false}); }) != expected) {
                 std::printf("  file %zu, pieces of %zu bytes: %s\n", b, block,
-                            what([&] { loadObj(path, 2, ObjSplit{0, block}); }).c_str());
+                            what([&] { loadObj(path, 2, ObjSplit{0, block, false}); }).c_str());
                 same = false;
             }
         CHECK(same);

@@ -34,9 +34,13 @@ ObjResult parseObj(std::string_view text, std::string_view fileName, std::vector
 // of a quarter of the file but at most `block` bytes (and at least a quarter
 // of that), each cut in two at a line end (tests choose small ones). A block
 // of 3 MiB and the room for the line it cuts (a MiB) fill two huge pages.
+// `balanced`: each piece is cut where the times of the piece before say
+// both threads finish together; otherwise always at the same share (tests
+// that must cut at every line).
 struct ObjSplit {
     std::uint64_t from = std::uint64_t{16} << 20;
     std::size_t block = std::size_t{3} << 20;
+    bool balanced = true;
 };
 
 // Parses the file as it reads it, a FileReader::kChunkSize piece at a time;
