@@ -319,10 +319,29 @@ void ScreenBins::offer(BlockSearch& block, int p, Real t, std::uint32_t face) co
 }
 
 template <int Kx, int Ky, int Kz>
+void ScreenBins::testPixel(const BlockShears& rays, BlockSearch& block, std::uint32_t face, const Corners& corners,
+                           int p) const {
+    Real t = 0;
+    if (intersectTriangleSheared<Kx, Ky, Kz>(rays.origin, rays.sx[p], rays.sy[p], rays.sz[p], *corners[0], *corners[1],
+                                             *corners[2], block.bound[p], t))
+        offer(block, p, t, face);
+}
+
+// A face on this many pixels or fewer (most faces of a mesh finer than the
+// pixels) is tested ray by ray: a register of rays would be mostly idle lanes.
+constexpr int kMostPixelsRayByRay = 2;
+
+template <int Kx, int Ky, int Kz>
 void ScreenBins::testEntry(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
                            const PixelRect& pixels) const {
     const auto& f = data_.faces[face];
     const Vec3 &v0 = data_.vertices[f[0]], &v1 = data_.vertices[f[1]], &v2 = data_.vertices[f[2]];
+    if (pixels.width() * pixels.height() <= kMostPixelsRayByRay) {
+        for (int y = pixels.y0; y < pixels.y1; ++y)
+            for (int x = pixels.x0; x < pixels.x1; ++x)
+                testPixel<Kx, Ky, Kz>(rays, block, face, {&v0, &v1, &v2}, y * kBlockSize + x);
+        return;
+    }
     const RealLanes origin[3] = {RealLanes{} + rays.origin[0], RealLanes{} + rays.origin[1],
                                  RealLanes{} + rays.origin[2]};
     const auto load = [](const Real* from) {
@@ -353,10 +372,7 @@ void ScreenBins::testEntryMixed(const BlockShears& rays, BlockSearch& block, std
         for (int x = pixels.x0; x < pixels.x1; ++x) {
             const int p = y * kBlockSize + x;
             withPermutation(rays.permutation[p], [&]<int Kx, int Ky, int Kz>() {
-                Real t = 0;
-                if (intersectTriangleSheared<Kx, Ky, Kz>(rays.origin, rays.sx[p], rays.sy[p], rays.sz[p], v0, v1, v2,
-                                                         block.bound[p], t))
-                    offer(block, p, t, face);
+                testPixel<Kx, Ky, Kz>(rays, block, face, {&v0, &v1, &v2}, p);
             });
         }
 }

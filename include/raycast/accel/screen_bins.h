@@ -11,6 +11,7 @@
 // (intersectTriangleSheared): the same t bit for bit, and the nearest kept
 // by the same rule (least t, then file order, then face). The cost is a
 // window per triangle and a test per pixel each triangle may cover; no tree.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -206,6 +207,11 @@ private:
     void testEntry(const BlockShears& rays, BlockSearch& block, std::uint32_t face, const PixelRect& pixels) const;
     void testEntryMixed(const BlockShears& rays, BlockSearch& block, std::uint32_t face,
                         const PixelRect& pixels) const;
+    using Corners = std::array<const Vec3*, 3>;  // a face's, in data_
+    // The face against pixel p's ray alone.
+    template <int Kx, int Ky, int Kz>
+    void testPixel(const BlockShears& rays, BlockSearch& block, std::uint32_t face, const Corners& corners,
+                   int p) const;
     void offer(BlockSearch& block, int p, Real t, std::uint32_t face) const;
     // Calls each(block index, its corner minus rect's) for the bins' blocks overlapping `rect`.
     template <typename Each>
