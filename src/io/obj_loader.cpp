@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "raycast/core/error.h"
+#include "raycast/core/lanes.h"
 #include "raycast/core/memory.h"
 #include "raycast/io/parse_number.h"
 
@@ -379,6 +380,12 @@ public:
     // line is whole. (A copy goes on where the original stopped.)
     template <typename Sink>
     std::size_t feed(std::string_view text, bool atEnd, Sink& sink);
+    // Goes past `text`, whole lines, adding to `vertices` the lines whose
+    // first word is `v`, as feed() with a VertexCounter would; a register of
+    // bytes at a time, for text without carriage returns or a line that
+    // starts with a blank, after the start of the input. False, and nothing
+    // done, for any other text.
+    bool skipCounting(std::string_view text, std::size_t& vertices);
     int lineCount() const { return lineCount_; }
 
 private:
@@ -427,6 +434,53 @@ std::size_t LineSplitter::feed(std::string_view text, bool atEnd, Sink& sink) {
         lineStart = lineEnd + (text.compare(lineEnd, 2, "\r\n") == 0 ? 2 : 1);
     }
     return lineStart;
+}
+
+bool LineSplitter::skipCounting(std::string_view text, std::size_t& vertices) {
+    if (atStart_ || afterCarriageReturn_ || text.empty() || text.back() != '\n' ||
+        text.find('\r') != std::string_view::npos)
+        return false;
+    using Bytes = Lanes<unsigned char, kVectorBytes>;  // also counts, at most 255 a lane
+    const auto ones = [](auto matches) { return Bytes{} - reinterpret_cast<Bytes>(matches); };
+    const char* const data = text.data();
+    const auto isEnd = [](auto c) { return (c == ' ') | (c == '\t') | (c == '\f') | (c == '\v') | (c == '\n'); };
+    std::size_t lines = 0, found = 0;
+    bool blankFirst = false;
+    // Byte i starts a line where byte i - 1 is a line end (or i is 0).
+    const auto one = [&](std::size_t i) {
+        lines += data[i] == '\n';
+        if (i > 0 && data[i - 1] != '\n') return;
+        blankFirst = blankFirst || (isEnd(data[i]) && data[i] != '\n');
+        found += data[i] == 'v' && isEnd(data[i + 1]);
+    };
+    one(0);
+    std::size_t i = 1;
+    const auto load = [&](std::size_t at) {
+        Bytes b;
+        std::memcpy(&b, data + at, sizeof b);
+        return b;
+    };
+    while (i + sizeof(Bytes) + 1 <= text.size()) {
+        Bytes newlines{}, starts{}, blanks{};
+        for (int round = 0; round < 255 && i + sizeof(Bytes) + 1 <= text.size(); ++round, i += sizeof(Bytes)) {
+            const Bytes before = load(i - 1), at = load(i), after = load(i + 1);
+            const auto start = before == '\n';
+            newlines += ones(at == '\n');
+            starts += ones(start & (at == 'v') & isEnd(after));
+            blanks |= ones(start & isEnd(at) & (at != '\n'));
+        }
+        for (std::size_t l = 0; l < sizeof(Bytes); ++l) {
+            lines += newlines[l];
+            found += starts[l];
+            blankFirst = blankFirst || blanks[l] != 0;
+        }
+    }
+    for (; i + 1 < text.size(); ++i) one(i);
+    lines += 1;  // the last byte, the text's final line end (no line starts after it)
+    if (blankFirst || lines > static_cast<std::size_t>(std::numeric_limits<int>::max() - lineCount_)) return false;
+    lineCount_ += static_cast<int>(lines);
+    vertices += found;
+    return true;
 }
 
 // Counts the lines that ObjParser reads a vertex from: those whose first
@@ -610,7 +664,7 @@ void SplitReader::doPiece(Piece& piece, std::uint32_t base) {
         LineSplitter lines = piece.lines;  // on this thread's stack: the other thread writes beside the original
         VertexCounter counter;
         const Clock::time_point start = Clock::now();
-        lines.feed(first, false, counter);
+        if (!lines.skipCounting(first, counter.vertices)) lines.feed(first, false, counter);
         piece.times.count = secondsSince(start);
         later_.startAfter(piece.earlier, counter.vertices);
         const std::string_view unfinished = rest.substr(lines.feed(rest, piece.atEnd, later_));

@@ -221,7 +221,18 @@ std::vector<std::string> textsForTwoParts() {
         if (k >= 2) mixed += std::string(k % 5 ? "f -1 -2 -3\n" : "f -1 -1 -2\n");  // every fifth degenerate
         if (k % 9 == 0) mixed += "vt 0.5 0.5\r\n";
     }
-    return {grid, mixed};
+    // Without carriage returns or leading blanks (the second thread counts
+    // such a first part a register of bytes at a time): every spelling of a
+    // line the count must tell a vertex from, faces by negative indices
+    // (a miscount moves them), lines longer than a register.
+    std::string plain = "# v not a vertex\nvt 1 1\n";
+    for (int k = 0; k < 60; ++k) {
+        const std::string xyz = std::to_string(k % 5) + " " + std::to_string(k % 11) + " " + std::to_string(k % 3);
+        plain += k % 4 == 0 ? "v\t" + xyz + "\n" : k % 4 == 1 ? "v " + xyz + "  # v 1 2 3\n" : "v " + xyz + "\n";
+        if (k % 7 == 0) plain += "vn 0 0 1\n\ng v\n" + std::string(70, '#') + " v\n";
+        if (k >= 2) plain += k % 6 ? "f -1 -2 -3\n" : "f -3 -2 -1 " + std::to_string(k) + "\n";
+    }
+    return {grid, mixed, plain};
 }
 
 // loadObj on two threads (ObjSplit) cuts pieces of the file in two and
