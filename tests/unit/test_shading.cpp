@@ -5,8 +5,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
+#include <limits>
 #include <string>
 
+#include "raycast/core/power.h"
 #include "raycast/scene/light.h"
 #include "raycast/scene/material.h"
 #include "raycast/render/renderer.h"
@@ -82,6 +85,8 @@ Vec3 fullFormula(const PhongMaterial& m, const Vec3& n, const Vec3& l, const Vec
 }
 
 bool sameValue(Real a, Real b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+// The same bits, or both NaN.
+bool samePower(Real a, Real b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
 
 }  // namespace
 
@@ -108,6 +113,49 @@ TEST(shade_leaves_out_only_specular_terms_that_are_zero) {
                 }
     CHECK(cases == 288);
     CHECK(nans > 0);  // the case that must not be skipped is among them
+}
+
+TEST(specular_power_is_pow_bit_for_bit) {
+    // powerIn squares whole exponents in double-double and calls pow only
+    // near a tie; every lane, and the one-ray overload, must still give
+    // pow's bits: random cosines near 0, near 1 and in between under
+    // exponents up to 4096, and the edges of the squared path (powers of
+    // two, 1 and just above, bases whose power underflows, exponents not
+    // whole, out of range, NaN and inf).
+    std::uint64_t state = 12345;
+    const auto next = [&state] {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return state >> 11;
+    };
+    const auto uniform = [&next] { return Real(next()) * Real(0x1p-53); };
+    const Real edges[] = {0, -0.0, 1, Real(0.5), Real(0.25), std::nextafter(Real(1), Real(2)),
+                          Real(1) + Real(0x1p-20), Real(1) + Real(0x1p-19), Real(1e-10), Real(1e-300),
+                          Real(0x1p-100), -Real(0.5), 2, std::numeric_limits<Real>::infinity(),
+                          std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::denorm_min()};
+    const Real edgeExponents[] = {0, Real(0.5), 1, 2, Real(2.5), 9, 20, Real(20.125), 4096, 4097, Real(1e12), -2,
+                                  std::numeric_limits<Real>::infinity(), std::numeric_limits<Real>::quiet_NaN()};
+    int differ = 0;
+    for (int round = 0; round < 40000; ++round) {
+        RealLanes base, exponent;
+        for (int l = 0; l < kRealLanes; ++l) {
+            const int kind = int(next() % 4);
+            const Real u = uniform();
+            base[l] = kind == 0 ? u : kind == 1 ? 1 - u * Real(1e-3) : kind == 2 ? 1 - u * Real(1e-7) : std::sqrt(u);
+            exponent[l] = Real(1 + next() % (next() % 8 == 0 ? 4096 : 200));
+            if (round % 16 == 0) {
+                base[l] = edges[next() % std::size(edges)];
+                exponent[l] = edgeExponents[next() % std::size(edgeExponents)];
+            }
+        }
+        const unsigned used = round % 5 == 0 ? unsigned(next()) & ((1u << kRealLanes) - 1) : (1u << kRealLanes) - 1;
+        const RealLanes power = powerIn(used, base, exponent);
+        for (int l = 0; l < kRealLanes; ++l) {
+            const Real pow = std::pow(base[l], exponent[l]);
+            differ += !samePower(power[l], (used >> l) & 1u ? pow : 0) ||
+                      !samePower(powerIn(1u, base[l], exponent[l]), pow);
+        }
+    }
+    CHECK_EQ(differ, 0);
 }
 
 namespace {

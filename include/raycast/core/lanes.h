@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "raycast/core/real.h"
 
@@ -107,17 +108,16 @@ inline unsigned laneBitsOf(const Mask& flag) {
 }
 // Which lanes a flag sets, as bits (bit 0 for one Real).
 inline unsigned laneBitsOf(bool flag) { return flag ? 1u : 0u; }
-// pow(base, exponent) in the lanes of `lanes` (bit l for lane l), 0
-// elsewhere: pow is a library call a lane, so lanes that need no power are
-// left out.
-inline Real powerIn(unsigned lanes, Real base, Real exponent) { return lanes != 0 ? std::pow(base, exponent) : 0; }
-inline RealLanes powerIn(unsigned lanes, RealLanes base, RealLanes exponent) {
-    RealLanes power{};
-    for (; lanes != 0; lanes &= lanes - 1) {
-        const int l = std::countr_zero(lanes);
-        power[l] = std::pow(base[l], exponent[l]);
+// The converse: a flag (bool, or a mask vector) set in the lanes of `bits`.
+template <typename Mask>
+inline Mask laneFlagsOf(unsigned bits) {
+    if constexpr (std::is_same_v<Mask, bool>) {
+        return (bits & 1u) != 0;
+    } else {
+        Mask flags{};
+        for (std::size_t l = 0; l < sizeof(Mask) / sizeof(flags[0]); ++l) flags[l] = (bits >> l) & 1u ? -1 : 0;
+        return flags;
     }
-    return power;
 }
 inline bool noLane(bool flag) { return !flag; }
 inline bool noLane(MaskLanes flag) { return laneBitsOf(flag) == 0; }

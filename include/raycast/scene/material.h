@@ -1,4 +1,5 @@
 #pragma once
+#include "raycast/core/power.h"
 #include "raycast/core/vec3.h"
 #include "raycast/core/vec3_lanes.h"
 
