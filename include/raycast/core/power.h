@@ -56,10 +56,10 @@ inline RealLanes fused(RealLanes a, RealLanes b, RealLanes c) {
 // The integers of a Real's width, one per lane.
 template <typename T>
 using Integers = std::conditional_t<std::is_same_v<T, Real>, std::int64_t, MaskLanes>;
-inline std::int64_t toInteger(Real x) { return static_cast<std::int64_t>(x); }
-inline MaskLanes toInteger(RealLanes x) { return __builtin_convertvector(x, MaskLanes); }
-inline Real toRealOf(std::int64_t n) { return static_cast<Real>(n); }
-inline RealLanes toRealOf(MaskLanes n) { return __builtin_convertvector(n, RealLanes); }
+// Adding 2^52 rounds a Real in [0, 2^51] to a whole number and leaves that
+// number in the low bits of the sum (no conversion instruction is needed,
+// which AVX2 lacks for 64-bit integers).
+inline constexpr double kWholeShift = 0x1p52;
 inline void setPower(Real& to, int, Real base, Real exponent) { to = std::pow(base, exponent); }
 inline void setPower(RealLanes& to, int l, RealLanes base, RealLanes exponent) {
     to[l] = std::pow(base[l], exponent[l]);
@@ -112,9 +112,10 @@ T powerIn(unsigned lanes, const T& base, const T& exponent) {
     if constexpr (d::kFused) {
         using Flag = decltype(T{} < T{});
         using Int = d::Integers<T>;
-        const Flag inRange = Flag((exponent >= 1) & (exponent <= d::kMostExponent) & (base > 0));
-        const Int n = d::toInteger(inRange ? exponent : T{});
-        const Flag whole = Flag(inRange & (d::toRealOf(n) == exponent));
+        const T shifted = exponent + d::kWholeShift;
+        const Flag whole = Flag((exponent >= 1) & (exponent <= d::kMostExponent) & (base > 0) &
+                                (shifted - d::kWholeShift == exponent));
+        const Int n = std::bit_cast<Int>(shifted) - std::bit_cast<std::int64_t>(d::kWholeShift);
         const d::Pair<T> p = d::wholePower(base, whole ? n : Int{});
         const Int bits = std::bit_cast<Int>(p.hi);
         const T ulp = std::bit_cast<T>(bits & 0x7ff0000000000000) * 0x1p-52;
