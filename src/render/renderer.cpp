@@ -183,8 +183,12 @@ private:
         const PixelRect camera{rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
         if (!blocks_->mayHit(camera)) {
             // Every sample is the background, and so is their mean (runningMean).
+            // A copy that no store can reach: whatever store_ makes of it
+            // (the bytes, say) is then made once for the whole block.
+            const Vec3 background = shader_.background();
+            const int samples = sampler_.count();
             for (int y = b.y0; y < b.y1; ++y)
-                for (int x = b.x0; x < b.x1; ++x) store_(x, y, shader_.background(), Hit{}, sampler_.count());
+                for (int x = b.x0; x < b.x1; ++x) store_(x, y, background, Hit{}, samples);
             return;
         }
         BlockRays& rays = whole.rays;
