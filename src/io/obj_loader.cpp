@@ -23,7 +23,13 @@ namespace raycast {
 
 namespace {
 
-bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+// The blanks between words, for a byte (true as nonzero) or a register of
+// bytes (lanes all ones): one set for the parser and for counting a part.
+template <typename Byte>
+auto blanksIn(Byte c) {
+    return (c == ' ') | (c == '\t') | (c == '\r') | (c == '\f') | (c == '\v');
+}
+bool isBlank(char c) { return blanksIn(c) != 0; }
 
 // One line of the file, cut into blank-separated words, each with its column.
 class LineReader {
@@ -443,14 +449,15 @@ bool LineSplitter::skipCounting(std::string_view text, std::size_t& vertices) {
     using Bytes = Lanes<unsigned char, kVectorBytes>;  // also counts, at most 255 a lane
     const auto ones = [](auto matches) { return Bytes{} - reinterpret_cast<Bytes>(matches); };
     const char* const data = text.data();
-    const auto isEnd = [](auto c) { return (c == ' ') | (c == '\t') | (c == '\f') | (c == '\v') | (c == '\n'); };
+    // A word's end: a blank or the line's ('\r' is not in the text).
+    const auto isEnd = [](auto c) { return blanksIn(c) | (c == '\n'); };
     std::size_t lines = 0, found = 0;
     bool blankFirst = false;
     // Byte i starts a line where byte i - 1 is a line end (or i is 0).
     const auto one = [&](std::size_t i) {
         lines += data[i] == '\n';
         if (i > 0 && data[i - 1] != '\n') return;
-        blankFirst = blankFirst || (isEnd(data[i]) && data[i] != '\n');
+        blankFirst = blankFirst || isBlank(data[i]);
         found += data[i] == 'v' && isEnd(data[i + 1]);
     };
     one(0);
@@ -467,7 +474,7 @@ bool LineSplitter::skipCounting(std::string_view text, std::size_t& vertices) {
             const auto start = before == '\n';
             newlines += ones(at == '\n');
             starts += ones(start & (at == 'v') & isEnd(after));
-            blanks |= ones(start & isEnd(at) & (at != '\n'));
+            blanks |= ones(start & blanksIn(at));
         }
         for (std::size_t l = 0; l < sizeof(Bytes); ++l) {
             lines += newlines[l];
