@@ -133,6 +133,7 @@ TEST(specular_power_is_pow_bit_for_bit) {
                           Real(0x1p-100), -Real(0.5), 2, std::numeric_limits<Real>::infinity(),
                           std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::denorm_min()};
     const Real edgeExponents[] = {0, Real(0.5), 1, 2, Real(2.5), 9, 20, Real(20.125), 4096, 4097, Real(1e12), -2,
+                                  -Real(0x1p52) - 1, -Real(1e300),
                                   std::numeric_limits<Real>::infinity(), std::numeric_limits<Real>::quiet_NaN()};
     int differ = 0;
     for (int round = 0; round < 40000; ++round) {

@@ -115,8 +115,11 @@ T powerIn(unsigned lanes, const T& base, const T& exponent) {
         const T shifted = exponent + d::kWholeShift;
         const Flag whole = Flag((exponent >= 1) & (exponent <= d::kMostExponent) & (base > 0) &
                                 (shifted - d::kWholeShift == exponent));
-        const Int n = std::bit_cast<Int>(shifted) - std::bit_cast<std::int64_t>(d::kWholeShift);
-        const d::Pair<T> p = d::wholePower(base, whole ? n : Int{});
+        // n in the whole lanes, 0 in the others (whose bits, subtracted,
+        // could overflow).
+        const T wholeShifted = whole ? shifted : T{} + d::kWholeShift;
+        const Int n = std::bit_cast<Int>(wholeShifted) - std::bit_cast<std::int64_t>(d::kWholeShift);
+        const d::Pair<T> p = d::wholePower(base, n);
         const Int bits = std::bit_cast<Int>(p.hi);
         const T ulp = std::bit_cast<T>(bits & 0x7ff0000000000000) * 0x1p-52;
         const Flag taken = Flag(laneFlagsOf<Flag>(lanes) & whole & ((bits & 0x000fffffffffffff) != 0) &
