@@ -5,16 +5,24 @@
 #include <bit>
 
 #include "raycast/core/lanes.h"
+#include "raycast/core/vec3_lanes.h"
 #include "raycast/scene/object3d.h"
 
 namespace raycast {
 
+// What a shape's hits share: the material, and whether it is unbounded.
+struct ShapeHit {
+    int material;
+    bool unbounded;
+};
+
 // `test(origin, direction, tMax, t)` gives the lanes of one group that meet
 // the shape at 0 < t < tMax (a comparison's mask) and their t;
-// `hitAt(ray, t)` the Hit of a lane met.
-template <typename Test, typename HitAt>
+// `normalAt(origin, direction, t)` the unit normals there, a Vec3Lanes
+// read in the lanes met (every other lane's t is 0).
+template <typename Test, typename NormalAt>
 PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairHits& hits, const Test& test,
-                            const HitAt& hitAt) {
+                            const NormalAt& normalAt, const ShapeHit& shape) {
     PairLanes found{};
     for (int p = 0; p < 2; ++p) {
         if (lanes[p] == 0) continue;
@@ -24,14 +32,20 @@ PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairH
         for (int g = 0; g < PacketComponents::kGroups; ++g) {
             const LaneMask inGroup = (lanes[p] >> (g * kRealLanes)) & kRegisterLanes;
             if (inGroup == 0) continue;
-            const Ray* groupRays = pair.packets[p].rays + g * kRealLanes;
             Hit* groupHits = hits[p] + g * kRealLanes;
             RealLanes tMax, t;
             for (int l = 0; l < kRealLanes; ++l) tMax[l] = groupHits[l].t;
-            const LaneMask met = laneBitsOf(test(rays.origin[g], rays.direction[g], tMax, t)) & inGroup;
+            const MaskLanes meets = test(rays.origin[g], rays.direction[g], tMax, t);
+            const LaneMask met = laneBitsOf(meets) & inGroup;
+            if (met == 0) continue;
+            const RealLanes tMet = meets ? t : RealLanes{};
+            const Vec3Lanes normal = normalAt(rays.origin[g], rays.direction[g], tMet);
             for (LaneMask rest = met; rest != 0; rest &= rest - 1) {
                 const int l = std::countr_zero(rest);
-                groupHits[l] = hitAt(groupRays[l], t[l]);
+                // Member by member: a whole Hit built in memory and copied
+                // wider than its parts were written stalls store forwarding.
+                Hit& to = groupHits[l];
+                to.t = t[l], to.normal = normal.lane(l), to.material = shape.material, to.unbounded = shape.unbounded;
             }
             found[p] |= met << (g * kRealLanes);
         }

@@ -50,7 +50,7 @@ PairLanes Plane::intersectPacket(const PacketPair& pair, PairLanes lanes, Packet
         pair, lanes, hits,
         [this](const std::array<RealLanes, 3>& origin, const std::array<RealLanes, 3>& direction, RealLanes tMax,
                RealLanes& t) { return intersectPlane(origin, direction, normal_, offset_, tMax, t); },
-        [this](const Ray&, Real t) { return Hit{t, unitNormal_, material_, true}; });
+        [this](const auto&, const auto&, const RealLanes&) { return Vec3Lanes(unitNormal_); }, {material_, true});
 }
 
 }  // namespace raycast

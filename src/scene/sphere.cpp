@@ -1,6 +1,7 @@
 #include "raycast/scene/sphere.h"
 
 #include "raycast/core/intersect.h"
+#include "raycast/core/vec3_lanes.h"
 #include "scene/lanewise.h"
 
 namespace raycast {
@@ -18,9 +19,20 @@ PairLanes Sphere::intersectPacket(const PacketPair& pair, PairLanes lanes, Packe
         pair, lanes, hits,
         [this](const std::array<RealLanes, 3>& origin, const std::array<RealLanes, 3>& direction, RealLanes tMax,
                RealLanes& t) { return intersectSphere(origin, direction, center_, radius_, tMax, t); },
-        [this](const Ray& ray, Real t) { return hitAt(ray, t); });
+        [this](const std::array<RealLanes, 3>& origin, const std::array<RealLanes, 3>& direction, const RealLanes& t) {
+            return normalAt(Vec3Lanes(origin[0], origin[1], origin[2]), Vec3Lanes(direction[0], direction[1], direction[2]),
+                            t);
+        },
+        {material_, false});
 }
 
-Hit Sphere::hitAt(const Ray& ray, Real t) const { return {t, normalize(ray.at(t) - center_), material_}; }
+// One formula for a ray and for lanes of rays (Ray::at's order), so that a
+// packet's lanes get the one-ray normals' bits.
+template <typename V, typename R>
+V Sphere::normalAt(const V& origin, const V& direction, const R& t) const {
+    return normalize(origin + direction * t - V(center_));
+}
+
+Hit Sphere::hitAt(const Ray& ray, Real t) const { return {t, normalAt(ray.origin, ray.direction, t), material_}; }
 
 }  // namespace raycast

@@ -17,6 +17,8 @@ public:
 
 private:
     Hit hitAt(const Ray& ray, Real t) const;
+    template <typename V, typename R>
+    V normalAt(const V& origin, const V& direction, const R& t) const;
 
     Vec3 center_;
     Real radius_;
