@@ -27,16 +27,22 @@ void BlockShears::prepare(int y0, int y1) {
         if ((ready_ >> y) & 1u) continue;
         ready_ |= 1u << y;
         const int py = y / kPacketHeight, row = y % kPacketHeight;
-        for (int x = 0; x < kBlockSize; ++x) {
-            const int p = y * kBlockSize + x;
-            Vec3 direction = rays_.packet(x / kPacketWidth, py).rays[row * kPacketWidth + x % kPacketWidth].direction;
-            for (const Transform* t : chain_) direction = t->directionToObject(direction);
-            const WatertightRay shear(direction);
-            sx[p] = shear.sx, sy[p] = shear.sy, sz[p] = shear.sz;
-            permutation[p] = static_cast<std::uint8_t>(shear.permutation());
-            if (rect.x0 + x >= rect.x1 || rect.y0 + y >= rect.y1) continue;
-            if (!haveFirst_) first = permutation[p], haveFirst_ = true;
-            onePermutation = onePermutation && permutation[p] == first;
+        // The row's pixels inside the rect: those whose permutations count.
+        const int inRect = rect.y0 + y < rect.y1 ? rect.x1 - rect.x0 : 0;
+        for (int px = 0; px < kBlockPacketsX; ++px) {
+            // The row's rays of one packet lie side by side.
+            const Ray* packetRow = rays_.packet(px, py).rays + row * kPacketWidth;
+            for (int i = 0; i < kPacketWidth; ++i) {
+                const int x = px * kPacketWidth + i, p = y * kBlockSize + x;
+                Vec3 direction = packetRow[i].direction;
+                for (const Transform* t : chain_) direction = t->directionToObject(direction);
+                const WatertightRay shear(direction);
+                sx[p] = shear.sx, sy[p] = shear.sy, sz[p] = shear.sz;
+                permutation[p] = static_cast<std::uint8_t>(shear.permutation());
+                if (x >= inRect) continue;
+                if (!haveFirst_) first = permutation[p], haveFirst_ = true;
+                onePermutation = onePermutation && permutation[p] == first;
+            }
         }
     }
 }
