@@ -277,18 +277,26 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
         }
     // The bins' hits, then the rest of the scene pair by pair from them.
     const bool more = !instances_.empty() || !planes_.empty();
-    // Neighbouring pixels mostly hit one face: its hit but t is kept.
-    int lastOrder = -1;
-    std::uint32_t lastFace = 0;
-    Hit last;
-    const auto hitOf = [&](int order, int pixel) {
-        if (order != lastOrder || search->face[pixel] != lastFace) {
-            lastOrder = order, lastFace = search->face[pixel];
-            last = binsOf(order).hitOf(search->t[pixel], lastFace);
+    // A face is hit on several pixels of a block, not always one after
+    // another: its normal and material are kept for the next, in a slot
+    // chosen by the low bits of its number.
+    struct Kept {
+        int order = -1;
+        std::uint32_t face = 0;
+        Vec3 normal;
+        int material = -1;
+    };
+    constexpr std::uint32_t kKept = 32;
+    Kept kept[kKept];
+    const auto setHit = [&](Hit& to, int order, int pixel) {
+        const std::uint32_t face = search->face[pixel];
+        Kept& slot = kept[face % kKept];
+        if (slot.order != order || slot.face != face) {
+            const Hit hit = binsOf(order).hitOf(search->t[pixel], face);
+            slot.order = order, slot.face = face, slot.normal = hit.normal, slot.material = hit.material;
         }
-        Hit hit = last;
-        hit.t = search->t[pixel];
-        return hit;
+        // Member by member (see intersectLanewise).
+        to.t = search->t[pixel], to.normal = slot.normal, to.material = slot.material, to.unbounded = false;
     };
     for (int py = 0; py < kBlockPacketsY; ++py)
         for (int q = 0; q < kBlockPacketsX / 2; ++q) {
@@ -299,7 +307,10 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
                 for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                     const int k = std::countr_zero(rest), pixel = BlockShears::pixelOf(2 * q + p, py, k);
                     const int order = search ? search->order[pixel] : -1;
-                    pairHits[p][k] = order >= 0 ? hitOf(order, pixel) : Hit{};
+                    if (order >= 0)
+                        setHit(pairHits[p][k], order, pixel);
+                    else
+                        pairHits[p][k] = Hit{};
                     bestOrder[p][k] = order;
                 }
             if (more) searchPair(rays.pairs[py][q], lanes, pairHits, bestOrder);
