@@ -221,14 +221,15 @@ TEST(quantize_image_keeps_layout) {
 CHECK_MAIN()
 
 // The encoders hand a file over in pieces (PieceWriter), so that an output
-// takes a piece's memory and not its whole file's: each piece at most
-// kPieceSize, or one row where a row is longer; together the file that
-// decodes back to the image, for BMP and PPM, across pieces and rows that
-// do not divide each other.
+// takes a piece's memory and not its whole file's: every piece but the last
+// a whole number of kPieceSize bytes (each write then starts and ends on a
+// page boundary of the file), each under kPieceSize + one row; together the
+// file that decodes back to the image, for BMP and PPM, across pieces and
+// rows that do not divide each other.
 TEST(bmp_and_ppm_are_written_in_pieces_of_bounded_size) {
     const struct {
         int width, height;
-    } sizes[] = {{300, 200}, {1000, 61}, {30000, 3}, {7, 5}};
+    } sizes[] = {{300, 200}, {1000, 61}, {30000, 3}, {7, 5}, {2000, 300}};
     for (const auto& size : sizes)
         for (const ImageFormat format : {ImageFormat::Bmp, ImageFormat::Ppm}) {
             const RgbImage image = pattern(size.width, size.height);
@@ -240,13 +241,13 @@ TEST(bmp_and_ppm_are_written_in_pieces_of_bounded_size) {
                 pieces.push_back(piece.size());
                 file.append(piece);
             });
-            // No piece above the bound; none but the last with room for one more row.
-            const std::size_t bound = std::max(PieceWriter::kPieceSize, row);
+            const std::size_t piece = PieceWriter::kPieceSize;
             for (std::size_t k = 0; k < pieces.size(); ++k) {
-                CHECK(pieces[k] <= bound);
-                if (k + 1 < pieces.size()) CHECK(pieces[k] + row > bound);
+                CHECK(pieces[k] > 0);
+                CHECK(pieces[k] < piece + row);
+                if (k + 1 < pieces.size()) CHECK_EQ(pieces[k] % piece, std::size_t{0});
             }
-            CHECK(pieces.size() >= file.size() / bound);
+            CHECK(pieces.size() >= file.size() / (piece + row));
             const RgbImage back = decodeImage(file, "pieces");
             CHECK_EQ(back.width, size.width);
             CHECK(back.rgb == image.rgb);
