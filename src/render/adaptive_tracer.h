@@ -136,7 +136,7 @@ private:
         for (int j = patch.block.y0; j < patch.block.y1; ++j)
             for (int i = patch.block.x0; i < patch.block.x1; ++i) {
                 const int index = patch.index(i, j);
-                store_(i - grid_.rect().x0, j - grid_.rect().y0, w.estimates[index].mean, w.firstHits[index],
+                store_(i - grid_.rect().x0, j - grid_.rect().y0, 1, &w.estimates[index].mean, &w.firstHits[index],
                        w.estimates[index].count);
             }
         return rays;

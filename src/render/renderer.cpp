@@ -7,6 +7,7 @@
 #include "render/tracing.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -182,13 +183,13 @@ private:
         const PixelRect& rect = grid_.rect();
         const PixelRect camera{rect.x0 + b.x0, rect.y0 + b.y0, rect.x0 + b.x1, rect.y0 + b.y1};
         if (!blocks_->mayHit(camera)) {
-            // Every sample is the background, and so is their mean (runningMean).
-            // A copy that no store can reach: whatever store_ makes of it
-            // (the bytes, say) is then made once for the whole block.
-            const Vec3 background = shader_.background();
+            // Every sample is the background, and so is their mean (runningMean):
+            // a row of copies that no store can reach, handed over row by row.
+            Vec3 background[kBlockSize];
+            std::fill(std::begin(background), std::end(background), shader_.background());
+            static const std::array<Hit, kBlockSize> kNoHits{};
             const int samples = sampler_.count();
-            for (int y = b.y0; y < b.y1; ++y)
-                for (int x = b.x0; x < b.x1; ++x) store_(x, y, background, Hit{}, samples);
+            for (int y = b.y0; y < b.y1; ++y) store_(b.x0, y, b.width(), background, kNoHits.data(), samples);
             return;
         }
         BlockRays& rays = whole.rays;
@@ -239,14 +240,33 @@ private:
     void accumulate(int x0, int y0, const PairLanes& lanes, int s, const PairColours& colours,
                     const Hit (*first)[kPacketSize], Vec3 (*mean)[kPacketSize]) const {
         const int samples = sampler_.count();
-        for (int p = 0; p < 2; ++p)
+        const bool last = s + 1 == samples;
+        for (int p = 0; p < 2; ++p) {
+            if (s == 0 && last) {
+                storePacket(x0, y0, p, lanes[p], colours[p], first[p], samples);
+                continue;
+            }
+            Vec3 sofar[kPacketSize];
             for (LaneMask rest = lanes[p]; rest != 0; rest &= rest - 1) {
                 const int k = std::countr_zero(rest);
-                const Vec3 sofar = s == 0 ? colours[p][k] : runningMean(mean[p][k], colours[p][k], s);
-                if (s + 1 < samples)
-                    mean[p][k] = sofar;
-                else
-                    store_(column(x0, p, k), y0 + row(k), sofar, first[p][k], samples);
+                sofar[k] = s == 0 ? colours[p][k] : runningMean(mean[p][k], colours[p][k], s);
+                if (!last) mean[p][k] = sofar[k];
+            }
+            if (last) storePacket(x0, y0, p, lanes[p], sofar, first[p], samples);
+        }
+    }
+
+    // The pixels of `lanes` of packet p from (x0, y0) to store_, each run of
+    // them side by side in a row at once.
+    void storePacket(int x0, int y0, int p, LaneMask lanes, const Vec3 (&colours)[kPacketSize],
+                     const Hit (&hits)[kPacketSize], int samples) const {
+        constexpr LaneMask kRow = (LaneMask{1} << kPacketWidth) - 1;
+        for (int r = 0; r < kPacketHeight; ++r)
+            for (LaneMask rest = (lanes >> (r * kPacketWidth)) & kRow; rest != 0;) {
+                const int start = std::countr_zero(rest), n = std::countr_one(rest >> start);
+                const int k = r * kPacketWidth + start;
+                store_(column(x0, p, k), y0 + r, n, colours + k, hits + k, samples);
+                rest &= ~(((LaneMask{1} << n) - 1) << start);
             }
     }
 
@@ -311,9 +331,11 @@ void runTracer(const Tracer& tracer, const RenderOptions& options, RenderCounter
     if (options.progress) options.progress(1.0);
 }
 
-// Calls store(i, j, colour, hit of the first sample, samples taken) once for
-// every pixel of renderedRect(), from `options.threads` threads; (i, j)
-// counts from its corner. Returns the rays cast.
+// Hands every pixel of renderedRect() to store once, from `options.threads`
+// threads, in runs of pixels side by side in a row: store(i, j, n, colours,
+// hits, samples) for the n >= 1 pixels from (i, j) (counted from the rect's
+// corner), their colours, their first samples' hits and the samples taken.
+// Returns the rays cast.
 template <typename Store>
 std::uint64_t renderPixels(const Scene& scene, const Object3D& objects, const RenderOptions& options,
                            Store&& store) {
@@ -331,8 +353,9 @@ std::uint64_t renderPixels(const Scene& scene, const Object3D& objects, const Re
 Image render(const Scene& scene, const Object3D& objects, const RenderOptions& options) {
     const PixelRect rect = renderedRect(scene, options);
     Image image(rect.width(), rect.height());
-    renderPixels(scene, objects, options,
-                 [&](int i, int j, const Vec3& c, const Hit&, int) { image.at(i, j) = c; });
+    renderPixels(scene, objects, options, [&](int i, int j, int n, const Vec3* c, const Hit*, int) {
+        std::copy(c, c + n, &image.at(i, j));
+    });
     return image;
 }
 
@@ -360,18 +383,18 @@ RgbImage renderBytes(const Scene& scene, const Object3D& objects, const RenderOp
     std::uint8_t* const rgb = image.rgb.data();
     const std::size_t rowLength = image.width;
     const std::uint64_t rays = renderPixels(
-        scene, objects, options, [rgb, rowLength, hits, counts](int i, int j, const Vec3& c, const Hit& hit, int n) {
+        scene, objects, options,
+        [rgb, rowLength, hits, counts](int i, int j, int n, const Vec3* c, const Hit* hit, int taken) {
             const std::size_t index = static_cast<std::size_t>(j) * rowLength + i;
-            if (hits && hit.found()) {
-                hits->distance[index] = hit.t;
-                hits->normal[index] = hit.normal;
-                hits->unbounded[index] = hit.unbounded;
-            }
-            if (counts) counts[index] = static_cast<std::uint32_t>(n);
-            std::uint8_t* p = &rgb[3 * index];
-            p[0] = quantize(c.x);
-            p[1] = quantize(c.y);
-            p[2] = quantize(c.z);
+            if (hits)
+                for (int k = 0; k < n; ++k)
+                    if (hit[k].found()) {
+                        hits->distance[index + k] = hit[k].t;
+                        hits->normal[index + k] = hit[k].normal;
+                        hits->unbounded[index + k] = hit[k].unbounded;
+                    }
+            if (counts) std::fill_n(counts + index, n, static_cast<std::uint32_t>(taken));
+            quantizeRun(c, n, &rgb[3 * index]);
         });
     if (samples) samples->rays = rays;
     return image;

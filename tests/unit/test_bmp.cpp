@@ -181,15 +181,9 @@ TEST(quantize_non_finite) {
     CHECK_EQ(int(quantize(-std::numeric_limits<Real>::infinity())), 0);
 }
 
-// At and around every level's edge k/255 (a step of one ulp either way),
-// at and beside 0 and 1, and in the denormal range: the rule as the course
-// states it, branch by branch.
-TEST(quantize_is_the_rule_at_every_level_edge) {
-    const auto rule = [](Real c) -> int {
-        if (!(c > 0)) return 0;
-        if (c >= 1) return 255;
-        return static_cast<int>(c * 255);
-    };
+// Every level's edge k/255 and a step of one ulp either way, 0 and 1 and
+// beside them, the denormal range and the extremes.
+static std::vector<Real> levelEdges() {
     std::vector<Real> values = {std::numeric_limits<Real>::denorm_min(), -std::numeric_limits<Real>::denorm_min(),
                                 std::numeric_limits<Real>::min(), Real(-0.0), std::numeric_limits<Real>::max(),
                                 std::numeric_limits<Real>::lowest()};
@@ -199,12 +193,52 @@ TEST(quantize_is_the_rule_at_every_level_edge) {
         values.push_back(std::nextafter(edge, Real(2)));
         values.push_back(std::nextafter(edge, Real(-1)));
     }
+    return values;
+}
+
+// At and around every level's edge: the rule as the course states it,
+// branch by branch.
+TEST(quantize_is_the_rule_at_every_level_edge) {
+    const auto rule = [](Real c) -> int {
+        if (!(c > 0)) return 0;
+        if (c >= 1) return 255;
+        return static_cast<int>(c * 255);
+    };
     int checked = 0;
-    for (const Real c : values) {
+    for (const Real c : levelEdges()) {
         CHECK_EQ(int(quantize(c)), rule(c));
         ++checked;
     }
     CHECK_EQ(checked, 6 + 3 * 257);
+}
+
+// A run of colours (a register of channels at a time, the rest one by one)
+// gives each channel quantize()'s byte: the edges and the non-finite values
+// in every lane, in runs of every length from 1 to 11 from every start.
+TEST(quantize_run_gives_each_channel_its_byte) {
+    std::vector<Real> values = levelEdges();
+    for (const Real c : {std::numeric_limits<Real>::quiet_NaN(), -std::numeric_limits<Real>::quiet_NaN(),
+                         std::numeric_limits<Real>::infinity(), -std::numeric_limits<Real>::infinity()})
+        values.push_back(c);
+    std::vector<Vec3> colours;
+    for (std::size_t k = 0; k < values.size(); ++k)
+        colours.push_back({values[k], values[(k + 7) % values.size()], values[(k + 301) % values.size()]});
+    int runs = 0;
+    for (int n = 1; n <= 11; ++n)
+        for (std::size_t start = 0; start + n <= colours.size(); ++start) {
+            std::uint8_t bytes[3 * 11 + 1];
+            bytes[3 * n] = 77;  // past the run: untouched
+            quantizeRun(&colours[start], n, bytes);
+            for (int k = 0; k < n; ++k) {
+                const Vec3& c = colours[start + k];
+                CHECK_EQ(int(bytes[3 * k]), int(quantize(c.x)));
+                CHECK_EQ(int(bytes[3 * k + 1]), int(quantize(c.y)));
+                CHECK_EQ(int(bytes[3 * k + 2]), int(quantize(c.z)));
+            }
+            CHECK_EQ(int(bytes[3 * n]), 77);
+            ++runs;
+        }
+    CHECK(runs > 11 * 700);
 }
 
 TEST(quantize_image_keeps_layout) {

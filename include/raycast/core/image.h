@@ -1,9 +1,12 @@
 #pragma once
+#include <bit>
 #include <cstdint>
+#include <cstring>
+#include <utility>
 #include <vector>
 
+#include "raycast/core/lanes.h"
 #include "raycast/core/memory.h"
-
 #include "raycast/core/vec3.h"
 
 namespace raycast {
@@ -47,12 +50,55 @@ struct RgbImage {
 };
 
 // The course's quantization: int(c * 255) truncated, clamped to 0..255.
-// NaN maps to 0 so that nothing undefined reaches a byte. (Inline: three
-// calls per pixel.)
+// NaN maps to 0 so that nothing undefined reaches a byte. Written once for
+// a channel and for a register of them: a max and a min of the scaled
+// value give the same bytes as testing c (c * 255 is below 255 for every c
+// below 1, and above 0 for every c above 0), and a run of them takes a
+// register of channels at a time.
+template <typename T>
+T quantizedLevel(T channel) {
+    const T scaled = channel * Real(255);
+    const T low = select(scaled > 0, scaled, T{});
+    return select(low < Real(255), low, T{} + Real(255));
+}
 inline std::uint8_t quantize(Real channel) {
-    if (!(channel > 0)) return 0;
-    if (channel >= 1) return 255;
-    return static_cast<std::uint8_t>(static_cast<int>(channel * 255));
+    return static_cast<std::uint8_t>(static_cast<int>(quantizedLevel(channel)));
+}
+
+// quantize() of the n colours from `colours` side by side, into their 3n
+// bytes from `rgb`: a Vec3's three channels are its bytes' order, so a run
+// of colours is a run of channels, quantized a register at a time.
+namespace detail {
+using Levels = Lanes<std::int32_t, kRealLanes>;
+using LevelBytes = Lanes<std::uint8_t, kRealLanes>;
+// The low byte of each level (0 to 255, so the level itself): one byte
+// shuffle, where a lane-wise conversion takes each lane out alone.
+template <std::size_t... I>
+LevelBytes lowBytesOf(const Levels& levels, std::index_sequence<I...>) {
+    static_assert(std::endian::native == std::endian::little, "a level's low byte is its first");
+    Lanes<std::uint8_t, 4 * kRealLanes> bytes;
+    std::memcpy(&bytes, &levels, sizeof bytes);
+    return __builtin_shufflevector(bytes, bytes, (4 * I)...);
+}
+}  // namespace detail
+
+inline void quantizeRun(const Vec3* colours, int n, std::uint8_t* rgb) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(Real), "a run of colours is a run of channels");
+    const auto* channels = reinterpret_cast<const unsigned char*>(colours);
+    const int count = 3 * n;
+    int c = 0;
+    for (; c + kRealLanes <= count; c += kRealLanes) {
+        RealLanes v;
+        std::memcpy(&v, channels + c * sizeof(Real), sizeof v);
+        const detail::Levels levels = __builtin_convertvector(quantizedLevel(v), detail::Levels);
+        const detail::LevelBytes bytes = detail::lowBytesOf(levels, std::make_index_sequence<kRealLanes>{});
+        std::memcpy(rgb + c, &bytes, sizeof bytes);
+    }
+    for (; c < count; ++c) {
+        Real v;
+        std::memcpy(&v, channels + c * sizeof(Real), sizeof v);
+        rgb[c] = quantize(v);
+    }
 }
 RgbImage quantize(const Image& image);
 
