@@ -295,8 +295,7 @@ void SceneBvh::intersectBlock(const BlockRays& rays, BlockHits& hits) const {
             const Hit hit = binsOf(order).hitOf(search->t[pixel], face);
             slot.order = order, slot.face = face, slot.normal = hit.normal, slot.material = hit.material;
         }
-        // Member by member (see intersectLanewise).
-        to.t = search->t[pixel], to.normal = slot.normal, to.material = slot.material, to.unbounded = false;
+        to.set(search->t[pixel], slot.normal, slot.material, false);
     };
     for (int py = 0; py < kBlockPacketsY; ++py)
         for (int q = 0; q < kBlockPacketsX / 2; ++q) {

@@ -42,10 +42,7 @@ PairLanes intersectLanewise(const PacketPair& pair, PairLanes lanes, PacketPairH
             const Vec3Lanes normal = normalAt(rays.origin[g], rays.direction[g], tMet);
             for (LaneMask rest = met; rest != 0; rest &= rest - 1) {
                 const int l = std::countr_zero(rest);
-                // Member by member: a whole Hit built in memory and copied
-                // wider than its parts were written stalls store forwarding.
-                Hit& to = groupHits[l];
-                to.t = t[l], to.normal = normal.lane(l), to.material = shape.material, to.unbounded = shape.unbounded;
+                groupHits[l].set(t[l], normal.lane(l), shape.material, shape.unbounded);
             }
             found[p] |= met << (g * kRealLanes);
         }

@@ -16,6 +16,12 @@ struct Hit {
     bool unbounded = false;
 
     bool found() const { return material >= 0; }
+    // Every member in turn, where a packet's loop fills its hits: a Hit
+    // built whole and copied over this one is read with wider loads than
+    // its members were written with, and the copy stalls store forwarding.
+    void set(Real distance, const Vec3& unitNormal, int materialIndex, bool toHorizon) {
+        t = distance, normal = unitNormal, material = materialIndex, unbounded = toHorizon;
+    }
 };
 
 }  // namespace raycast
