@@ -47,18 +47,20 @@ Vec3 PairShader::shade(const Ray& ray, const Hit& hit) const {
 }
 
 Vec3Lanes PairShader::shadeRegister(const Ray* rays, const Hit* hits, unsigned lit) const {
-    // Lanes out of `lit` keep t = 0 and a black material: finite values,
-    // no pow, their colours ignored.
-    Vec3Lanes origin, direction, normal, kd, ks;
-    RealLanes t{}, shininess{};
-    for (int l = 0; l < kRealLanes; ++l) origin.setLane(l, rays[l].origin), direction.setLane(l, rays[l].direction);
-    for (unsigned rest = lit; rest != 0; rest &= rest - 1) {
-        const int l = std::countr_zero(rest);
-        const PhongMaterial& material = scene_.materials[hits[l].material];
-        t[l] = hits[l].t, shininess[l] = material.shininess;
-        normal.setLane(l, hits[l].normal);
-        kd.setLane(l, material.diffuseColor), ks.setLane(l, material.specularColor);
-    }
+    // Lanes out of `lit` take t = 0, a zero normal and a black material:
+    // finite values, no pow, their colours ignored.
+    static const PhongMaterial kUnlit{{0, 0, 0}, {0, 0, 0}, 0};
+    static const Vec3 kNoNormal{};
+    const auto isLit = [lit](int l) { return ((lit >> l) & 1u) != 0; };
+    const PhongMaterial* material[kRealLanes];
+    for (int l = 0; l < kRealLanes; ++l) material[l] = isLit(l) ? &scene_.materials[hits[l].material] : &kUnlit;
+    const Vec3Lanes origin = vec3LanesOf([&](int l) -> const Vec3& { return rays[l].origin; });
+    const Vec3Lanes direction = vec3LanesOf([&](int l) -> const Vec3& { return rays[l].direction; });
+    const Vec3Lanes normal = vec3LanesOf([&](int l) -> const Vec3& { return isLit(l) ? hits[l].normal : kNoNormal; });
+    const Vec3Lanes kd = vec3LanesOf([&](int l) -> const Vec3& { return material[l]->diffuseColor; });
+    const Vec3Lanes ks = vec3LanesOf([&](int l) -> const Vec3& { return material[l]->specularColor; });
+    const RealLanes t = lanesOf([&](int l) { return isLit(l) ? hits[l].t : Real(0); });
+    const RealLanes shininess = lanesOf([&](int l) { return material[l]->shininess; });
     return sumOfLights(scene_, kd, ks, shininess, origin + direction * t, normal, -normalize(direction), lit);
 }
 

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "raycast/core/real.h"
 
@@ -67,6 +68,18 @@ inline RealLanes withSignOf(RealLanes x, RealLanes s) {
     return reinterpret_cast<RealLanes>((reinterpret_cast<MaskLanes>(x) & ~kRealSignBit) |
                                        (reinterpret_cast<MaskLanes>(s) & kRealSignBit));
 }
+// The lanes whose lane l is laneValue(l), put together in registers: a
+// register written a lane at a time in memory and then read whole waits
+// for each of those stores (store forwarding fails on the wider load).
+template <typename LaneValue, std::size_t... I>
+RealLanes lanesOf(const LaneValue& laneValue, std::index_sequence<I...>) {
+    return RealLanes{laneValue(static_cast<int>(I))...};
+}
+template <typename LaneValue>
+RealLanes lanesOf(const LaneValue& laneValue) {
+    return lanesOf(laneValue, std::make_index_sequence<kRealLanes>{});
+}
+
 // Lane selection: `yes` where the flag is set.
 inline Real select(bool flag, Real yes, Real no) { return flag ? yes : no; }
 inline RealLanes select(MaskLanes flag, RealLanes yes, RealLanes no) { return flag ? yes : no; }

@@ -31,6 +31,14 @@ struct Vec3Lanes {
     Vec3Lanes& operator+=(const Vec3Lanes& o) { x += o.x; y += o.y; z += o.z; return *this; }
 };
 
+// The lanes whose lane l is the Vec3 laneValue(l), put together in
+// registers (lanesOf).
+template <typename LaneValue>
+Vec3Lanes vec3LanesOf(const LaneValue& laneValue) {
+    return {lanesOf([&](int l) { return laneValue(l).x; }), lanesOf([&](int l) { return laneValue(l).y; }),
+            lanesOf([&](int l) { return laneValue(l).z; })};
+}
+
 inline Vec3Lanes operator+(const Vec3Lanes& a, const Vec3Lanes& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3Lanes operator-(const Vec3Lanes& a, const Vec3Lanes& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline Vec3Lanes operator*(const Vec3Lanes& a, const Vec3Lanes& b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }
