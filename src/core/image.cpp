@@ -3,13 +3,8 @@
 namespace raycast {
 
 RgbImage quantize(const Image& image) {
-    RgbImage out{image.width, image.height, {}};
-    out.rgb.reserve(image.pixels.size() * 3);
-    for (const Vec3& c : image.pixels) {
-        out.rgb.push_back(quantize(c.x));
-        out.rgb.push_back(quantize(c.y));
-        out.rgb.push_back(quantize(c.z));
-    }
+    RgbImage out{image.width, image.height, LargeVector<std::uint8_t>(3 * image.pixels.size())};
+    quantizeRun(image.pixels.data(), image.pixels.size(), out.rgb.data());
     return out;
 }
 

@@ -65,9 +65,6 @@ inline std::uint8_t quantize(Real channel) {
     return static_cast<std::uint8_t>(static_cast<int>(quantizedLevel(channel)));
 }
 
-// quantize() of the n colours from `colours` side by side, into their 3n
-// bytes from `rgb`: a Vec3's three channels are its bytes' order, so a run
-// of colours is a run of channels, quantized a register at a time.
 namespace detail {
 using Levels = Lanes<std::int32_t, kRealLanes>;
 using LevelBytes = Lanes<std::uint8_t, kRealLanes>;
@@ -82,11 +79,14 @@ LevelBytes lowBytesOf(const Levels& levels, std::index_sequence<I...>) {
 }
 }  // namespace detail
 
-inline void quantizeRun(const Vec3* colours, int n, std::uint8_t* rgb) {
+// quantize() of the n colours from `colours` side by side, into their 3n
+// bytes from `rgb`: a Vec3's three channels are its bytes' order, so a run
+// of colours is a run of channels, quantized a register at a time.
+inline void quantizeRun(const Vec3* colours, std::size_t n, std::uint8_t* rgb) {
     static_assert(sizeof(Vec3) == 3 * sizeof(Real), "a run of colours is a run of channels");
     const auto* channels = reinterpret_cast<const unsigned char*>(colours);
-    const int count = 3 * n;
-    int c = 0;
+    const std::size_t count = 3 * n;
+    std::size_t c = 0;
     for (; c + kRealLanes <= count; c += kRealLanes) {
         RealLanes v;
         std::memcpy(&v, channels + c * sizeof(Real), sizeof v);
