@@ -65,7 +65,7 @@ inline std::uint8_t quantize(Real channel) {
     return static_cast<std::uint8_t>(static_cast<int>(quantizedLevel(channel)));
 }
 
-namespace detail {
+namespace quantize_detail {
 using Levels = Lanes<std::int32_t, kRealLanes>;
 using LevelBytes = Lanes<std::uint8_t, kRealLanes>;
 // The low byte of each level (0 to 255, so the level itself): one byte
@@ -77,21 +77,22 @@ LevelBytes lowBytesOf(const Levels& levels, std::index_sequence<I...>) {
     std::memcpy(&bytes, &levels, sizeof bytes);
     return __builtin_shufflevector(bytes, bytes, (4 * I)...);
 }
-}  // namespace detail
+}  // namespace quantize_detail
 
 // quantize() of the n colours from `colours` side by side, into their 3n
 // bytes from `rgb`: a Vec3's three channels are its bytes' order, so a run
 // of colours is a run of channels, quantized a register at a time.
 inline void quantizeRun(const Vec3* colours, std::size_t n, std::uint8_t* rgb) {
     static_assert(sizeof(Vec3) == 3 * sizeof(Real), "a run of colours is a run of channels");
+    namespace d = quantize_detail;
     const auto* channels = reinterpret_cast<const unsigned char*>(colours);
     const std::size_t count = 3 * n;
     std::size_t c = 0;
     for (; c + kRealLanes <= count; c += kRealLanes) {
         RealLanes v;
         std::memcpy(&v, channels + c * sizeof(Real), sizeof v);
-        const detail::Levels levels = __builtin_convertvector(quantizedLevel(v), detail::Levels);
-        const detail::LevelBytes bytes = detail::lowBytesOf(levels, std::make_index_sequence<kRealLanes>{});
+        const d::Levels levels = __builtin_convertvector(quantizedLevel(v), d::Levels);
+        const d::LevelBytes bytes = d::lowBytesOf(levels, std::make_index_sequence<kRealLanes>{});
         std::memcpy(rgb + c, &bytes, sizeof bytes);
     }
     for (; c < count; ++c) {
