@@ -72,3 +72,32 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/out/threads.bm
 if(differs)
   message(FATAL_ERROR "the image rendered with fewer threads differs")
 endif()
+
+# An allocation that fails on a helper thread (a tree's build on two
+# threads) is the same clear error: from a limit that leaves the build no
+# room up to one where the whole run fits, every run exits 0, or 4 with the
+# message; none aborts. (A strip of 300,000 triangles, written by awk.)
+execute_process(COMMAND awk "BEGIN { n = 150000; for (i = 0; i <= n; i++) printf \"v %d %d 0\\nv %d %d 1\\n\", i, i % 7, i, (i * 3) % 11; for (i = 0; i < n; i++) printf \"f %d %d %d\\nf %d %d %d\\n\", 2 * i + 1, 2 * i + 2, 2 * i + 3, 2 * i + 2, 2 * i + 4, 2 * i + 3 }"
+                OUTPUT_FILE ${WORK}/strip.obj RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "awk could not write the strip mesh (${status})")
+endif()
+file(WRITE ${WORK}/strip.txt "${scene_head} width 20\n height 20\n${scene_tail} TriangleMesh { obj_file strip.obj }\n}\n")
+set(completed 0)
+set(in_build 0)
+foreach(limit RANGE 60000 200000 10000)
+  execute_process(COMMAND bash -c "ulimit -v ${limit} && exec \"$0\" --threads 2 --accel bvh \"$1\" \"$2\""
+                          ${RAYCAST} ${WORK}/strip.txt ${WORK}/out/strip.bmp
+                  RESULT_VARIABLE status ERROR_VARIABLE errors)
+  if(status EQUAL 0)
+    math(EXPR completed "${completed} + 1")
+  elseif(NOT status EQUAL 4 OR NOT errors MATCHES "^raycast: error: out of memory while [^\n]*\n$")
+    message(FATAL_ERROR "the strip under ${limit} KB: exit ${status}, expected 0 or 4 (out of memory): ${errors}")
+  elseif(errors MATCHES "building the BVH")
+    math(EXPR in_build "${in_build} + 1")
+  endif()
+endforeach()
+if(completed EQUAL 0 OR in_build EQUAL 0)
+  message(FATAL_ERROR "the strip ran out in the build under ${in_build} limits and rendered under ${completed}: "
+                      "the limits no longer reach the build")
+endif()

@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cstdio>
 #include <mutex>
+#include <new>
+#include <stdexcept>
 #include <vector>
 
 #include "check.h"
@@ -43,6 +45,34 @@ TEST(every_task_runs_once) {
             for (const auto& r : runs) CHECK_EQ(r.load(), 1);
             CHECK(cpusOfThisThread() == mine);  // the caller's CPUs back
         }
+}
+
+// An exception of a task on a helper thread (an allocation failing in a
+// tree's build) reaches the caller, as it would from task 0, and only after
+// every task has run; with several, task 0's, else the lowest task's.
+TEST(a_task_that_throws_throws_on_the_calling_thread) {
+    for (int count = 2; count <= 4; ++count)
+        for (int thrower = 0; thrower < count; ++thrower) {
+            std::vector<std::atomic<int>> runs(static_cast<std::size_t>(count));
+            bool caught = false;
+            try {
+                runOnThreads(count, [&](int k) {
+                    ++runs[static_cast<std::size_t>(k)];
+                    if (k == thrower) throw std::bad_alloc();
+                });
+            } catch (const std::bad_alloc&) {
+                caught = true;
+            }
+            CHECK(caught);
+            if (thrower == 0) continue;  // then the tasks not yet started on this thread are not run
+            for (const auto& r : runs) CHECK_EQ(r.load(), 1);
+        }
+    const auto throwFrom = [](int k) {
+        if (k >= 1) throw std::runtime_error("task " + std::to_string(k));
+    };
+    CHECK_THROWS(runOnThreads(3, throwFrom), std::runtime_error, "task 1");
+    const auto everyTask = [](int k) { throw std::runtime_error("task " + std::to_string(k)); };
+    CHECK_THROWS(runOnThreads(3, everyTask), std::runtime_error, "task 0");
 }
 
 #if defined(__linux__)

@@ -1,4 +1,5 @@
 #pragma once
+#include <exception>
 #include <system_error>
 #include <thread>
 #include <vector>
@@ -39,28 +40,40 @@ private:
 // thread cannot be started (EAGAIN: a process or memory limit) runs on the
 // calling thread after task 0, so a run under tight limits is slower, never
 // aborted; callers give tasks that do not depend on running side by side.
-// Each helper thread holds its own copy of `task`.
+// Each helper thread holds its own copy of `task`. What a task throws (an
+// InputError, std::bad_alloc) is thrown on the calling thread once every
+// task has ended: task 0's first, else the lowest-numbered helper's; an
+// exception left on a helper thread would end the process.
 template <typename Task>
 void runOnThreads(int count, const Task& task, Spread spread = Spread::kOwnCpus) {
     const CpuPlacement placement(count, spread);
-    std::vector<std::jthread> helpers;  // joined on return, and when a task throws
-    helpers.reserve(count > 1 ? static_cast<std::size_t>(count - 1) : 0);
-    int next = 1;
-    for (; next < count; ++next) {
-        try {
-            helpers.emplace_back(
-                [&placement](const Task& own, int k) {
-                    placement.place(k);
-                    own(k);
-                },
-                task, next);
-        } catch (const std::system_error&) {
-            break;
+    std::vector<std::exception_ptr> failures(count > 1 ? static_cast<std::size_t>(count) : 0);
+    {
+        std::vector<std::jthread> helpers;  // joined at the block's end, and when a task throws
+        helpers.reserve(count > 1 ? static_cast<std::size_t>(count - 1) : 0);
+        int next = 1;
+        for (; next < count; ++next) {
+            try {
+                helpers.emplace_back(
+                    [&placement, &failures](const Task& own, int k) {
+                        try {
+                            placement.place(k);
+                            own(k);
+                        } catch (...) {
+                            failures[static_cast<std::size_t>(k)] = std::current_exception();
+                        }
+                    },
+                    task, next);
+            } catch (const std::system_error&) {
+                break;
+            }
         }
+        placement.place(0);
+        task(0);
+        for (; next < count; ++next) task(next);
     }
-    placement.place(0);
-    task(0);
-    for (; next < count; ++next) task(next);
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace raycast
