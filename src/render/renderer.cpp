@@ -425,14 +425,27 @@ RgbImage samplesImage(const PixelSamples& samples, int width, int height, int lo
     return image;
 }
 
+namespace {
+
+// (far - t) / (far - near): 1 at near, 0 at far, clamped later. With near ==
+// far, white up to it and black beyond, as for any range. A range wider than
+// the largest Real (-1e308 to 1e308) is taken in halves, which are exact
+// there, so that it does not overflow to an infinite width.
+Real depthGrey(Real t, Real near, Real far) {
+    const Real width = far - near;
+    if (width == 0) return t <= near ? Real(1) : Real(0);
+    if (!std::isfinite(width)) return (far / 2 - t / 2) / (far / 2 - near / 2);
+    return (far - t) / width;
+}
+
+}  // namespace
+
 RgbImage depthImage(const PixelHits& hits, int width, int height, Real near, Real far) {
     RgbImage image{width, height, LargeVector<std::uint8_t>(3 * hits.distance.size())};
     for (std::size_t p = 0; p < hits.distance.size(); ++p) {
         const Real t = hits.distance[p];
         if (!std::isfinite(t)) continue;
-        // With near == far every hit is white, as the nearest one would be.
-        const Real grey = far != near ? (far - t) / (far - near) : Real(1);
-        image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = quantize(grey);
+        image.rgb[3 * p] = image.rgb[3 * p + 1] = image.rgb[3 * p + 2] = quantize(depthGrey(t, near, far));
     }
     return image;
 }

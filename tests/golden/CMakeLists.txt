@@ -146,3 +146,20 @@ add_test(NAME reference_aux.scene01_basic.range
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene01_basic.reference_aux_range
           -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=0.001
           -P ${CMAKE_CURRENT_SOURCE_DIR}/reference_aux_compare.cmake)
+# NEAR == FAR (--depth FILE 9 9): white up to t = 9, black beyond it; and a
+# range whose width exceeds the largest Real (its halves are taken): every
+# hit a mid grey. Each against the reference run the same way.
+if(RAYCAST_REAL STREQUAL "float")
+  set(widest_range "-3e38;3e38")
+else()
+  set(widest_range "-1e308;1e308")
+endif()
+foreach(case IN ITEMS "point;9;9" "widest;${widest_range}")
+  list(POP_FRONT case label)
+  add_test(NAME reference_aux.scene01_basic.range_${label}
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=$<TARGET_FILE:reference_render> -DRAYCAST=$<TARGET_FILE:raycast>
+            -DSCENE=${PROJECT_SOURCE_DIR}/testcases/scene01_basic.txt "-DRANGE=${case}"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene01_basic.reference_aux_range_${label}
+            -DTOLERANCE=${golden_tolerance} -DMAX_FRACTION=0.001
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/reference_aux_compare.cmake)
+endforeach()

@@ -794,8 +794,8 @@ std::vector<V3> render(const Scene& sc, Aux& aux) {
     return img;
 }
 
-// Depth image: g = (FAR - t) / (FAR - NEAR), white (1) at NEAR, black at FAR
-// and for misses. Without an explicit range NEAR/FAR are the extreme t's of
+// Depth image: g = (FAR - t) / (FAR - NEAR), white (1) at NEAR, black at FAR,
+// beyond it and for misses. Without an explicit range NEAR/FAR are the extreme t's of
 // the hits on anything but planes, or of all hits when only planes are hit.
 std::vector<V3> depthImage(const Aux& aux, bool haveRange, double nearT, double farT) {
     for (const bool skipPlanes : {true, false}) {
@@ -810,7 +810,10 @@ std::vector<V3> depthImage(const Aux& aux, bool haveRange, double nearT, double 
     std::vector<V3> img(aux.t.size());
     for (std::size_t k = 0; k < aux.t.size(); ++k) {
         if (!aux.hit[k]) continue;  // black
-        double g = (nearT == farT) ? 1.0 : (farT - aux.t[k]) / (farT - nearT);
+        // NEAR == FAR: white up to it, black beyond. Long double holds the
+        // width of any range of doubles (-1e308 to 1e308) without overflow.
+        const long double t = aux.t[k], n = nearT, f = farT;
+        const double g = n == f ? (t <= n ? 1.0 : 0.0) : static_cast<double>((f - t) / (f - n));
         img[k] = {g, g, g};
     }
     return img;
