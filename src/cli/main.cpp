@@ -35,7 +35,7 @@ bool asks(const Args& args, std::string_view a, std::string_view b = {}) {
 void refuseMisspeltCommand(const Args& args) {
     if (args.empty() || args[0].find_first_of("./") != std::string_view::npos || args[0][0] == '-') return;
     const std::string hint = didYouMean(args[0], {"merge", "diff", "explain"});
-    if (!hint.empty() && args.size() != 2) throw UsageFailure{"unknown command '" + std::string(args[0]) + "'" + hint};
+    if (!hint.empty() && args.size() != 2) throw UsageFailure{"unknown command " + quoteForMessage(args[0]) + hint};
 }
 
 void refuseLegacyFlags(const Args& args) {

@@ -1,13 +1,17 @@
 #include "options.h"
 
-#include "raycast/io/parse_number.h"
+#include <charconv>
+#include <system_error>
+
+#include "raycast/core/error.h"
 #include "raycast/core/suggest.h"
+#include "raycast/io/parse_number.h"
 
 namespace raycast::cli {
 
 namespace {
 
-std::string quoted(std::string_view word) { return "'" + std::string(word) + "'"; }
+std::string quoted(std::string_view word) { return quoteForMessage(word); }
 
 const Option* find(const Command& command, std::string_view name) {
     for (const Option& option : command.options)
@@ -15,9 +19,17 @@ const Option* find(const Command& command, std::string_view name) {
     return nullptr;
 }
 
-bool isNumber(std::string_view word) {
+// A word meant as a number: one, or one beyond Real's range or not finite
+// ("1e999", "inf", "nan"), which the option then refuses by name instead of
+// taking it for an operand.
+bool isNumberLike(std::string_view word) {
     Real ignored = 0;
-    return parseReal(word, ignored);
+    if (parseReal(word, ignored)) return true;
+    if (!word.empty() && word[0] == '+') word.remove_prefix(1);
+    double value = 0;
+    const auto [end, error] = std::from_chars(word.data(), word.data() + word.size(), value);
+    return !word.empty() && end == word.data() + word.size() &&
+           (error == std::errc{} || error == std::errc::result_out_of_range);
 }
 
 [[noreturn]] void unknownOption(const Command& command, std::string_view word) {
@@ -37,7 +49,8 @@ Args takeValues(const Option& option, const Args& args, std::size_t& i) {
         values.push_back(args[++i]);
     }
     std::size_t numbers = 0;
-    while (numbers < option.trailingNumbers.size() && i + 1 + numbers < args.size() && isNumber(args[i + 1 + numbers]))
+    while (numbers < option.trailingNumbers.size() && i + 1 + numbers < args.size() &&
+           isNumberLike(args[i + 1 + numbers]))
         ++numbers;
     if (numbers > 0 && numbers < option.trailingNumbers.size())
         throw UsageFailure{std::string(option.name) + " " + std::string(option.values) + ": " +

@@ -54,7 +54,7 @@ TileSpec parseTile(std::string_view v) {
     TileSpec tile;
     if (slash == std::string_view::npos || !parseInt(v.substr(0, slash), tile.index) ||
         !parseInt(v.substr(slash + 1), tile.count) || tile.count < 1 || tile.index < 0 || tile.index >= tile.count)
-        throw UsageFailure{"--tile takes K/N with 0 <= K < N, not '" + std::string(v) + "'"};
+        throw UsageFailure{"--tile takes K/N with 0 <= K < N, not " + quoteForMessage(v)};
     return tile;
 }
 
@@ -64,7 +64,7 @@ PixelRect parseCrop(const Args& v) {
     int* bounds[] = {&rect.x0, &rect.y0, &rect.x1, &rect.y1};
     for (int k = 0; k < 4; ++k)
         if (!parseInt(v[k], *bounds[k]))
-            throw UsageFailure{"--crop takes four pixel positions X0 Y0 X1 Y1, not '" + std::string(v[k]) + "'"};
+            throw UsageFailure{"--crop takes four pixel positions X0 Y0 X1 Y1, not " + quoteForMessage(v[k])};
     return rect;
 }
 
@@ -111,7 +111,7 @@ Command makeRenderCommand(RenderRequest& r) {
             {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, which has no extension (default\nbmp); for any other name it must agree with the extension",
              [&r](const Args& v) {
                  r.format = parseImageFormat(v[0]);
-                 if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not '" + std::string(v[0]) + "'"};
+                 if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(v[0])};
              }},
             {"--stats", "", 0, {}, "print timings and counts to stderr, one 'key: value' per line\n(also with --quiet)",
              [&r](const Args&) { r.stats = true; }},
@@ -322,7 +322,7 @@ std::uint64_t parseSeed(std::string_view v) {
     std::uint64_t seed = 0;
     const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
     if (v.empty() || ec != std::errc() || end != v.data() + v.size())
-        throw UsageFailure{"--seed takes a non-negative integer, not '" + std::string(v) + "'"};
+        throw UsageFailure{"--seed takes a non-negative integer, not " + quoteForMessage(v)};
     return seed;
 }
 
@@ -330,8 +330,8 @@ std::pair<int, int> parseSize(const Args& v) {
     int w = 0, h = 0;
     if (!parseInt(v[0], w) || !parseInt(v[1], h) || w < 1 || h < 1 ||
         static_cast<long long>(w) * h > kMaxPixels)
-        throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not '" +
-                           std::string(v[0]) + " " + std::string(v[1]) + "'"};
+        throw UsageFailure{"--size takes a width and a height, at least 1 and at most 2^28 pixels in all, not " +
+                           quoteForMessage(std::string(v[0]) + " " + std::string(v[1]))};
     return {w, h};
 }
 
@@ -341,7 +341,7 @@ Accel parseAccel(std::string_view v) {
     if (v == "bvh") return {true, BvhBuild::kSah, Bins::kNever};
     if (v == "lbvh") return {true, BvhBuild::kMorton, Bins::kNever};
     if (v == "screen") return {true, std::nullopt, Bins::kAlways};
-    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh, screen or none, not '" + std::string(v) + "'"};
+    if (v != "none") throw UsageFailure{"--accel takes auto, bvh, lbvh, screen or none, not " + quoteForMessage(v)};
     return {false, std::nullopt, Bins::kNever};
 }
 

@@ -71,7 +71,7 @@ int parseCorner(std::string_view word, int vertexCount, const LineReader& reader
 
     const std::size_t slash = word.find('/');
     int index = 0;
-    if (!parseInt(word.substr(0, slash), index)) reader.fail("malformed face vertex '" + std::string(word) + "'");
+    if (!parseInt(word.substr(0, slash), index)) reader.fail("malformed face vertex " + quoteForMessage(word));
     if (slash != std::string_view::npos) {
         const std::string_view rest = word.substr(slash + 1);
         const std::size_t second = rest.find('/');
@@ -79,7 +79,7 @@ int parseCorner(std::string_view word, int vertexCount, const LineReader& reader
         int ignored = 0;
         const bool textureOk = texture.empty() ? second != std::string_view::npos : parseInt(texture, ignored);
         const bool normalOk = second == std::string_view::npos || parseInt(rest.substr(second + 1), ignored);
-        if (!textureOk || !normalOk) reader.fail("malformed face vertex '" + std::string(word) + "'");
+        if (!textureOk || !normalOk) reader.fail("malformed face vertex " + quoteForMessage(word));
     }
     // OBJ numbers vertices from 1; negative numbers count back from the last one read.
     const long long resolved = index > 0 ? index - 1LL : static_cast<long long>(vertexCount) + index;

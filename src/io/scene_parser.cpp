@@ -135,6 +135,8 @@ void parseList(Tokenizer& tokens, const ListBlock& list, ReadEntry readEntry) {
     while (tokens.peek().text != "}") {
         if (!isKind(tokens.peek().text)) refuseUnclosed(tokens, list.block, opened);
         const Token kind = tokens.readWord(choices);
+        if (kind.text == list.countField)
+            throw InputError(kind.loc, inQuotes(kind.text) + " given twice in " + std::string(list.block));
         if (!isKind(kind.text))
             throw InputError(kind.loc, "unknown " + noun + " " + inQuotes(kind.text) + didYouMean(kind.text, list.kinds));
         if (given == expected)
@@ -350,6 +352,7 @@ std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
     while (tokens_.peek().text != "}") {
         if (!isObjectWord(tokens_.peek().text)) refuseUnclosed(tokens_, "Group", opened);
         const Token word = tokens_.readWord("an object, MaterialIndex or '}'");
+        if (word.text == "numObjects") throw InputError(word.loc, "'numObjects' given twice in Group");
         if (word.text == "MaterialIndex") {
             const FileLoc loc = tokens_.peek().loc;
             currentMaterial_ = tokens_.readCount("MaterialIndex");

@@ -31,6 +31,12 @@ expect 2 "raycast --size 100 50 --depth d.bmp 9 10 --normals n.bmp s.txt o.bmp" 
     -input s.txt -size 100 50 -output o.bmp -depth 9 10 d.bmp -normals n.bmp
 expect 2 "--depth FILE [NEAR FAR]: FAR is missing after '5'" -- --depth d.bmp 5 "$scene" out.bmp
 expect 2 "option --size needs W H" -- "$scene" out.bmp --size 10
+# A value meant as a number but not a finite one is refused by name, not
+# taken for a missing value or an operand.
+expect 2 "--depth takes finite numbers, not 'nan'" -- --depth d.bmp 5 nan "$scene" out.bmp
+expect 2 "--depth takes finite numbers, not 'inf'" -- --depth d.bmp inf 10 "$scene" out.bmp
+# A value is shown as an input word is: control bytes escaped.
+expect 2 "--accel takes auto, bvh, lbvh, screen or none, not '\x1b]0;t\x07'" -- --accel $'\e]0;t\a' "$scene" out.bmp
 [ ! -e "$work/out.bmp" ] || { echo "FAIL: a refused command wrote out.bmp"; status=1; }
 # --stats prints its figures with --quiet too (--quiet silences warnings only).
 stats=$(cd "$work" && "$raycast" --quiet --stats "$testcases/scene08_triangles.txt" out.bmp 2>&1)

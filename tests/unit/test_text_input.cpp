@@ -331,6 +331,11 @@ TEST(obj_lines_are_bounded_and_words_cut) {
              "m.obj:4:1: error: unknown OBJ statement '" + std::string(80, 'k') + "...' (500 characters)");
     CHECK_EQ(what([&] { parseObj(std::string("\0\0\0", 3), "m.obj"); }),
              "m.obj:1:1: error: unknown OBJ statement '\\x00\\x00\\x00'");
+    // A face's corner likewise, in both of its messages.
+    CHECK_EQ(what([&] { parseObj(head + "f 1 2 3" + std::string(500, 'x') + "\n", "m.obj"); }),
+             "m.obj:4:7: error: malformed face vertex '3" + std::string(79, 'x') + "...' (501 characters)");
+    CHECK_EQ(what([&] { parseObj(head + "f 1 2 3/\x1b]0;t\x07/" + std::string(1, '\0') + "\n", "m.obj"); }),
+             "m.obj:4:7: error: malformed face vertex '3/\\x1b]0;t\\x07/\\x00'");
 }
 
 TEST(files_that_are_not_regular_are_refused) {
