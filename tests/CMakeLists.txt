@@ -69,10 +69,10 @@ add_test(NAME stats.keys
 # signals (tests/paths). Cases that need root or a tool are skipped (77).
 set(path_cases out_is_scene out_is_scene_dotslash out_is_scene_symlink out_is_scene_hardlink out_is_mesh
     depth_is_scene normals_is_mesh stdout_is_scene merge_out_is_tile diff_out_is_a diff_out_is_b outputs_alias
-    aux_name_too_long aux_folder_missing file_too_large file_too_large_midway stream_fails_nothing_replaced keeps_permissions
+    aux_name_too_long aux_folder_missing out_folder_is_file file_too_large file_too_large_midway stream_fails_nothing_replaced keeps_permissions
     replaced_holds_only_its_bytes
     out_symlink out_dangling_symlink out_stdout out_stdout_terminal out_stdout_closed out_fifo
-    out_fifo_no_reader out_char_device out_socket out_immutable stderr_closed_pipe
+    out_fifo_no_reader out_fifo_other_extension out_char_device out_socket out_immutable stderr_closed_pipe
     signal_INT signal_TERM signal_HUP signal_QUIT signal_XCPU signal_USR1 signal_ALRM signal_RTMIN)
 foreach(case ${path_cases})
   add_test(NAME paths.${case}

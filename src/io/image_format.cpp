@@ -27,13 +27,23 @@ std::optional<ImageFormat> parseImageFormat(std::string_view name) {
     return std::nullopt;
 }
 
-std::optional<ImageFormat> imageFormatFromPath(std::string_view path) {
+namespace {
+
+// Whether the file name ends in an extension, a dot and what follows it (an
+// empty one too, "out."); ".png" alone is a hidden file's name, not one.
+std::optional<std::string_view> extensionOf(std::string_view path) {
     const std::size_t slash = path.find_last_of('/');
     const std::string_view file = slash == std::string_view::npos ? path : path.substr(slash + 1);
     const std::size_t dot = file.find_last_of('.');
-    // ".png" alone is a hidden file's name, not an extension.
     if (dot == std::string_view::npos || dot == 0) return std::nullopt;
-    return parseImageFormat(file.substr(dot + 1));
+    return file.substr(dot + 1);
+}
+
+}  // namespace
+
+std::optional<ImageFormat> imageFormatFromPath(std::string_view path) {
+    const std::optional<std::string_view> extension = extensionOf(path);
+    return extension ? parseImageFormat(*extension) : std::nullopt;
 }
 
 ImageFormat requireImageFormat(const std::string& path) {
@@ -43,7 +53,9 @@ ImageFormat requireImageFormat(const std::string& path) {
 }
 
 ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream) {
-    if (path == "-" || (stream && !imageFormatFromPath(path))) return given.value_or(ImageFormat::Bmp);
+    // A stream's name need not say its format (/dev/stdout, a FIFO "pipe"),
+    // but one that names another (a FIFO "out.jpg") is refused as a file's is.
+    if (path == "-" || (stream && !extensionOf(path))) return given.value_or(ImageFormat::Bmp);
     const ImageFormat format = requireImageFormat(path);
     // Chosen first and compared after, so that no branch reads the value of
     // an empty optional (compilers may load it ahead; valgrind then objects).

@@ -123,6 +123,16 @@ void checkFolder(const Output& out) {
                       errnoText(errno));
 }
 
+// A path through a file ("scene.txt/out.bmp"): a usage mistake, as a
+// missing folder is; names the file that stands in the way.
+[[noreturn]] void refuseFileAsFolder(const Output& out) {
+    fs::path folder = folderOf(fs::path(out.path));
+    std::error_code ec;
+    while (folder.has_relative_path() && !fs::exists(folder, ec)) folder = folder.parent_path();
+    throw UsageError("output folder " + inQuotes(folder.string()) + " of " + describe(out.role, out.path) +
+                     " is a file, not a folder");
+}
+
 void inspectStdout(Output& out) {
     struct stat st {};
     if (::fstat(STDOUT_FILENO, &st) != 0) throw IoError("standard output is closed: cannot write " + out.role);
@@ -138,6 +148,7 @@ void inspectStdout(Output& out) {
 void inspectPath(Output& out) {
     struct stat st {};
     if (::stat(out.path.c_str(), &st) != 0) {
+        if (errno == ENOTDIR) refuseFileAsFolder(out);
         if (errno != ENOENT) throw IoError("cannot inspect " + describe(out.role, out.path) + ": " + errnoText(errno));
         // A new file, or one that a dangling symlink names.
         out.target = followLinks(out.path);

@@ -85,6 +85,13 @@ aux_folder_missing)
     run --normals no/such/n.bmp scene.txt out.bmp
     expect_code 2; expect_message "does not exist"
     [ "$(cat out.bmp)" = precious ] || fail "OUT replaced although --normals failed"; no_temporaries ;;
+out_folder_is_file)
+    # A path through a file is a usage mistake, as a missing folder is; the
+    # file is named and left as it was.
+    cp scene.txt kept.txt
+    run scene.txt scene.txt/sub/out.bmp
+    expect_code 2; expect_message "output folder 'scene.txt' of OUT 'scene.txt/sub/out.bmp' is a file, not a folder"
+    unchanged scene.txt kept.txt; no_temporaries ;;
 file_too_large)
     # A file size limit (ulimit -f, in KiB in bash) under the image's size:
     # EFBIG is reported, SIGXFSZ does not kill the run.
@@ -159,6 +166,15 @@ out_fifo_no_reader)
     errors=$(timeout 20 "$raycast" scene.txt pipe 2>&1); code=$?
     [ "$code" -ne 124 ] || fail "waited for a reader"
     expect_code 4; expect_message "no process reads"; [ -p pipe ] || fail "the FIFO was replaced" ;;
+out_fifo_other_extension)
+    # A stream's name may leave the format out, not name another: refused
+    # before the render, as a file of that name is; its reader gets nothing.
+    mkfifo out.jpg
+    start_reader out.jpg got.bin
+    errors=$(timeout 20 "$raycast" scene.txt out.jpg 2>&1); code=$?; wait
+    expect_code 2; expect_message "cannot tell the image format of 'out.jpg'"
+    [ -p out.jpg ] || fail "the FIFO was replaced"
+    [ ! -s got.bin ] || fail "the reader got $(wc -c < got.bin) bytes" ;;
 out_char_device)
     [ "$(id -u)" -eq 0 ] || skip "needs root (mknod)"
     mknod null c 1 3 || skip "needs root (mknod failed)"
