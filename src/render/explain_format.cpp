@@ -130,9 +130,35 @@ std::string explanationText(const PixelExplanation& e) {
 
 namespace {
 
+// The length of the UTF-8 sequence that starts at text[i], 0 when none
+// does: the shortest form, no surrogates, at most U+10FFFF (RFC 3629, 4).
+std::size_t utf8SequenceAt(const std::string& text, std::size_t i) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned first = byte(i);
+    if (first < 0x80) return 1;
+    std::size_t length = 0;
+    unsigned low = 0x80, high = 0xBF;  // the second byte's range
+    if (first >= 0xC2 && first <= 0xDF) length = 2;
+    else if (first >= 0xE0 && first <= 0xEF) length = 3, low = first == 0xE0 ? 0xA0 : 0x80, high = first == 0xED ? 0x9F : 0xBF;
+    else if (first >= 0xF0 && first <= 0xF4) length = 4, low = first == 0xF0 ? 0x90 : 0x80, high = first == 0xF4 ? 0x8F : 0xBF;
+    if (length == 0 || i + length > text.size() || byte(i + 1) < low || byte(i + 1) > high) return 0;
+    for (std::size_t k = 2; k < length; ++k)
+        if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+    return length;
+}
+
+// A JSON string (RFC 8259, which is UTF-8): a byte of a file name that is
+// no part of a UTF-8 character becomes U+FFFD, the replacement character.
 std::string quoted(const std::string& text) {
     std::string out = "\"";
-    for (const char c : text) {
+    for (std::size_t i = 0; i < text.size();) {
+        const char c = text[i];
+        const std::size_t length = utf8SequenceAt(text, i);
+        if (length == 0) {
+            out += "\\ufffd";
+            ++i;
+            continue;
+        }
         if (c == '"' || c == '\\') {
             out += '\\';
             out += c;
@@ -141,8 +167,9 @@ std::string quoted(const std::string& text) {
             std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
             out += buffer;
         } else {
-            out += c;
+            out.append(text, i, length);
         }
+        i += length;
     }
     return out + "\"";
 }

@@ -15,6 +15,10 @@ foreach(scene ${explain_testcases} ${explain_scenes})
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/explain_bytes.py $<TARGET_FILE:raycast> ${scene}
             ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# explain --json is strict UTF-8 JSON whatever the file names.
+add_test(NAME explain.json_names
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/json_names.py $<TARGET_FILE:raycast>
+          ${CMAKE_CURRENT_BINARY_DIR}/json_names)
 add_test(NAME explain.mesh_provenance
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/explain_mesh.py $<TARGET_FILE:raycast>
           ${CMAKE_CURRENT_SOURCE_DIR}/scenes/nested_mesh.txt)
