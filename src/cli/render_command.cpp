@@ -108,7 +108,7 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
             {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render, --depth and --normals too",
              [&r](const Args& v) { r.crop = parseCrop(v); }},
-            {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, which has no extension (default\nbmp); for any other name it must agree with the extension",
+            {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, or a FIFO or device whose name\nhas no extension (default bmp); for any other name it must\nagree with the extension",
              [&r](const Args& v) {
                  r.format = parseImageFormat(v[0]);
                  if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(v[0])};
