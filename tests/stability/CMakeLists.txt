@@ -157,6 +157,17 @@ add_test(NAME stability.cases_registered
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stability_test> "-DCASES=${stability_cases};${stability_double_only}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cases.cmake)
 
+# A closed mesh squashed 3e14 times in its file and stretched back by its
+# Transform is the same mesh in the world, and looks it: no face lost. (The
+# t bound took the vertex z for |sy| times it, and refused the top face's
+# hits, whose rays' sy is tiny in object space: 30% of the cube's pixels.)
+add_test(NAME stability.squashed_mesh
+  COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DMODE=diff
+          -DSCENE_A=${scenes}/cube_outside_oblique.txt -DSCENE_B=${scenes}/cube_squashed_oblique.txt
+          "-DARGS_A=--threads;2" "-DARGS_B=--threads;2"
+          -DTOLERANCE=${stability_tolerance} -DMAX_FRACTION=${stability_fraction}
+          -DOUT_DIR=${work} -DNAME=squashed_mesh -P ${compare})
+
 # ---------------------------------------------------------------------------
 # Ties and edge-on rays are decided the same way on every run, thread count
 # and acceleration, on the command line, byte for byte.

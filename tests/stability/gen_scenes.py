@@ -413,6 +413,22 @@ def write_extremes(files):
     mesh_scene("icosphere_inside", (0.2, -0.3, 0.1), (0.3, 0.1, -1), (0, 1, 0), 130, 64, 64,
                "icosphere3.obj", "icosphere3.obj seen from inside (the C++ test moves this camera around).")
 
+    # A closed mesh squashed in its file and stretched back by its Transform:
+    # in the world cube_fan.obj again, seen as cube_outside_oblique sees it. In
+    # object space the rays' y is 3e14 times smaller, so the top face is nearly
+    # edge-on there and the rays' shear sy tiny.
+    squash = 3e14
+    files["scenes/mesh/cube_squashed.obj"] = obj_text(
+        f"cube_fan.obj with every y divided by {squash:g}.", [(x, y / squash, z) for x, y, z in cv], cf)
+    s = marker_scene((3.1, 2.3, 4.2), (-3.1, -2.3, -4.2), (0, 1, 0), 45, 120, 120)
+    s.directional((-0.3, -0.5, -1), (0.7, 0.6, 0))
+    s.point((2, 3, 4), (0.3, 0.3, 0))
+    s.material((0.8, 0.5, 0), (0.3, 0.3, 0), 0)
+    s.objects = ["MaterialIndex 0", f"Transform {{\n    Scale 1 {fmt(squash)} 1\n    " +
+                 mesh("mesh/cube_squashed.obj") + "\n}"]
+    files["scenes/cube_squashed_oblique.txt"] = s.text(
+        f"cube_squashed.obj under Scale 1 {squash:g} 1: the image of cube_outside_oblique.txt.")
+
     # --- Grids whose vertices lie on pixel rays (computed with raycast's camera
     # arithmetic). Vertices sit at the image-plane points (i, j) with i, j even,
     # so every pixel's ray passes through a vertex, the middle of an edge or the

@@ -117,16 +117,20 @@ inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, con
     // Rendering", 4th ed., section 6.8.7). It also rejects rays lying in the
     // triangle's plane: their u, v, w and det are rounding noise, and so is t
     // (which could otherwise land anywhere on the ray, outside the triangle).
-    // (pbrt bounds the error of the sheared x and y with the scaled z, which
-    // is close to the vertex z only for unit directions; rays here keep their
-    // length in object space, so the vertex z stands there, |sx|, |sy| <= 1.)
+    // (pbrt bounds the error of the sheared x = x - sx z and y with the scaled
+    // z, which is close to |sx z| only for unit directions; rays here keep
+    // their length in object space. The bound before pbrt's relaxation,
+    // |sx| times the vertex z, stands there: under a strongly non-uniform
+    // Scale a ray's sx or sy is tiny, and the vertex z alone would make the
+    // bound as large as the sheared y itself and refuse true hits.)
     const auto largest = [](R x, R y, R z) { return larger(larger(magnitudeOf(x), magnitudeOf(y)), magnitudeOf(z)); };
     const R maxVertexZ = largest(az, bz, cz);
     const R maxZ = maxVertexZ * magnitudeOf(sz);
     const R maxX = largest(axs, bxs, cxs);
     const R maxY = largest(ays, bys, cys);
     const R deltaZ = gamma(3) * maxZ;
-    const R deltaX = gamma(5) * (maxX + maxVertexZ), deltaY = gamma(5) * (maxY + maxVertexZ);
+    const R deltaX = gamma(5) * (maxX + magnitudeOf(sx) * maxVertexZ);
+    const R deltaY = gamma(5) * (maxY + magnitudeOf(sy) * maxVertexZ);
     const R deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
     const R maxE = largest(u, v, w);
     const R deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / magnitudeOf(det);
