@@ -257,6 +257,17 @@ TEST(lights_point_toward_the_light) {
     CHECK(p.directionFrom({0, 3, 4}) == Vec3(0, 0, 0));
     CHECK(p.directionFrom(Vec3Lanes(Vec3{0, 3, 4})).lane(kRealLanes - 1) == Vec3(0, 0, 0));
     CHECK(p.color() == Vec3(0.5, 0.5, 0.5));
+    // A light whose d . d leaves the normal range, far or near: the same unit
+    // direction, for one point and for lanes of them.
+    for (const Real scale : {Real(1e-30), Real(1e30)}) {
+        const Real far = scale * scale * scale * scale * scale;  // 1e-150, 1e150 (0 and inf in float)
+        if (!(far > 0) || !std::isfinite(far)) continue;
+        for (const Real k : {far, far * 1e8, far * 1e-8}) {
+            const PointLight distant({0, 3 * k, 4 * k}, {1, 1, 1});
+            CHECK_VEC_NEAR(distant.directionFrom({0, 0, 0}), Vec3(0, 0.6, 0.8), kTol);
+            CHECK_VEC_NEAR(distant.directionFrom(Vec3Lanes(Vec3{0, 0, 0})).lane(0), Vec3(0, 0.6, 0.8), kTol);
+        }
+    }
 }
 
 TEST(trace_ray_sums_lights) {

@@ -42,13 +42,15 @@ public:
     Vec3Lanes directionFrom(const Vec3Lanes& points) const override { return towardLight(points); }
 
 private:
-    // d / |d| for d = position - point; a point exactly at the light has no
+    // d / |d| for d = position - point, by normalize(), which scales first
+    // where d . d leaves the normal range (a light 1e154 away or 1e-162 near,
+    // where the plain quotient is 0); a point exactly at the light has no
     // direction to it and gets no light.
     template <typename V>
     V towardLight(const V& point) const {
         const V d = V(position_) - point;
-        const auto len = squareRootOf(dot(d, d));
-        return select(len > 0, d / len, V{});
+        const auto atLight = (d.x == 0) & (d.y == 0) & (d.z == 0);
+        return select(atLight, V{}, normalize(d));
     }
 
     Vec3 position_;
