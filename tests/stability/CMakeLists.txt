@@ -157,6 +157,22 @@ add_test(NAME stability.cases_registered
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stability_test> "-DCASES=${stability_cases};${stability_double_only}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cases.cmake)
 
+# Spheres, a plane and a point light with every length times 1e-200, 1e200
+# or 1e300 (beyond float's range: double only): the image of scale 1. Their
+# squares leave double's range; the sphere test then scales by powers of
+# two, and the light's direction is normalize()d. (Before: spheres hit every
+# ray below ~1e-162 and vanished from ~1e154, point lights went dark.)
+if(NOT RAYCAST_REAL STREQUAL "float")
+  foreach(s 1e-200 1e200 1e300)
+    add_test(NAME stability.far_scale.${s}
+      COMMAND ${CMAKE_COMMAND} -DRAYCAST=$<TARGET_FILE:raycast> -DMODE=diff
+              -DSCENE_A=${scenes}/far_scale_1.txt -DSCENE_B=${scenes}/far_scale_${s}.txt
+              "-DARGS_A=--threads;2" "-DARGS_B=--threads;2"
+              -DTOLERANCE=${stability_tolerance} -DMAX_FRACTION=${stability_fraction}
+              -DOUT_DIR=${work} -DNAME=far_scale.${s} -P ${compare})
+  endforeach()
+endif()
+
 # A closed mesh squashed 3e14 times in its file and stretched back by its
 # Transform is the same mesh in the world, and looks it: no face lost. (The
 # t bound took the vertex z for |sy| times it, and refused the top face's

@@ -346,6 +346,25 @@ def marker_scene(center, direction, up, angle, width, height):
     return s
 
 
+def write_far_scales(files):
+    # --- Spheres, a plane and lights, everything scaled by 1e-200 .. 1e300:
+    # squares of such lengths leave double's range, so the sphere test scales
+    # first; the image is that of scale 1.
+    for tag in ("1", "1e-200", "1e200", "1e300"):
+        k = Decimal(tag)
+        m = lambda v: tuple(float(k * x) for x in v)  # (the nearest doubles, written shortest)
+        s = marker_scene(m(D(0, 1.5, 6)), (0, -0.2, -1), (0, 1, 0), 40, 64, 48)
+        s.directional((0.3, -1, -0.5), (0.5, 0.5, 0))
+        s.point(m(D(2, 3, 2)), (0.5, 0.4, 0))
+        s.material((0.7, 0.4, 0), (0.3, 0.3, 0), 20)
+        s.material((0.3, 0.8, 0))
+        s.objects = ["MaterialIndex 0", sphere(m(D(0, 0.5, 0)), float(k * Decimal("1.25"))),
+                     sphere(m(D(-1.8, 0.25, 1)), float(k * Decimal("0.5"))),
+                     "MaterialIndex 1", plane((0, 1, 0), float(k * Decimal("-0.75")))]
+        files[f"scenes/far_scale_{tag}.txt"] = s.text(
+            f"Two spheres on a plane, lit by a point light, every length times {tag}.")
+
+
 def write_extremes(files):
     # --- A sphere of radius 1e6 as the ground, seen from height 1.
     s = marker_scene((0, 1, 0), (0, -0.15, -1), (0, 1, 0), 40, 200, 120)
@@ -662,6 +681,7 @@ def main():
     files = {}
     write_base_family(files)
     write_extremes(files)
+    write_far_scales(files)
     write_sampling(files)
     for rel, text in sorted(files.items()):
         path = os.path.join(out_dir, rel)

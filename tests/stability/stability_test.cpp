@@ -1084,6 +1084,7 @@ TEST(spp_mean_of_equal_samples) {
 // base.txt scaled by 1e+-30 and 1e+-100: beyond float's range (registered in the
 // double build only), so they get a case of their own.
 bool isExtremeScale(const std::string& name) {
+    if (name.rfind("far_scale_1e", 0) == 0) return true;  // far_scale_1e-200, 1e200, 1e300 (not far_scale_1)
     return name.find("_1e30") != std::string::npos || name.find("_1e-30") != std::string::npos ||
            name.find("_1e100") != std::string::npos || name.find("_1e-100") != std::string::npos;
 }
@@ -1114,7 +1115,7 @@ TEST(no_nonfinite_anywhere) {
 
 TEST(no_nonfinite_extreme_scales) {
     const std::vector<std::string> names = sceneNames(true);
-    CHECK_EQ(names.size(), std::size_t(8));
+    CHECK_EQ(names.size(), std::size_t(11));
     checkFinite(names);
 }
 

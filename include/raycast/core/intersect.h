@@ -3,8 +3,10 @@
 // nearest parameter t with 0 < t < tMax, or false. Rays need not be unit length.
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <algorithm>
+#include <type_traits>
 #include <utility>
 
 #include "raycast/core/lanes.h"
@@ -14,17 +16,19 @@
 
 namespace raycast {
 
-// Sphere: the quadratic solved as in "Precision Improvements for Ray/Sphere
-// Intersection" (Haines et al., Ray Tracing Gems, 2019, ch. 7): the discriminant
-// from the distance of the centre to the ray (no cancellation of two large
-// squares), and the roots from the cancellation-free pair q/a, c/q.
-// A tangent ray (discriminant exactly zero) counts as a hit. For one ray (R =
-// Real, components as arrays) or lanes of rays (R = RealLanes), the same
-// operations in the same order, so the same bits.
+namespace sphere_detail {
+
+// The quadratic solved as in "Precision Improvements for Ray/Sphere
+// Intersection" (Haines et al., Ray Tracing Gems, 2019, ch. 7): the
+// discriminant from the distance of the centre to the ray (no cancellation
+// of two large squares), and the roots from the cancellation-free pair q/a,
+// c/q. A tangent ray (discriminant exactly zero) counts as a hit. For one
+// ray (R = Real, components as arrays) or lanes of rays (R = RealLanes), the
+// same operations in the same order, so the same bits. `f` is the origin
+// minus the centre.
 template <typename R>
-auto intersectSphere(const std::array<R, 3>& origin, const std::array<R, 3>& direction, const Vec3& center,
-                     Real radius, R tMax, R& t) {
-    const R fx = origin[0] - center.x, fy = origin[1] - center.y, fz = origin[2] - center.z;
+auto solve(const std::array<R, 3>& f, const std::array<R, 3>& direction, Real radius, R& t) {
+    const R fx = f[0], fy = f[1], fz = f[2];
     const R dx = direction[0], dy = direction[1], dz = direction[2];
     const R a = dx * dx + dy * dy + dz * dz;
     const R b = fx * dx + fy * dy + fz * dz;  // half the textbook b
@@ -38,7 +42,69 @@ auto intersectSphere(const std::array<R, 3>& origin, const std::array<R, 3>& dir
     const auto swapped = first > second;
     const R t0 = select(swapped, second, first), t1 = select(swapped, first, second);
     t = select(t0 > 0, t0, t1);
-    return (discriminant >= 0) & (t > 0) & (t < tMax);  // (a NaN discriminant gives a NaN t)
+    return (discriminant >= 0) & (t > 0);  // (a NaN discriminant gives a NaN t)
+}
+
+// The test's products reach the fourth power of its lengths (a times the
+// squared distance): lengths within these bounds keep every one of them a
+// normal number, and the test is exact as written.
+inline constexpr Real kLeastLength = std::is_same_v<Real, double> ? Real(0x1p-240) : Real(0x1p-24);
+inline constexpr Real kMostLength = std::is_same_v<Real, double> ? Real(0x1p240) : Real(0x1p24);
+
+// One ray whose centre distance, radius or direction lies outside them (a
+// sphere 1e-163 across, where the squares are 0 and every ray is tangent; one
+// 1e154 away, where they overflow): the lengths, and apart from them the
+// direction, are scaled by powers of two, which is exact, and t is scaled
+// back: the t an unbounded exponent would give.
+inline bool solveScaled(const std::array<Real, 3>& f, const std::array<Real, 3>& direction, Real radius,
+                        Real& t) {
+    const Real length = std::max({std::abs(f[0]), std::abs(f[1]), std::abs(f[2]), radius});
+    const Real speed = std::max({std::abs(direction[0]), std::abs(direction[1]), std::abs(direction[2])});
+    if (!(length > 0) || !(speed > 0) || !std::isfinite(length) || !std::isfinite(speed)) return solve(f, direction, radius, t);
+    int lengthExponent = 0, speedExponent = 0;
+    std::frexp(length, &lengthExponent);
+    std::frexp(speed, &speedExponent);
+    const auto scaled = [](const std::array<Real, 3>& v, int e) {
+        return std::array<Real, 3>{std::ldexp(v[0], -e), std::ldexp(v[1], -e), std::ldexp(v[2], -e)};
+    };
+    Real tScaled = 0;
+    const bool hit = solve(scaled(f, lengthExponent), scaled(direction, speedExponent),
+                           std::ldexp(radius, -lengthExponent), tScaled);
+    t = std::ldexp(tScaled, lengthExponent - speedExponent);
+    return hit && t > 0;
+}
+
+}  // namespace sphere_detail
+
+// Sphere: sphere_detail::solve, at a power-of-two scale where the lengths
+// would leave the range in which it is exact (rare: in every lane of an
+// ordinary frame the plain test alone runs).
+template <typename R>
+auto intersectSphere(const std::array<R, 3>& origin, const std::array<R, 3>& direction, const Vec3& center,
+                     Real radius, R tMax, R& t) {
+    namespace d = sphere_detail;
+    const std::array<R, 3> f{origin[0] - center.x, origin[1] - center.y, origin[2] - center.z};
+    const auto largest = [](const std::array<R, 3>& v) {
+        return larger(larger(magnitudeOf(v[0]), magnitudeOf(v[1])), magnitudeOf(v[2]));
+    };
+    const R length = larger(largest(f), R{} + radius), speed = largest(direction);
+    const auto inRange = (length >= d::kLeastLength) & (length <= d::kMostLength) & (speed >= d::kLeastLength) &
+                         (speed <= d::kMostLength);
+    auto hit = d::solve(f, direction, radius, t);
+    if constexpr (std::is_same_v<R, Real>) {
+        if (!inRange) hit = d::solveScaled(f, direction, radius, t);
+    } else {
+        for (unsigned rest = laneBitsOf(~inRange); rest != 0; rest &= rest - 1) {
+            const int l = std::countr_zero(rest);
+            Real laneT = 0;
+            hit[l] = d::solveScaled({f[0][l], f[1][l], f[2][l]}, {direction[0][l], direction[1][l], direction[2][l]},
+                                    radius, laneT)
+                         ? -1
+                         : 0;
+            t[l] = laneT;
+        }
+    }
+    return hit & (t < tMax);
 }
 
 // Plane dot(normal, x) = offset, for one ray (R = Real, components as
