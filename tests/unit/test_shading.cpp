@@ -262,7 +262,7 @@ TEST(lights_point_toward_the_light) {
     for (const Real scale : {Real(1e-30), Real(1e30)}) {
         const Real far = scale * scale * scale * scale * scale;  // 1e-150, 1e150 (0 and inf in float)
         if (!(far > 0) || !std::isfinite(far)) continue;
-        for (const Real k : {far, far * 1e8, far * 1e-8}) {
+        for (const Real k : {far, far * Real(1e8), far * Real(1e-8)}) {
             const PointLight distant({0, 3 * k, 4 * k}, {1, 1, 1});
             CHECK_VEC_NEAR(distant.directionFrom({0, 0, 0}), Vec3(0, 0.6, 0.8), kTol);
             CHECK_VEC_NEAR(distant.directionFrom(Vec3Lanes(Vec3{0, 0, 0})).lane(0), Vec3(0, 0.6, 0.8), kTol);
