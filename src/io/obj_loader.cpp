@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <exception>
@@ -17,6 +18,7 @@
 #include "raycast/core/error.h"
 #include "raycast/core/lanes.h"
 #include "raycast/core/memory.h"
+#include "raycast/core/robust.h"
 #include "raycast/io/parse_number.h"
 
 namespace raycast {
@@ -132,7 +134,7 @@ void skipBlanks(const char*& p, const char* end) {
 
 // `v X Y Z` with plain numbers and nothing after them; false to let the
 // general parser read (or reject) the line.
-bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices) {
+bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices, Real& largest) {
     Real xyz[3];
     for (Real& c : xyz) {
         skipBlanks(p, end);
@@ -141,6 +143,7 @@ bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices) {
     skipBlanks(p, end);
     if (p != end) return false;
     vertices.push_back({xyz[0], xyz[1], xyz[2]});
+    largest = std::max({largest, std::abs(xyz[0]), std::abs(xyz[1]), std::abs(xyz[2])});
     return true;
 }
 
@@ -233,7 +236,7 @@ private:
         return i >= firstOwn_ ? result_.mesh.vertices[i - firstOwn_] : earlier_[i];
     }
     bool isDegenerate(const std::array<int, 3>& f) const {
-        return cross(vertex(f[1]) - vertex(f[0]), vertex(f[2]) - vertex(f[0])) == Vec3{};
+        return spansNoArea(vertex(f[1]) - vertex(f[0]), vertex(f[2]) - vertex(f[0]));
     }
 
     std::string_view fileName_;
@@ -254,6 +257,7 @@ void ObjParser::startAfter(std::span<const Vec3> earlier, std::size_t pending) {
     result_.mesh.vertices.clear();
     result_.mesh.faces.clear();
     result_.degenerateFaces = 0;
+    result_.largestCoordinate = 0;
     result_.skipped.clear();
     waiting_.clear();
 }
@@ -291,6 +295,7 @@ void ObjParser::append(const ObjParser& later) {
     }
     faces.insert(faces.end(), laterFaces.begin() + from, laterFaces.end());
     result_.degenerateFaces += later.result_.degenerateFaces;
+    result_.largestCoordinate = std::max(result_.largestCoordinate, later.result_.largestCoordinate);
     for (const auto& [kind, count] : later.result_.skipped) countSkipped(kind, result_, count);
 }
 
@@ -319,7 +324,7 @@ void ObjParser::parseStatement(std::string_view line, int lineNumber) {
         const char* bodyEnd = line.data() + line.size();
         if (line[0] == 'v') {
             if (vertices.empty()) vertices.reserve(static_cast<std::size_t>(sizeHint_ / kUsualVertexLine));
-            if (fastVertex(body, bodyEnd, vertices)) return;
+            if (fastVertex(body, bodyEnd, vertices, result_.largestCoordinate)) return;
         } else if (line[0] == 'f') {
             if (faces.empty()) faces.reserve(static_cast<std::size_t>(sizeHint_ / kUsualFaceLine));
             if (fastCorners(body, bodyEnd, vertexCount(), corners_)) {
@@ -354,6 +359,8 @@ void ObjParser::parseGeneral(std::string_view line, int lineNumber) {
             if (!parseReal(extra, ignored)) reader.fail("unexpected " + quoteForMessage(extra) + " after vertex");
         }
         vertices.push_back({xyz[0], xyz[1], xyz[2]});
+        result_.largestCoordinate =
+            std::max({result_.largestCoordinate, std::abs(xyz[0]), std::abs(xyz[1]), std::abs(xyz[2])});
     } else if (keyword == "f") {
         corners_.clear();
         for (std::string_view word = reader.word(); !word.empty(); word = reader.word())

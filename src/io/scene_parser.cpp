@@ -26,6 +26,13 @@ namespace {
 
 std::string inQuotes(std::string_view text) { return quoteForMessage(text); }
 
+Real largestUsedCoordinate(const MeshData& mesh) {
+    Real largest = 0;
+    for (const auto& face : mesh.faces)
+        for (const int v : face) largest = std::max(largest, maxMagnitudeOf(mesh.vertices[v]));
+    return largest;
+}
+
 const SceneParser::ShapeRow* shapeNamed(std::string_view word) {
     for (const auto& row : SceneParser::shapes())
         if (row.keyword == word) return &row;
@@ -411,8 +418,19 @@ const std::vector<SceneParser::ShapeRow>& SceneParser::shapes() {
 std::unique_ptr<Object3D> SceneParser::parseTriangleMesh(const Token& keyword) {
     const int material = materialFor(keyword);
     ObjectOrigin origin;
-    auto mesh = parseMesh(keyword, origin);
-    return located(std::make_unique<Mesh>(std::move(mesh), material), keyword, std::move(origin));
+    LoadedMesh mesh = parseMesh(keyword, origin);
+    return restoredScale(located(std::make_unique<Mesh>(std::move(mesh.data), material), keyword, std::move(origin)),
+                         mesh.rangeExponent, keyword);
+}
+
+std::unique_ptr<Object3D> SceneParser::restoredScale(std::unique_ptr<Object3D> object, int exponent,
+                                                     const Token& keyword) {
+    if (exponent == 0) return object;
+    const Real factor = std::ldexp(Real(1), exponent);
+    return located(std::make_unique<Transform>(Mat4::scaling({factor, factor, factor}),
+                                               Mat4::scaling({1 / factor, 1 / factor, 1 / factor}), std::move(object),
+                                               "RangeScale"),
+                   keyword);
 }
 
 std::unique_ptr<Object3D> SceneParser::parseSphere(const Token& keyword) {
@@ -469,8 +487,10 @@ std::unique_ptr<Object3D> SceneParser::parseTriangle(const Token& keyword) {
         return false;
     });
     requireFields(seen, fieldNames(keyword.text), keyword.text, keyword.loc);
-    if (cross(v[1] - v[0], v[2] - v[0]) == Vec3{}) throw InputError(keyword.loc, "triangle has zero area");
-    return located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword);
+    if (spansNoArea(v[1] - v[0], v[2] - v[0])) throw InputError(keyword.loc, "triangle has zero area");
+    const int exponent = rangeExponentOf(std::max({maxMagnitudeOf(v[0]), maxMagnitudeOf(v[1]), maxMagnitudeOf(v[2])}));
+    for (Vec3& vertex : v) vertex = scaledByPowerOfTwo(vertex, -exponent);
+    return restoredScale(located(std::make_unique<Triangle>(v[0], v[1], v[2], material), keyword), exponent, keyword);
 }
 
 void SceneParser::refuseMisspeltTransformation(const Token& word) {
@@ -551,7 +571,7 @@ bool SceneParser::applyTransformation(std::string_view op, Mat4& matrix) {
     return true;
 }
 
-std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, ObjectOrigin& origin) {
+SceneParser::LoadedMesh SceneParser::parseMesh(const Token& keyword, ObjectOrigin& origin) {
     std::filesystem::path file;
     FileLoc fileLoc;
     const auto seen = parseFields(tokens_, "TriangleMesh", [&](std::string_view name) {
@@ -598,9 +618,14 @@ std::shared_ptr<const MeshData> SceneParser::parseMesh(const Token& keyword, Obj
         warn(fileLoc, "skipped " + kinds + " in " + inQuotes(resolved.string()) +
                           ": raycast reads only the vertices (v) and faces (f)");
     }
-    auto data = std::make_shared<const MeshData>(std::move(obj.mesh));
-    if (identity) meshesByFile_.emplace(*identity, data);
-    return data;
+    // (A vertex no face uses does not decide, if it is what leaves the range.)
+    const int exponent =
+        rangeExponentOf(obj.largestCoordinate) != 0 ? rangeExponentOf(largestUsedCoordinate(obj.mesh)) : 0;
+    if (exponent != 0)
+        for (Vec3& vertex : obj.mesh.vertices) vertex = scaledByPowerOfTwo(vertex, -exponent);
+    const LoadedMesh loaded{std::make_shared<const MeshData>(std::move(obj.mesh)), exponent};
+    if (identity) meshesByFile_.emplace(*identity, loaded);
+    return loaded;
 }
 
 Scene loadScene(const std::string& path, const WarningSink& warn, int threads) {

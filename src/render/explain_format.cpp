@@ -51,7 +51,7 @@ void objectText(std::ostream& out, const PixelExplanation& e, const ObjectTest& 
     out << "\n";
     for (const PathStep& step : test.path)
         if (step.localRay)
-            out << "      below Transform (line " << step.loc.line << "): origin " << vec(step.localRay->origin)
+            out << "      below " << step.kind << " (line " << step.loc.line << "): origin " << vec(step.localRay->origin)
                 << " direction " << vec(step.localRay->direction) << "\n";
 }
 

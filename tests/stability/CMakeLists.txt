@@ -14,10 +14,12 @@
 # (a) with every coordinate translated by (s, s, s), s = 1e3, 1e5, 1e7, written
 #     out exactly (decimal arithmetic in the generator: only the parser rounds);
 # (b) inside Transform { Translate s s s }, camera and point light moved;
-# (c) with every coordinate and radius scaled by 1e-4 and 1e4 (and, in double,
-#     1e-30, 1e30, 1e-100, 1e100: far inside double's range, whose squares
-#     still are), and (d) inside Transform { UniformScale }, camera and point
-#     light scaled.
+# (c) with every coordinate and radius scaled by 1e-4, 1e4, 1e-30 and 1e30
+#     (and, in double, 1e-100 and 1e100, whose squares are in double's range,
+#     and 1e-300, 1e-200, 1e200, 1e300, where the triangle test's products
+#     are not: the parser holds the mesh and the Triangle at a power of two of
+#     their size under a RangeScale, the sphere test scales by itself), and
+#     (d) inside Transform { UniformScale }, camera and point light scaled.
 # Each must equal base.txt's image within TOLERANCE 1 level on all but
 # MAX_FRACTION 0.1% of the pixels (19 of 19200). Why:
 #   Translating by s adds an absolute error of about k u s to every position
@@ -46,13 +48,11 @@
 #   stability.translate.raw.1e7    62.85% (max 232: the camera is off by ~1 unit)
 #   stability.translate.xform.1e5   1.90% (max 196)
 #   stability.translate.xform.1e7  53.61% (max 202)
-#   stability.scale.raw.1e30       100% (max 230): squares of 1e30 overflow float
-#   stability.scale.xform.1e30     98.97% (max 255), 1855 pixels infinite
-#   stability.scale.raw.1e-30      refused: "triangle has zero area" (the cross
-#                                  product of 1e-30 edges underflows to 0)
-#   stability.scale.xform.1e-30    98.46% (max 255)
-#   stability.scale.*.1e-100, *.1e100  not representable in float (refused)
-#   stability.no_nonfinite_extreme_scales  the scale.xform.1e30 infinities
+#   stability.scale.*.1e-100 and beyond  not representable in float (refused)
+#   (stability.scale.*.1e-30 and 1e30 were 98-100% off or refused; since the
+#   sphere test's scaling and the parser's RangeScale (session 26) they pass
+#   in float too, and are registered in both builds.)
+#   stability.no_nonfinite_extreme_scales  its scenes from 1e+-100 on are no floats
 #   stability.fov_0_01_shading     shading error 0.16 levels, speckle 0.27 levels
 #                                  (bounds 1 and 0.05 levels): hit points 1e4
 #                                  away carry ~1e-3 of error, so normals jitter
@@ -61,6 +61,10 @@
 # which lifts the whole ground by up to 0.03.
 #
 # Bugs these tests found, fixed since (the tests stay, as regressions):
+#   stability.scale.raw.1e-300 .. 1e300 (session 26): a Triangle and a mesh of
+#     1e-200 were refused or lost ("triangle has zero area", every face
+#     skipped as degenerate), at 1e200 and 1e300 every face was missed (10%
+#     of the pixels): the watertight test's products left double's range.
 #   stability.scale.raw.1e-100, stability.scale.raw.1e100 and
 #     stability.no_nonfinite_extreme_scales: a face normal was
 #     normalize(cross(v1 - v0, v2 - v0)), whose squared length overflowed for
@@ -93,9 +97,9 @@ foreach(s ${translations})
   stability_diff(translate.raw.${s} translate_${s}.txt)
   stability_diff(translate.xform.${s} translate_xform_${s}.txt)
 endforeach()
-set(scales 1e-4 1e4)
+set(scales 1e-4 1e4 1e-30 1e30)
 if(NOT RAYCAST_REAL STREQUAL "float")
-  list(APPEND scales 1e-30 1e30 1e-100 1e100)  # beyond float's range: see FLOAT_FINDINGS
+  list(APPEND scales 1e-100 1e100 1e-300 1e-200 1e200 1e300)  # not floats
 endif()
 foreach(s ${scales})
   stability_diff(scale.raw.${s} scale_${s}.txt)

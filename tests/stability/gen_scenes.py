@@ -300,7 +300,7 @@ def write_base_family(files):
             move(BASE_CAMERA["center"]), move(BASE_POINT_LIGHT), [inner],
             f"base.txt inside Transform {{ Translate {tag} {tag} {tag} }}, camera and point light\n"
             "moved by the same vector.")
-    for exponent in (-100, -30, -4, 4, 30, 100):
+    for exponent in (-300, -200, -100, -30, -4, 4, 30, 100, 200, 300):
         s = Decimal(10) ** exponent
         tag = f"1e{exponent}"
         move = lambda p, s=s: (p[0] * s, p[1] * s, p[2] * s)

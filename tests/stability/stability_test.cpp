@@ -1081,12 +1081,14 @@ TEST(spp_mean_of_equal_samples) {
 // ===========================================================================
 // No NaN or infinity, in any scene of the suite, through either path.
 
-// base.txt scaled by 1e+-30 and 1e+-100: beyond float's range (registered in the
-// double build only), so they get a case of their own.
+// base.txt scaled by 1e+-30 and beyond, and the far_scale scenes: beyond
+// float's range (registered in the double build only), so they get a case of
+// their own.
 bool isExtremeScale(const std::string& name) {
     if (name.rfind("far_scale_1e", 0) == 0) return true;  // far_scale_1e-200, 1e200, 1e300 (not far_scale_1)
-    return name.find("_1e30") != std::string::npos || name.find("_1e-30") != std::string::npos ||
-           name.find("_1e100") != std::string::npos || name.find("_1e-100") != std::string::npos;
+    const auto at = name.find("_1e");
+    if (name.rfind("scale_", 0) != 0 || at == std::string::npos) return false;
+    return std::abs(std::atoi(name.c_str() + at + 3)) >= 30;  // scale_1e-4 and scale_xform_1e4 are not
 }
 
 void checkFinite(const std::vector<std::string>& names) {
@@ -1115,7 +1117,7 @@ TEST(no_nonfinite_anywhere) {
 
 TEST(no_nonfinite_extreme_scales) {
     const std::vector<std::string> names = sceneNames(true);
-    CHECK_EQ(names.size(), std::size_t(11));
+    CHECK_EQ(names.size(), std::size_t(19));
     checkFinite(names);
 }
 

@@ -139,6 +139,30 @@ TEST(vectors_of_any_finite_size_normalize_and_compare_by_direction) {
     CHECK(parallelWithinRounding({0, 0, 0}, {0, 1, 0}));
 }
 
+// The power of two a mesh's or triangle's coordinates are held at: none
+// within 2^-limit .. 2^limit, beyond it the one that brings the largest into
+// [0.5, 1); spansNoArea sees the area of edges whose products underflow.
+TEST(range_exponent_and_area_at_any_scale) {
+    constexpr int limit = kCoordinateExponentLimit;
+    CHECK_EQ(limit, std::numeric_limits<Real>::max_exponent / 4);
+    for (const Real inside : {Real(1), Real(-0.75), std::ldexp(Real(1), limit - 1), std::ldexp(Real(1), -limit),
+                              Real(0), std::numeric_limits<Real>::infinity()})
+        CHECK_EQ(rangeExponentOf(std::abs(inside)), 0);
+    for (const int exponent : {limit + 1, limit + 7, -limit - 1, -limit - 9}) {
+        const Real largest = std::ldexp(Real(0.625), exponent);
+        CHECK_EQ(rangeExponentOf(largest), exponent);
+        CHECK_EQ(std::ldexp(largest, -rangeExponentOf(largest)), Real(0.625));
+    }
+    const Real side = std::sqrt(std::numeric_limits<Real>::denorm_min()) / 4;
+    CHECK(cross(Vec3{side, 0, 0}, Vec3{0, side, 0}) == Vec3{});
+    CHECK(!spansNoArea({side, 0, 0}, {0, side, 0}));
+    CHECK(!spansNoArea({side, 0, 0}, {side, side, 0}));
+    CHECK(spansNoArea({side, 0, 0}, {2 * side, 0, 0}));
+    CHECK(spansNoArea({0, 0, 0}, {0, 1, 0}));
+    CHECK(!spansNoArea({1, 0, 0}, {0, 1, 0}));
+    CHECK(scaledByPowerOfTwo({3, -0.5, 0}, 4) == Vec3(48, -8, 0));
+}
+
 TEST(normalize_of_lanes_gives_each_lane_the_bits_of_one_vector) {
     // Lanes of every kind side by side: ordinary, beyond |a|^2's range either
     // way, subnormal, zero, infinite, NaN; each lane as normalize() alone.

@@ -1,6 +1,9 @@
 // parseObj: face forms, negative indices, fan triangulation, ignored
 // statements, line ends, and errors with line:col.
 #include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "raycast/core/error.h"
@@ -78,6 +81,24 @@ TEST(obj_degenerate_faces_are_dropped_and_counted) {
     CHECK(facesAre(r, {{0, 1, 2}}));
     CHECK_EQ(r.degenerateFaces, 2);
     CHECK_THROWS(parseObj(kTriangle + "f 1 1 2\n", "deg.obj"), InputError, "degenerate");
+}
+
+// Sides so small that the squares of their lengths underflow to zero (below
+// the square root of the least denormal): a triangle of them still spans an
+// area, and three such points on a line still do not. The largest coordinate
+// of any vertex, used by a face or not, is counted (the parser's range scale).
+TEST(obj_tiny_faces_keep_their_area) {
+    const Real side = std::sqrt(std::numeric_limits<Real>::denorm_min()) / 4;
+    char buffer[64];
+    const auto write = [&](Real value) { return std::string(buffer, std::to_chars(buffer, buffer + 64, value).ptr); };
+    const std::string s = write(side), twice = write(2 * side);
+    CHECK(cross(Vec3{side, 0, 0}, Vec3{0, side, 0}) == Vec3{});  // what made them look degenerate
+    const std::string text = "v 0 0 0\nv " + s + " 0 0\nv 0 " + s + " 0\nv " + twice + " 0 0\nv 0 0 -3\n"
+                             "f 1 2 3\nf 1 2 4\n";
+    const ObjResult r = parseObj(text, "tiny.obj");
+    CHECK(facesAre(r, {{0, 1, 2}}));
+    CHECK_EQ(r.degenerateFaces, 1);
+    CHECK_EQ(r.largestCoordinate, Real(3));
 }
 
 TEST(obj_ignored_statements_comments_and_blank_lines) {

@@ -1,6 +1,7 @@
 // The scene parser: transform composition, MaterialIndex scoping, defaults and
 // the lexical details of the format. Geometry is checked through ray hits whose
 // t and point are derived by hand.
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "raycast/core/error.h"
+#include "raycast/core/robust.h"
 #include "raycast/render/renderer.h"
 #include "raycast/accel/scene_bvh.h"
 #include "raycast/io/scene_parser.h"
@@ -334,6 +336,57 @@ TEST(parser_mesh_named_four_ways_is_loaded_once) {
         const std::uint8_t* green = expected.at(21, 10);
         CHECK(red[0] > 0 && red[1] == 0);
         CHECK(green[1] > 0 && green[0] == 0);
+    } catch (const Error& e) {
+        check::fail(__FILE__, __LINE__, e.what());
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+}
+
+// A Triangle or a mesh whose coordinates lie beyond the triangle test's range
+// (robust.h: 2^768 and 2^-768 in double, 2^96 and 2^-96 in float, where its
+// products of three lengths leave the range) is held at a power of two of its
+// size under a RangeScale, and hit where it is: t and normal as at size 1.
+// A vertex no face uses does not decide.
+TEST(parser_coordinates_beyond_the_range_are_held_scaled) {
+    namespace fs = std::filesystem;
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    const fs::path dir = fs::temp_directory_path() / ("raycast_unit_range_" + std::to_string(stamp));
+    fs::create_directories(dir);
+    char buffer[64];
+    const auto write = [&](Real value) { return std::string(buffer, std::to_chars(buffer, buffer + 64, value).ptr); };
+    try {
+        for (const int exponent : {3 * kCoordinateExponentLimit, -3 * kCoordinateExponentLimit}) {
+            const Real size = std::ldexp(Real(1), exponent);
+            const std::string b = write(size), far = write(10 * size);
+            std::ofstream(dir / "far.obj") << "v 0 0 0\nv " << b << " 0 0\nv 0 " << b << " 0\nf 1 2 3\n";
+            const std::string text =
+                "PerspectiveCamera { center 0 0 " + far + " direction 0 0 -1 up 0 1 0 angle 30 width 8 height 8 }\n" +
+                kOneMaterial + "Group { numObjects 2 MaterialIndex 0\n" +
+                "Triangle { vertex0 0 0 0 vertex1 0 " + b + " 0 vertex2 " + b + " 0 0 }\n" +
+                "Transform { Translate " + b + " 0 0 TriangleMesh { obj_file far.obj } } }\n";
+            const Scene scene = SceneParser(text, "range.txt", dir).parse();
+            const auto& objects = scene.group->objects();
+            CHECK_EQ(std::string(objects[0]->kind()), std::string("RangeScale"));
+            const auto& moved = dynamic_cast<const Transform&>(*objects[1]);
+            CHECK_EQ(std::string(moved.child().kind()), std::string("RangeScale"));
+            const SceneBvh bvh(*scene.group, 2);
+            for (const Real x : {Real(0.25), Real(1.25)}) {
+                const Ray ray{{x * size, Real(0.25) * size, 10 * size}, kDownZ};
+                Hit plain, accelerated;
+                CHECK(scene.group->intersect(ray, plain));
+                CHECK(bvh.intersect(ray, accelerated));
+                CHECK_EQ(plain.t, 10 * size);
+                CHECK_EQ(accelerated.t, plain.t);
+                CHECK_VEC_NEAR(plain.normal, Vec3(0, 0, x < 1 ? -1 : 1), kTol);
+            }
+        }
+        // Faces at size 1 beside an unused vertex far out: held as they are.
+        std::ofstream(dir / "stray.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv "
+                                         << write(std::ldexp(Real(1), 3 * kCoordinateExponentLimit)) << " 0 0\nf 1 2 3\n";
+        const Scene stray = SceneParser(sceneWith("TriangleMesh { obj_file stray.obj }", 1), "stray.txt", dir).parse();
+        CHECK_EQ(std::string(stray.group->objects()[0]->kind()), std::string("TriangleMesh"));
+        CHECK_NEAR(cast(stray, {0.25, 0.25, 10}, kDownZ).t, 10, kTol);
     } catch (const Error& e) {
         check::fail(__FILE__, __LINE__, e.what());
     }

@@ -192,10 +192,12 @@ TEST(obj_file_read_in_chunks_as_in_memory) {
     CHECK(fileError.find("malformed face vertex 'x'") != std::string::npos);
 }
 
-// Whether two results hold the same mesh, drop counts and skipped statements.
+// Whether two results hold the same mesh, drop counts, skipped statements and
+// largest coordinate.
 bool sameResult(const ObjResult& a, const ObjResult& b) {
     return a.mesh.vertices == b.mesh.vertices && a.mesh.faces == b.mesh.faces &&
-           a.degenerateFaces == b.degenerateFaces && a.skipped == b.skipped;
+           a.degenerateFaces == b.degenerateFaces && a.skipped == b.skipped &&
+           a.largestCoordinate == b.largestCoordinate;
 }
 
 // OBJ texts for reading in two parts: vertices first and faces after (the

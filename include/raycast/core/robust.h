@@ -90,10 +90,41 @@ inline Real nextUp(Real t) {
 // scaling step of Blue's norm ("A Portable Fortran Program to Find the
 // Euclidean Norm of a Vector", ACM TOMS 4(1), 1978), by powers of two.
 inline Vec3 scaledToUnitRange(const Vec3& a) {
-    const Real largest = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+    const Real largest = maxMagnitudeOf(a);
     if (!(largest > 0) || !std::isfinite(largest)) return a;
     const int exponent = std::ilogb(largest);
     return {std::scalbn(a.x, -exponent), std::scalbn(a.y, -exponent), std::scalbn(a.z, -exponent)};
+}
+
+// a times 2^exponent, component by component: exact short of the denormal range.
+inline Vec3 scaledByPowerOfTwo(const Vec3& a, int exponent) {
+    return {std::scalbn(a.x, exponent), std::scalbn(a.y, exponent), std::scalbn(a.z, exponent)};
+}
+
+// Whether a triangle's edges a and b span no area: their cross product is zero,
+// and stays zero with both edges scaled into [1, 2) (an edge of 1e-170 has
+// products that underflow to zero, yet spans an area).
+inline bool spansNoArea(const Vec3& a, const Vec3& b) {
+    return cross(a, b) == Vec3{} && cross(scaledToUnitRange(a), scaledToUnitRange(b)) == Vec3{};
+}
+
+// Triangles are tested in their own space (Woop et al.'s test, intersect.h),
+// where the products reach the third power of the distances from the ray's
+// origin, divided by the ray's largest component. Coordinates of magnitude
+// within 2^-kCoordinateExponentLimit .. 2^kCoordinateExponentLimit (a quarter
+// of Real's exponent range: 1e+-77 in double, 4e9 and 2e-10 in float) keep
+// those products normal numbers, with room left for a camera far off. A mesh
+// or triangle whose coordinates lie beyond is held scaled by the power of two
+// 2^-rangeExponentOf(largest), which brings them into [0.5, 1), under a scale
+// by 2^rangeExponentOf(largest) (exact, so every t and normal is the one an
+// unbounded exponent would give); 0 within the limits, for zero and for
+// non-finite values.
+inline constexpr int kCoordinateExponentLimit = std::numeric_limits<Real>::max_exponent / 4;
+inline int rangeExponentOf(Real largest) {
+    if (!(largest > 0) || !std::isfinite(largest)) return 0;
+    int exponent = 0;
+    std::frexp(largest, &exponent);
+    return exponent > kCoordinateExponentLimit || exponent < -kCoordinateExponentLimit ? exponent : 0;
 }
 
 // True when a and b are parallel (or one is zero) up to the rounding of their

@@ -33,6 +33,7 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline Vec3 absOf(const Vec3& a) { return {std::abs(a.x), std::abs(a.y), std::abs(a.z)}; }
+inline Real maxMagnitudeOf(const Vec3& a) { return std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)}); }
 inline Real length(const Vec3& a) { return std::sqrt(dot(a, a)); }
 // a / |a|. When |a|^2 would overflow or underflow (components beyond about
 // 1e154 or below 1e-154 in double), a is first scaled by its largest
@@ -42,7 +43,7 @@ inline Vec3 normalize(const Vec3& a) {
     const Real squared = dot(a, a);
     if (squared >= std::numeric_limits<Real>::min() && squared <= std::numeric_limits<Real>::max())
         return a / std::sqrt(squared);
-    const Real largest = std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+    const Real largest = maxMagnitudeOf(a);
     if (!(largest > 0) || !std::isfinite(largest)) return a / std::sqrt(squared);  // zero or not finite: as is
     const Vec3 scaled = a / largest;
     return scaled / std::sqrt(dot(scaled, scaled));

@@ -13,6 +13,7 @@ namespace raycast {
 struct ObjResult {
     MeshData mesh;
     long long degenerateFaces = 0;  // zero-area triangles, dropped
+    Real largestCoordinate = 0;     // the largest magnitude of any vertex coordinate
     // Statements exporters write that a ray caster has no use for (vt, vn,
     // vp, o, g, s, usemtl, mtllib, l, p), skipped: how many of each kind, in
     // the order first met.

@@ -58,7 +58,16 @@ private:
     std::unique_ptr<Object3D> parsePlane(const Token& keyword);
     std::unique_ptr<Object3D> parseTriangle(const Token& keyword);
     std::unique_ptr<Object3D> parseTransform(const Token& keyword, int depth);
-    std::shared_ptr<const MeshData> parseMesh(const Token& keyword, ObjectOrigin& origin);
+    // A mesh file's geometry as the render holds it: its vertices times
+    // 2^-rangeExponent (robust.h's rangeExponentOf; 0 for most meshes).
+    struct LoadedMesh {
+        std::shared_ptr<const MeshData> data;
+        int rangeExponent = 0;
+    };
+    LoadedMesh parseMesh(const Token& keyword, ObjectOrigin& origin);
+    // `object`, written at `keyword` and held at 2^-exponent of its size, under
+    // the scale by 2^exponent that restores it (as is for 0).
+    std::unique_ptr<Object3D> restoredScale(std::unique_ptr<Object3D> object, int exponent, const Token& keyword);
     // Notes where `object` was written; returns it.
     std::unique_ptr<Object3D> located(std::unique_ptr<Object3D> object, const Token& keyword,
                                       ObjectOrigin origin = {});
@@ -84,7 +93,7 @@ private:
     std::vector<std::string> meshFiles_;  // each distinct mesh file once, as first named
     // Each mesh file loaded, by (device, inode): the same file named twice (by
     // any path, link or spelling) is read, checked and warned about once.
-    std::map<std::pair<std::uint64_t, std::uint64_t>, std::shared_ptr<const MeshData>> meshesByFile_;
+    std::map<std::pair<std::uint64_t, std::uint64_t>, LoadedMesh> meshesByFile_;
 };
 
 // Reads and parses the scene file at `path` (IoError when it cannot be read,

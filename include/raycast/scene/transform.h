@@ -12,14 +12,19 @@ namespace raycast {
 class Transform final : public Object3D {
 public:
     // `worldToObject` is M^-1; the parser refuses singular M before we get here.
-    Transform(const Mat4& objectToWorld, const Mat4& worldToObject, std::unique_ptr<Object3D> child)
+    // `kind` names it to `raycast explain`: "RangeScale" for the scale the
+    // parser adds to a mesh or triangle held at a power of two of its size
+    // (robust.h's rangeExponentOf), "Transform" for the scene's own.
+    Transform(const Mat4& objectToWorld, const Mat4& worldToObject, std::unique_ptr<Object3D> child,
+              const char* kind = "Transform")
         : objectToWorld_(objectToWorld),
           worldToObject_(worldToObject),
           normalToWorld_(worldToObject.transposed()),
-          child_(std::move(child)) {}
+          child_(std::move(child)),
+          kind_(kind) {}
     bool intersect(const Ray& ray, Hit& hit) const override;
     void handOver(PrimitiveSink& sink) const override;
-    const char* kind() const override { return "Transform"; }
+    const char* kind() const override { return kind_; }
 
     // The two halves of intersect(), for acceleration structures that must
     // reproduce its arithmetic exactly.
@@ -43,6 +48,7 @@ private:
     Mat4 worldToObject_;
     Mat4 normalToWorld_;
     std::unique_ptr<Object3D> child_;
+    const char* kind_;
 };
 
 }  // namespace raycast
