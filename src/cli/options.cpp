@@ -11,8 +11,6 @@ namespace raycast::cli {
 
 namespace {
 
-std::string quoted(std::string_view word) { return quoteForMessage(word); }
-
 const Option* find(const Command& command, std::string_view name) {
     for (const Option& option : command.options)
         if (option.name == name) return &option;
@@ -37,7 +35,7 @@ bool isNumberLike(std::string_view word) {
     for (const Option& option : command.options) names.push_back(option.name);
     names.push_back("--help");
     std::string where = command.name.empty() ? "" : " for " + std::string(command.name);
-    throw UsageFailure{"unknown option " + quoted(word) + where + didYouMean(word, names)};
+    throw UsageFailure{"unknown option " + quoteForMessage(word) + where + didYouMean(word, names)};
 }
 
 // The values of `option` at args[i + 1...]; advances i past them.
@@ -55,7 +53,7 @@ Args takeValues(const Option& option, const Args& args, std::size_t& i) {
     if (numbers > 0 && numbers < option.trailingNumbers.size())
         throw UsageFailure{std::string(option.name) + " " + std::string(option.values) + ": " +
                            std::string(option.trailingNumbers[numbers]) + " is missing after " +
-                           quoted(args[i + numbers])};
+                           quoteForMessage(args[i + numbers])};
     for (std::size_t k = 0; k < numbers; ++k) values.push_back(args[++i]);
     return values;
 }
@@ -124,14 +122,14 @@ std::string optionsHelp(const Command& command) {
 int intValue(std::string_view option, std::string_view value, int low, int high, std::string_view what) {
     int n = 0;
     if (!parseInt(value, n) || n < low || n > high)
-        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoted(value)};
+        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoteForMessage(value)};
     return n;
 }
 
 Real realValue(std::string_view option, std::string_view value, Real low, Real high, std::string_view what) {
     Real x = 0;
     if (!parseReal(value, x) || x < low || x > high)
-        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoted(value)};
+        throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoteForMessage(value)};
     return x;
 }
 

@@ -24,8 +24,6 @@ namespace raycast {
 
 namespace {
 
-std::string inQuotes(std::string_view text) { return quoteForMessage(text); }
-
 Real largestUsedCoordinate(const MeshData& mesh) {
     Real largest = 0;
     for (const auto& face : mesh.faces)
@@ -47,7 +45,7 @@ const SceneParser::ShapeRow* shapeNamed(std::string_view word) {
     for (std::size_t k = 0; k < objects.size(); ++k)
         expected += (k == 0 ? "" : k + 1 == objects.size() ? " or " : ", ") + std::string(objects[k]);
     objects.push_back("MaterialIndex");
-    throw InputError(word.loc, "unknown object " + inQuotes(word.text) + " (expected " + expected + ")" +
+    throw InputError(word.loc, "unknown object " + quoteForMessage(word.text) + " (expected " + expected + ")" +
                                    didYouMean(word.text, objects));
 }
 
@@ -90,7 +88,7 @@ void refuseUnclosed(const Tokenizer& tokens, std::string_view block, const FileL
     const std::string what = std::string(block) + " opened at line " + std::to_string(opened.line);
     if (found.text.empty()) throw InputError(found.loc, "missing '}': the " + what + " is not closed at the end of the file");
     if (beginsBlock(found.text))
-        throw InputError(found.loc, "missing '}' to close the " + what + " (found " + inQuotes(found.text) + ")");
+        throw InputError(found.loc, "missing '}' to close the " + what + " (found " + quoteForMessage(found.text) + ")");
 }
 
 // Reads `{ name value name value ... }`: calls readField(name) for each name,
@@ -105,9 +103,9 @@ std::vector<std::string> parseFields(Tokenizer& tokens, std::string_view block, 
         refuseUnclosed(tokens, block, opened);
         const Token name = tokens.readWord("a field of " + std::string(block) + " or '}'");
         for (const auto& s : seen)
-            if (s == name.text) throw InputError(name.loc, inQuotes(name.text) + " given twice in " + std::string(block));
+            if (s == name.text) throw InputError(name.loc, quoteForMessage(name.text) + " given twice in " + std::string(block));
         if (!readField(name.text))
-            throw InputError(name.loc, "unknown field " + inQuotes(name.text) + " in " + std::string(block) +
+            throw InputError(name.loc, "unknown field " + quoteForMessage(name.text) + " in " + std::string(block) +
                                            didYouMean(name.text, fieldNames(block)));
         seen.push_back(name.text);
     }
@@ -143,9 +141,9 @@ void parseList(Tokenizer& tokens, const ListBlock& list, ReadEntry readEntry) {
         if (!isKind(tokens.peek().text)) refuseUnclosed(tokens, list.block, opened);
         const Token kind = tokens.readWord(choices);
         if (kind.text == list.countField)
-            throw InputError(kind.loc, inQuotes(kind.text) + " given twice in " + std::string(list.block));
+            throw InputError(kind.loc, quoteForMessage(kind.text) + " given twice in " + std::string(list.block));
         if (!isKind(kind.text))
-            throw InputError(kind.loc, "unknown " + noun + " " + inQuotes(kind.text) + didYouMean(kind.text, list.kinds));
+            throw InputError(kind.loc, "unknown " + noun + " " + quoteForMessage(kind.text) + didYouMean(kind.text, list.kinds));
         if (given == expected)
             throw InputError(kind.loc, "more " + noun + "s than " + count + " " + std::to_string(expected));
         readEntry(kind);
@@ -163,7 +161,7 @@ void requireNoControlBytes(const Token& path) {
     for (std::size_t i = 0; i < path.text.size(); ++i) {
         const auto byte = static_cast<unsigned char>(path.text[i]);
         if (byte < 0x20 || byte == 0x7F)
-            throw InputError(path.loc, "file name " + inQuotes(path.text) + " holds control byte " +
+            throw InputError(path.loc, "file name " + quoteForMessage(path.text) + " holds control byte " +
                                            quoteForMessage(path.text.substr(i, 1)) + " at character " +
                                            std::to_string(i + 1));
     }
@@ -174,7 +172,7 @@ void requireFields(const std::vector<std::string>& seen, const std::vector<std::
     for (const auto name : required) {
         bool found = false;
         for (const auto& s : seen) found |= s == name;
-        if (!found) throw InputError(loc, std::string(block) + " lacks " + inQuotes(name));
+        if (!found) throw InputError(loc, std::string(block) + " lacks " + quoteForMessage(name));
     }
 }
 
@@ -205,7 +203,7 @@ Scene SceneParser::parse() {
     while (!tokens_.atEnd()) {
         const Token block = tokens_.readWord("a top-level block");
         for (const auto& s : blocksSeen)
-            if (s == block.text) throw InputError(block.loc, "block " + inQuotes(block.text) + " given twice");
+            if (s == block.text) throw InputError(block.loc, "block " + quoteForMessage(block.text) + " given twice");
         if (block.text == "PerspectiveCamera") {
             camera = parseCamera();
         } else if (block.text == "Lights") {
@@ -219,7 +217,7 @@ Scene SceneParser::parse() {
             group = parseGroup(1);
             provenance_.objects[group.get()].keyword = {block.loc.line, block.loc.column};
         } else {
-            throw InputError(block.loc, "unknown top-level block " + inQuotes(block.text) +
+            throw InputError(block.loc, "unknown top-level block " + quoteForMessage(block.text) +
                                             " (expected PerspectiveCamera, Lights, Background, Materials or Group)" +
                                             didYouMean(block.text, {"PerspectiveCamera", "Lights", "Background",
                                                                     "Materials", "Group"}));
@@ -339,7 +337,7 @@ void SceneParser::parseMaterial(const Token& kind) {
             if (material.shininess < 0) throw InputError(loc, "shininess must not be negative");
         } else if (name == "texture") {
             const Token file = tokens_.readWord("a texture file name");
-            warn(file.loc, "texture " + inQuotes(file.text) + " ignored: the ray caster does not texture");
+            warn(file.loc, "texture " + quoteForMessage(file.text) + " ignored: the ray caster does not texture");
         } else {
             return false;
         }
@@ -384,7 +382,7 @@ std::unique_ptr<Group> SceneParser::parseGroup(int depth) {
 }
 
 int SceneParser::materialFor(const Token& object) const {
-    if (currentMaterial_ < 0) throw InputError(object.loc, inQuotes(object.text) + " comes before any MaterialIndex");
+    if (currentMaterial_ < 0) throw InputError(object.loc, quoteForMessage(object.text) + " comes before any MaterialIndex");
     return currentMaterial_;
 }
 
@@ -498,7 +496,7 @@ void SceneParser::refuseMisspeltTransformation(const Token& word) {
                                                              "YRotate", "ZRotate",      "Rotate",    "Matrix4f"};
     if (beginsBlock(word.text)) return;
     const std::string hint = didYouMean(word.text, operations);
-    if (!hint.empty()) throw InputError(word.loc, "unknown transformation " + inQuotes(word.text) + hint);
+    if (!hint.empty()) throw InputError(word.loc, "unknown transformation " + quoteForMessage(word.text) + hint);
 }
 
 std::unique_ptr<Object3D> SceneParser::located(std::unique_ptr<Object3D> object, const Token& keyword,
@@ -520,7 +518,7 @@ std::unique_ptr<Object3D> SceneParser::parseTransform(const Token& keyword, int 
         auto child = parseObject(word, depth);
         if (tokens_.atEnd()) refuseUnclosed(tokens_, "Transform", opened);
         if (isObjectWord(tokens_.peek().text))
-            throw InputError(tokens_.peek().loc, "expected '}', found " + inQuotes(tokens_.peek().text) +
+            throw InputError(tokens_.peek().loc, "expected '}', found " + quoteForMessage(tokens_.peek().text) +
                                                      " (a Transform holds exactly one object)");
         tokens_.expect("}");
         const auto inverse = matrix.inverse();
@@ -593,8 +591,8 @@ SceneParser::LoadedMesh SceneParser::parseMesh(const Token& keyword, ObjectOrigi
         if (std::filesystem::exists(besideScene, ec) || !std::filesystem::exists(file, ec)) resolved = besideScene;
     }
     if (!std::filesystem::exists(resolved, ec))
-        throw InputError(fileLoc, "cannot find mesh " + inQuotes(file.string()) +
-                                      (file.is_relative() ? " beside the scene (" + inQuotes(resolved.string()) +
+        throw InputError(fileLoc, "cannot find mesh " + quoteForMessage(file.string()) +
+                                      (file.is_relative() ? " beside the scene (" + quoteForMessage(resolved.string()) +
                                                                 ") or in the working directory"
                                                           : ""));
     origin.meshPath = resolved.string();
@@ -610,12 +608,12 @@ SceneParser::LoadedMesh SceneParser::parseMesh(const Token& keyword, ObjectOrigi
     }
     if (obj.degenerateFaces > 0)
         warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +
-                          inQuotes(resolved.string()));
+                          quoteForMessage(resolved.string()));
     if (!obj.skipped.empty()) {
         std::string kinds;
         for (const auto& [kind, count] : obj.skipped)
             kinds += (kinds.empty() ? "" : ", ") + std::to_string(count) + " '" + kind + "'";
-        warn(fileLoc, "skipped " + kinds + " in " + inQuotes(resolved.string()) +
+        warn(fileLoc, "skipped " + kinds + " in " + quoteForMessage(resolved.string()) +
                           ": raycast reads only the vertices (v) and faces (f)");
     }
     // (A vertex no face uses does not decide, if it is what leaves the range.)

@@ -58,8 +58,8 @@ inline constexpr Real kMostLength = std::is_same_v<Real, double> ? Real(0x1p240)
 // back: the t an unbounded exponent would give.
 inline bool solveScaled(const std::array<Real, 3>& f, const std::array<Real, 3>& direction, Real radius,
                         Real& t) {
-    const Real length = std::max({std::abs(f[0]), std::abs(f[1]), std::abs(f[2]), radius});
-    const Real speed = std::max({std::abs(direction[0]), std::abs(direction[1]), std::abs(direction[2])});
+    const Real length = larger(largestMagnitude(f[0], f[1], f[2]), radius);
+    const Real speed = largestMagnitude(direction[0], direction[1], direction[2]);
     if (!(length > 0) || !(speed > 0) || !std::isfinite(length) || !std::isfinite(speed)) return solve(f, direction, radius, t);
     int lengthExponent = 0, speedExponent = 0;
     std::frexp(length, &lengthExponent);
@@ -84,10 +84,8 @@ auto intersectSphere(const std::array<R, 3>& origin, const std::array<R, 3>& dir
                      Real radius, R tMax, R& t) {
     namespace d = sphere_detail;
     const std::array<R, 3> f{origin[0] - center.x, origin[1] - center.y, origin[2] - center.z};
-    const auto largest = [](const std::array<R, 3>& v) {
-        return larger(larger(magnitudeOf(v[0]), magnitudeOf(v[1])), magnitudeOf(v[2]));
-    };
-    const R length = larger(largest(f), R{} + radius), speed = largest(direction);
+    const R length = larger(largestMagnitude(f[0], f[1], f[2]), R{} + radius);
+    const R speed = largestMagnitude(direction[0], direction[1], direction[2]);
     const auto inRange = (length >= d::kLeastLength) & (length <= d::kMostLength) & (speed >= d::kLeastLength) &
                          (speed <= d::kMostLength);
     auto hit = d::solve(f, direction, radius, t);
@@ -189,16 +187,15 @@ inline auto intersectTriangleSheared(const R (&origin)[3], R sx, R sy, R sz, con
     // |sx| times the vertex z, stands there: under a strongly non-uniform
     // Scale a ray's sx or sy is tiny, and the vertex z alone would make the
     // bound as large as the sheared y itself and refuse true hits.)
-    const auto largest = [](R x, R y, R z) { return larger(larger(magnitudeOf(x), magnitudeOf(y)), magnitudeOf(z)); };
-    const R maxVertexZ = largest(az, bz, cz);
+    const R maxVertexZ = largestMagnitude(az, bz, cz);
     const R maxZ = maxVertexZ * magnitudeOf(sz);
-    const R maxX = largest(axs, bxs, cxs);
-    const R maxY = largest(ays, bys, cys);
+    const R maxX = largestMagnitude(axs, bxs, cxs);
+    const R maxY = largestMagnitude(ays, bys, cys);
     const R deltaZ = gamma(3) * maxZ;
     const R deltaX = gamma(5) * (maxX + magnitudeOf(sx) * maxVertexZ);
     const R deltaY = gamma(5) * (maxY + magnitudeOf(sy) * maxVertexZ);
     const R deltaE = 2 * (gamma(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
-    const R maxE = largest(u, v, w);
+    const R maxE = largestMagnitude(u, v, w);
     const R deltaT = 3 * (gamma(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) / magnitudeOf(det);
     hit = hit & (hitT > deltaT);
     t = select(hit, hitT, t);

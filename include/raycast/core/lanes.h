@@ -55,6 +55,11 @@ inline RealLanes magnitudeOf(RealLanes x) {
 // The larger, as std::max: `a` unless a < b.
 inline Real larger(Real a, Real b) { return a < b ? b : a; }
 inline RealLanes larger(RealLanes a, RealLanes b) { return a < b ? b : a; }
+// The largest of three magnitudes (R = Real or RealLanes).
+template <typename R>
+inline R largestMagnitude(R x, R y, R z) {
+    return larger(larger(magnitudeOf(x), magnitudeOf(y)), magnitudeOf(z));
+}
 // The square root, lane by lane (the loop becomes one instruction).
 inline Real squareRootOf(Real x) { return std::sqrt(x); }
 inline RealLanes squareRootOf(RealLanes x) {
