@@ -1,5 +1,7 @@
 #include "raycast/io/bmp.h"
 
+#include <array>
+#include <bit>
 #include <cstdint>
 #include <cstdlib>
 
@@ -82,8 +84,20 @@ RgbImage decodeBmp(std::string_view bytes, const std::string& name) {
     const std::uint32_t compression = get(bytes, 30, 4);
     if (headerSize < kInfoHeaderSize) throw fail("unsupported header");
     if (bitsPerPixel != 24 && bitsPerPixel != 32) throw fail(std::to_string(bitsPerPixel) + "-bit pixels unsupported");
-    // BI_BITFIELDS (3) with 32 bits is the usual BGRA layout.
     if (compression != 0 && !(compression == 3 && bitsPerPixel == 32)) throw fail("compressed pixels unsupported");
+    // Where red, green and blue lie in a pixel: B, G, R but for BI_BITFIELDS
+    // (3), whose masks (after a 40-byte header, or inside a larger one) say.
+    std::array<std::size_t, 3> channelByte{2, 1, 0};
+    if (compression == 3) {
+        if (bytes.size() < kFileHeaderSize + kInfoHeaderSize + 12) throw fail("no colour masks");
+        for (int c = 0; c < 3; ++c) {
+            const std::uint32_t mask = get(bytes, kFileHeaderSize + kInfoHeaderSize + 4 * c, 4);
+            const int shift = std::countr_zero(mask);
+            if (mask == 0 || shift % 8 != 0 || mask >> shift != 0xff)
+                throw fail("colour masks other than whole bytes unsupported");
+            channelByte[c] = static_cast<std::size_t>(shift / 8);
+        }
+    }
     if (width <= 0 || rawHeight == 0 || rawHeight == INT32_MIN) throw fail("bad dimensions");
     const bool topDown = rawHeight < 0;
     const std::int64_t height = std::llabs(rawHeight);
@@ -99,9 +113,7 @@ RgbImage decodeBmp(std::string_view bytes, const std::string& name) {
         for (std::int32_t x = 0; x < width; ++x) {
             const std::size_t p = rowStart + x * bytesPerPixel;
             std::uint8_t* out = &image.rgb[3 * (static_cast<std::size_t>(y) * width + x)];
-            out[0] = static_cast<std::uint8_t>(bytes[p + 2]);
-            out[1] = static_cast<std::uint8_t>(bytes[p + 1]);
-            out[2] = static_cast<std::uint8_t>(bytes[p]);
+            for (int c = 0; c < 3; ++c) out[c] = static_cast<std::uint8_t>(bytes[p + channelByte[c]]);
         }
     }
     return image;

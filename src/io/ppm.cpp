@@ -18,7 +18,10 @@ public:
 
     IoError fail(const std::string& why) const { return IoError("'" + name_ + "' is not a readable PPM: " + why); }
 
-    long long number(const char* what) {
+    // A comment may follow a number directly ("1#width"), but for the
+    // maximum value, which one whitespace byte ends (Netpbm: comments come
+    // before it).
+    long long number(const char* what, bool last = false) {
         while (pos_ < bytes_.size() && (isSpace(bytes_[pos_]) || bytes_[pos_] == '#')) {
             if (bytes_[pos_] == '#')
                 while (pos_ < bytes_.size() && bytes_[pos_] != '\n' && bytes_[pos_] != '\r') ++pos_;
@@ -30,7 +33,8 @@ public:
         // Nine digits at most: every valid value is far below 10^9.
         while (pos_ < bytes_.size() && bytes_[pos_] >= '0' && bytes_[pos_] <= '9' && pos_ - start < 9)
             value = value * 10 + (bytes_[pos_++] - '0');
-        if (pos_ == start || (pos_ < bytes_.size() && !isSpace(bytes_[pos_])))
+        if (pos_ == bytes_.size()) throw fail("it ends in the header");
+        if (pos_ == start || !(isSpace(bytes_[pos_]) || (bytes_[pos_] == '#' && !last)))
             throw fail(std::string("no valid ") + what + " in the header");
         return value;
     }
@@ -75,7 +79,7 @@ RgbImage decodePpm(std::string_view bytes, const std::string& name) {
     if (bytes.substr(0, 2) != "P6") throw header.fail("no P6 signature (only binary PPM)");
     header.skip(2);
     const long long width = header.number("width"), height = header.number("height");
-    const long long maxval = header.number("maximum value");
+    const long long maxval = header.number("maximum value", true);
     if (width < 1 || height < 1) throw header.fail("bad dimensions");
     if (width * height > kMaxPixels)
         throw header.fail(std::to_string(width) + "x" + std::to_string(height) + " pixels are more than the limit of 2^28");

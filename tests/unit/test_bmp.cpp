@@ -1,5 +1,6 @@
 // BMP encoding/decoding and the course's quantization.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -148,6 +149,36 @@ TEST(bmp_decodes_a_hand_built_top_down_file) {
         CHECK_EQ(int(img.at(0, 1)[1]), 2);
         CHECK_EQ(int(img.at(0, 1)[2]), 3);
     }
+}
+
+// A 1x1 32-bit BI_BITFIELDS file holding `pixel`, with the red, green and
+// blue masks `masks`.
+std::string bitfieldsBmp(const std::array<std::uint32_t, 3>& masks, const std::string& pixel) {
+    std::string b = "BM";
+    for (const std::uint32_t v : {std::uint32_t(66 + 4), std::uint32_t(0), std::uint32_t(66), std::uint32_t(40),
+                                  std::uint32_t(1), std::uint32_t(1)})
+        put32(b, v);
+    put16(b, 1);
+    put16(b, 32);
+    for (const std::uint32_t v : {std::uint32_t(3), std::uint32_t(4), std::uint32_t(0), std::uint32_t(0),
+                                  std::uint32_t(0), std::uint32_t(0)})
+        put32(b, v);
+    for (const std::uint32_t mask : masks) put32(b, mask);
+    return b + pixel;
+}
+
+std::vector<std::uint8_t> bytesOf(const RgbImage& image) { return {image.rgb.begin(), image.rgb.end()}; }
+
+TEST(bmp_bitfields_masks_say_where_the_channels_are) {
+    const std::string pixel("\x0a\x14\x1e\xff", 4);  // bytes 10 20 30 255
+    const RgbImage bgr = decodeBmp(bitfieldsBmp({0xff0000, 0xff00, 0xff}, pixel), "bgra.bmp");
+    CHECK(bytesOf(bgr) == (std::vector<std::uint8_t>{30, 20, 10}));
+    const RgbImage rgb = decodeBmp(bitfieldsBmp({0xff, 0xff00, 0xff0000}, pixel), "rgba.bmp");
+    CHECK(bytesOf(rgb) == (std::vector<std::uint8_t>{10, 20, 30}));
+    const RgbImage high = decodeBmp(bitfieldsBmp({0xff000000, 0xff0000, 0xff00}, pixel), "argb.bmp");
+    CHECK(bytesOf(high) == (std::vector<std::uint8_t>{255, 30, 20}));
+    CHECK_THROWS(decodeBmp(bitfieldsBmp({0x3ff00000, 0xffc00, 0x3ff}, pixel), "ten.bmp"), IoError, "colour masks");
+    CHECK_THROWS(decodeBmp(bitfieldsBmp({0, 0xff00, 0xff}, pixel), "none.bmp"), IoError, "colour masks");
 }
 
 TEST(bmp_rejects_garbage_and_truncation) {

@@ -235,6 +235,12 @@ TEST(ppm_round_trips_and_reads_comments) {
     CHECK_THROWS(decodePpm("P6\n100000 100000\n255\n", "big.ppm"), IoError, "more than the limit of 2^28");
     CHECK_THROWS(decodePpm(view(ppm).substr(0, ppm.size() - 1), "cut.ppm"), IoError, "truncated pixel data");
     CHECK_THROWS(decodePpm("P6\n7 3\n255", "h.ppm"), IoError, "ends in the header");
+    // A comment right after a number; a header cut inside one is cut, not a value.
+    std::string glued = "P6\n7#width\n3#height\n255\n";
+    glued.append(view(ppm).substr(11));
+    CHECK(decodePpm(glued, "g.ppm").rgb == img.rgb);
+    CHECK_THROWS(decodePpm("P6\n7 3\n2", "cut.ppm"), IoError, "ends in the header");
+    CHECK_THROWS(decodePpm("P6\n7 3\n255#c\n", "late.ppm"), IoError, "no valid maximum value");
 }
 
 TEST(image_format_follows_the_extension) {
