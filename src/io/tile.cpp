@@ -8,12 +8,15 @@
 #include "raycast/core/file_reader.h"
 #include "raycast/core/hash.h"
 #include "raycast/io/parse_number.h"
+#include "checksum.h"
 
 namespace raycast {
 
 namespace {
 
-constexpr std::string_view kMagic = "raycast-tile 1";
+// Format 2 added the pixels' checksum.
+constexpr std::string_view kMagic = "raycast-tile 2";
+constexpr std::string_view kFormerMagic = "raycast-tile 1";
 // Longer header lines are not ours; the bound keeps hostile files cheap.
 constexpr std::size_t kMaxHeaderLine = 1024;
 
@@ -71,6 +74,14 @@ bool splitAt(std::string_view text, char separator, std::string_view& first, std
     return true;
 }
 
+// Eight lower-case hex digits.
+std::string crcText(std::uint32_t crc) {
+    static constexpr char kDigits[] = "0123456789abcdef";
+    std::string text(8, '0');
+    for (int k = 7; k >= 0; --k, crc >>= 4) text[k] = kDigits[crc & 15];
+    return text;
+}
+
 }  // namespace
 
 RowRange tileRows(int height, TileSpec tile) {
@@ -92,8 +103,10 @@ std::string encodeTile(const TileHeader& tile, const RgbImage& band) {
         .append("/")
         .append(std::to_string(tile.tile.count))
         .append("\n");
-    out.append("rows ").append(std::to_string(rows.begin)).append(" ").append(std::to_string(rows.end)).append("\n\n");
-    out.append(reinterpret_cast<const char*>(band.rgb.data()), band.rgb.size());
+    const std::string_view pixels(reinterpret_cast<const char*>(band.rgb.data()), band.rgb.size());
+    out.append("rows ").append(std::to_string(rows.begin)).append(" ").append(std::to_string(rows.end)).append("\n");
+    out.append("pixels crc32 ").append(crcText(crc32(pixels))).append("\n\n");
+    out.append(pixels);
     return out;
 }
 
@@ -102,6 +115,9 @@ std::size_t TileHeader::pixelBytes() const {
 }
 
 DecodedTileHeader decodeTileHeader(std::string_view bytes, const std::string& fileName) {
+    if (bytes.substr(0, kFormerMagic.size() + 1) == std::string(kFormerMagic) + "\n")
+        throw InputError(FileLoc{fileName, 1, 1}, "a tile of an earlier raycast, whose tiles carry no checksum: "
+                                                  "render it again");
     if (bytes.substr(0, kMagic.size() + 1) != std::string(kMagic) + "\n")
         throw InputError(FileLoc{fileName, 1, 1},
                          "not a raycast tile file (it should begin with '" + std::string(kMagic) + "')");
@@ -128,6 +144,11 @@ DecodedTileHeader decodeTileHeader(std::string_view bytes, const std::string& fi
     reader.expect("rows " + std::to_string(rows.begin) + " " + std::to_string(rows.end),
                   "expected 'rows " + std::to_string(rows.begin) + " " + std::to_string(rows.end) + "', the rows of tile " +
                       std::string(spec) + " of a " + std::to_string(tile.height) + "-row image");
+    const std::string_view crc = reader.field("pixels");
+    if (crc.size() != 14 || crc.substr(0, 6) != "crc32 " ||
+        crc.substr(6).find_first_not_of("0123456789abcdef") != std::string_view::npos)
+        reader.fail(8, "expected 'pixels crc32 ' and eight hex digits");
+    tile.pixelsCrc = static_cast<std::uint32_t>(std::stoul(std::string(crc.substr(6)), nullptr, 16));
     reader.expect("", "expected the blank line that ends the header");
     return {std::move(tile), bytes.size() - reader.rest().size()};
 }
@@ -139,10 +160,18 @@ TileFile decodeTile(std::string_view bytes, const std::string& fileName) {
     if (pixels.size() != expected)
         throw InputError(FileLoc{fileName, 1, 1}, "holds " + std::to_string(pixels.size()) + " bytes of pixels, not " +
                                                       std::to_string(expected) + " (truncated or damaged)");
+    checkTilePixels(decoded.header, pixels, fileName);
     TileFile tile{std::move(decoded.header), {}};
     tile.band = RgbImage{tile.width, tileRows(tile.height, tile.tile).size(),
                          LargeVector<std::uint8_t>(pixels.begin(), pixels.end())};
     return tile;
+}
+
+void checkTilePixels(const TileHeader& header, std::string_view pixels, const std::string& fileName) {
+    if (crc32(pixels) != header.pixelsCrc)
+        throw InputError(FileLoc{fileName, 7, 1}, "its pixels are not those its header's checksum was made of "
+                                                  "(damaged): render tile " + std::to_string(header.tile.index) + "/" +
+                                                  std::to_string(header.tile.count) + " again");
 }
 
 void checkTileSet(const std::vector<TileHeader>& tiles, const std::vector<std::string>& fileNames) {

@@ -44,6 +44,7 @@ void readBand(const std::string& name, const TileHeader& expected, RgbImage& ima
     const std::size_t rest = h.pixelBytes() - first.size();
     if (file.read(reinterpret_cast<char*>(into + first.size()), rest) != rest)
         throw IoError("cannot read '" + name + "': it changed while merging");
+    checkTilePixels(h, {reinterpret_cast<const char*>(into), h.pixelBytes()}, name);
 }
 
 }  // namespace

@@ -42,6 +42,7 @@ refuse_test(other_settings 3
 refuse_test(other_size 3 "@WORK@/other.tile:4:1: error: the image size '64 48' does not match")
 refuse_test(other_count 3 "@WORK@/other.tile:5:1: error: the tile count '4' does not match '3' in @WORK@/0.tile")
 refuse_test(truncated 3 "@WORK@/cut.tile:1:1: error: holds ")
+refuse_test(damaged 3 "@WORK@/damaged.tile:7:1: error: its pixels are not those its header's checksum was made of")
 refuse_test(not_a_tile 3 "@WORK@/image.bmp:1:1: error: not a raycast tile file")
 refuse_test(edited_rows 3 "@WORK@/edited.tile:6:1: error: expected 'rows ")
 refuse_test(unreadable 4 "raycast: error: cannot read '@WORK@/no_such.tile'")

@@ -1,5 +1,7 @@
 // Tiles: the bands of --tile K/N, the tile file, and what merge accepts.
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "check.h"
@@ -12,11 +14,22 @@ namespace {
 
 TileFile makeTile(int width, int height, TileSpec spec) {
     const RowRange rows = tileRows(height, spec);
-    TileFile tile{"0123456789abcdef", "spp=1", width, height, spec, {width, rows.size(), {}}};
+    TileFile tile{"0123456789abcdef", "spp=1", width, height, spec, 0, {width, rows.size(), {}}};
     for (int j = rows.begin; j < rows.end; ++j)
         for (int i = 0; i < width; ++i)
             for (int c = 0; c < 3; ++c) tile.band.rgb.push_back(static_cast<std::uint8_t>(i * 7 + j * 13 + c));
     return tile;
+}
+
+// CRC-32 (ISO 3309, reflected 0xEDB88320) bit by bit: the check the header
+// must hold, computed apart from the program's table-driven one.
+std::uint32_t crc32Of(std::string_view bytes) {
+    std::uint32_t crc = 0xffffffffu;
+    for (const char c : bytes) {
+        crc ^= static_cast<std::uint8_t>(c);
+        for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
 }
 
 bool refused(const std::vector<TileFile>& tiles) {
@@ -70,9 +83,10 @@ TEST(a_tile_file_reads_back_as_written) {
 TEST(every_damaged_header_line_is_refused_at_its_line) {
     const std::string good = encodeTile(makeTile(5, 9, {2, 4}));
     const std::vector<std::pair<std::string, std::string>> edits = {
-        {"raycast-tile 1", "raycast-tile 2"}, {"scene ", "scenery "}, {"settings ", "setting "},
-        {"size 5 9", "size 5 0"},           {"size 5 9", "size 5"},   {"tile 2/4", "tile 4/4"},
-        {"tile 2/4", "tile 2/10"},          {"tile 2/4", "tile 2"},   {"rows ", "rows 0"},
+        {"raycast-tile 2", "raycast-tile 3"}, {"raycast-tile 2", "raycast-tile 1"}, {"scene ", "scenery "},
+        {"settings ", "setting "},          {"size 5 9", "size 5 0"},   {"size 5 9", "size 5"},
+        {"tile 2/4", "tile 4/4"},           {"tile 2/4", "tile 2/10"},  {"tile 2/4", "tile 2"},
+        {"rows ", "rows 0"},                {"pixels crc32 ", "pixels crc "}, {"pixels crc32 ", "pixels crc32 x"},
     };
     for (const auto& [from, to] : edits) {
         std::string bad = good;
@@ -101,6 +115,26 @@ TEST(every_damaged_header_line_is_refused_at_its_line) {
         thrown = true;
     }
     CHECK(thrown);
+}
+
+// One flipped bit anywhere in the pixels, the length unchanged: refused at
+// the checksum's line; the header's checksum is that of the pixels.
+TEST(a_tile_with_damaged_pixels_is_refused) {
+    const std::string good = encodeTile(makeTile(5, 9, {2, 4}));
+    const std::size_t pixels = good.find("\n\n") + 2;
+    CHECK_EQ(decodeTile(good, "t.tile").pixelsCrc,
+             crc32Of(std::string_view(good).substr(pixels)));
+    for (std::size_t at = pixels; at < good.size(); at += 7) {
+        std::string bad = good;
+        bad[at] = static_cast<char>(bad[at] ^ 0x10);
+        std::string message;
+        try {
+            decodeTile(bad, "t.tile");
+        } catch (const InputError& e) {
+            message = e.what();
+        }
+        CHECK(message.rfind("t.tile:7:1: error: its pixels are not those", 0) == 0);
+    }
 }
 
 TEST(merge_places_each_band_where_it_belongs) {

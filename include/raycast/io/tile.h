@@ -29,6 +29,7 @@ struct TileHeader {
     int width = 0;
     int height = 0;  // of the whole image
     TileSpec tile;
+    std::uint32_t pixelsCrc = 0;  // CRC-32 of the pixel bytes (read; encodeTile computes it)
 
     // The band's pixel bytes: 3 x width x its rows.
     std::size_t pixelBytes() const;
@@ -51,6 +52,8 @@ struct DecodedTileHeader {
     std::size_t pixelOffset = 0;
 };
 DecodedTileHeader decodeTileHeader(std::string_view bytes, const std::string& fileName);
+// InputError unless `pixels` are those whose checksum the header holds.
+void checkTilePixels(const TileHeader& header, std::string_view pixels, const std::string& fileName);
 // A header is at most this long: reading this much of a file is enough.
 constexpr std::size_t kMaxTileHeaderBytes = 8 * 1024;
 
