@@ -72,7 +72,8 @@ set(path_cases out_is_scene out_is_scene_dotslash out_is_scene_symlink out_is_sc
     aux_name_too_long aux_folder_missing out_folder_is_file file_too_large file_too_large_midway stream_fails_nothing_replaced keeps_permissions
     replaced_holds_only_its_bytes
     out_symlink out_dangling_symlink out_stdout out_stdout_terminal out_stdout_closed out_fifo
-    out_fifo_no_reader out_fifo_other_extension out_char_device out_socket out_immutable stderr_closed_pipe
+    out_fifo_no_reader out_fifo_other_extension out_fifo_other_extension_no_reader aux_stream_takes_format
+    out_symlink_other_format merge_stream_format out_char_device out_socket out_immutable stderr_closed_pipe
     signal_INT signal_TERM signal_HUP signal_QUIT signal_XCPU signal_USR1 signal_ALRM signal_RTMIN)
 foreach(case ${path_cases})
   add_test(NAME paths.${case}

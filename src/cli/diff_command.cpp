@@ -65,7 +65,7 @@ int runDiff(const Args& args) {
         outputs.add(d.out, "--out");
         outputs.refuseInput(std::string(files[0]), "image A");
         outputs.refuseInput(std::string(files[1]), "image B");
-        outFormat = outputFormat(d.out, std::nullopt, outputs.isStream(0));
+        outFormat = outputs.imageFormatOf(0, std::nullopt);
     }
     setStage("reading the images");
     const RgbImage a = readImage(std::string(files[0]));

@@ -54,7 +54,8 @@ TileSpec parseTile(std::string_view v) {
     TileSpec tile;
     if (slash == std::string_view::npos || !parseInt(v.substr(0, slash), tile.index) ||
         !parseInt(v.substr(slash + 1), tile.count) || tile.count < 1 || tile.index < 0 || tile.index >= tile.count)
-        throw UsageFailure{"--tile takes K/N with 0 <= K < N, not " + quoteForMessage(v)};
+        throw UsageFailure{"--tile takes K/N, whole numbers with 0 <= K < N (N at most the image's rows), not " +
+                           quoteForMessage(v)};
     return tile;
 }
 
@@ -108,7 +109,7 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
             {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render, --depth and --normals too",
              [&r](const Args& v) { r.crop = parseCrop(v); }},
-            {"--format", "bmp|png|ppm", 1, {}, "the format of OUT when it is -, or a FIFO or device whose name\nhas no extension (default bmp); for any other name it must\nagree with the extension",
+            {"--format", "bmp|png|ppm", 1, {}, "the format of OUT (and of --depth, --normals, --samples-map)\nwhen it is -, or a FIFO or device whose name has no extension\n(default bmp); for any other OUT it must agree with the extension",
              [&r](const Args& v) {
                  r.format = parseImageFormat(v[0]);
                  if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(v[0])};
@@ -140,6 +141,9 @@ RenderRequest parseRequest(const Args& args) {
     if (r.tile && r.crop) throw UsageFailure{"--crop cannot be combined with --tile"};
     if (r.tile && (!r.depthPath.empty() || !r.normalsPath.empty()))
         throw UsageFailure{"--tile cannot be combined with --depth or --normals (render those whole)"};
+    if (r.tile && r.format)
+        throw UsageFailure{"--tile writes a tile file, which has no image format: give --format to the render "
+                           "whole, and name merge's OUT .bmp, .png or .ppm (or give merge --format for a stream)"};
     if (r.accel.bins == Accel::Bins::kAlways && r.adaptive)
         throw UsageFailure{"--accel screen bins a uniform render's samples, and --adaptive places its own as it goes: "
                            "use --accel auto, bvh or lbvh with it"};
@@ -275,7 +279,8 @@ struct PlannedOutputs {
 };
 
 void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
-    p.out = p.set.add(r.outPath, "OUT");
+    // A tile file has a format of its own, whatever its name.
+    p.out = p.set.add(r.outPath, "OUT", r.tile ? OutputSet::Name::kAny : OutputSet::Name::kImage);
     if (!r.depthPath.empty()) p.depth = p.set.add(r.depthPath, "--depth");
     if (!r.normalsPath.empty()) p.normals = p.set.add(r.normalsPath, "--normals");
     if (!r.adaptiveArgs.samplesMapPath.empty()) p.samplesMap = p.set.add(r.adaptiveArgs.samplesMapPath, "--samples-map");
@@ -285,13 +290,12 @@ void planOutputs(const RenderRequest& r, PlannedOutputs& p) {
 // After the scene is read, so that an output that is one of its meshes is
 // named as such, and before the render.
 void chooseFormats(const RenderRequest& r, PlannedOutputs& p) {
-    // A tile file has a format of its own, whatever its name.
-    if (!r.tile) p.outFormat = outputFormat(r.outPath, r.format, p.set.isStream(p.out));
-    if (!r.depthPath.empty()) p.depthFormat = outputFormat(r.depthPath, std::nullopt, p.set.isStream(p.depth));
-    if (!r.normalsPath.empty())
-        p.normalsFormat = outputFormat(r.normalsPath, std::nullopt, p.set.isStream(p.normals));
-    if (!r.adaptiveArgs.samplesMapPath.empty())
-        p.samplesMapFormat = outputFormat(r.adaptiveArgs.samplesMapPath, std::nullopt, p.set.isStream(p.samplesMap));
+    if (!r.tile) p.outFormat = p.set.imageFormatOf(p.out, r.format);
+    // --format names OUT's format; of the images beside it, a stream's.
+    const auto besideOut = [&](std::size_t k) { return p.set.imageFormatOf(k, p.set.isStream(k) ? r.format : std::nullopt); };
+    if (!r.depthPath.empty()) p.depthFormat = besideOut(p.depth);
+    if (!r.normalsPath.empty()) p.normalsFormat = besideOut(p.normals);
+    if (!r.adaptiveArgs.samplesMapPath.empty()) p.samplesMapFormat = besideOut(p.samplesMap);
 }
 
 void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& image, const PixelHits& hits,
@@ -320,9 +324,8 @@ void writeImages(const RenderRequest& r, const Scene& scene, const RgbImage& ima
 
 std::uint64_t parseSeed(std::string_view v) {
     std::uint64_t seed = 0;
-    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
-    if (v.empty() || ec != std::errc() || end != v.data() + v.size())
-        throw UsageFailure{"--seed takes a non-negative integer, not " + quoteForMessage(v)};
+    if (!parseWhole(v, seed))
+        throw UsageFailure{"--seed takes a whole number from 0 to 18446744073709551615, not " + quoteForMessage(v)};
     return seed;
 }
 

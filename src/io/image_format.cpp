@@ -52,6 +52,10 @@ ImageFormat requireImageFormat(const std::string& path) {
     return *format;
 }
 
+void refuseForeignExtension(const std::string& path) {
+    if (extensionOf(path) && !imageFormatFromPath(path)) requireImageFormat(path);
+}
+
 ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream) {
     // A stream's name need not say its format (/dev/stdout, a FIFO "pipe"),
     // but one that names another (a FIFO "out.jpg") is refused as a file's is.

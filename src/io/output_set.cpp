@@ -145,7 +145,7 @@ void inspectStdout(Output& out) {
     out.ino = st.st_ino;
 }
 
-void inspectPath(Output& out) {
+void inspectPath(Output& out, OutputSet::Name name) {
     struct stat st {};
     if (::stat(out.path.c_str(), &st) != 0) {
         if (errno == ENOTDIR) refuseFileAsFolder(out);
@@ -166,6 +166,7 @@ void inspectPath(Output& out) {
     if (S_ISBLK(st.st_mode))
         throw UsageError(describe(out.role, out.path) + " is a block device: refusing to write an image over it");
     if (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode)) {
+        if (name == OutputSet::Name::kImage) refuseForeignExtension(out.path);
         out.stream = true;
         out.fd = openStream(out.role, out.path, S_ISFIFO(st.st_mode));
         return;
@@ -238,7 +239,7 @@ OutputSet::~OutputSet() {
     }
 }
 
-std::size_t OutputSet::add(const std::string& path, const std::string& role) {
+std::size_t OutputSet::add(const std::string& path, const std::string& role, Name name) {
     auto out = std::make_unique<Output>();
     out->path = path;
     out->role = role;
@@ -246,7 +247,7 @@ std::size_t OutputSet::add(const std::string& path, const std::string& role) {
     if (path == "-") {
         inspectStdout(*out);
     } else {
-        inspectPath(*out);
+        inspectPath(*out, name);
     }
     refuseSameAs(*out);
     outputs_.push_back(std::move(out));
@@ -273,6 +274,15 @@ void OutputSet::refuseInput(const std::string& path, const std::string& what) co
 }
 
 bool OutputSet::isStream(std::size_t k) const { return outputs_.at(k)->stream; }
+
+ImageFormat OutputSet::imageFormatOf(std::size_t k, std::optional<ImageFormat> given) const {
+    const Output& out = *outputs_.at(k);
+    const ImageFormat format = outputFormat(out.path, given, out.stream);
+    if (!out.stream && imageFormatFromPath(out.target) != format)
+        throw UsageError(describe(out.role, out.path) + " is a link to " + inQuotes(out.target) +
+                         ", whose name says another format: name the link like its target");
+    return format;
+}
 
 void OutputSet::stage(std::size_t k, std::string_view bytes) {
     stage(k, [bytes](const ByteSink& sink) { sink(bytes); });

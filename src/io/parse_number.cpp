@@ -33,4 +33,11 @@ bool parseInt(std::string_view text, int& value) {
     return !text.empty() && ec == std::errc() && ptr == end;
 }
 
+bool parseWhole(std::string_view text, std::uint64_t& value) {
+    text = withoutPlus(text);
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+    return !text.empty() && ec == std::errc() && ptr == end;
+}
+
 }  // namespace raycast

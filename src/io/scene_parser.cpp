@@ -594,7 +594,8 @@ SceneParser::LoadedMesh SceneParser::parseMesh(const Token& keyword, ObjectOrigi
         throw InputError(fileLoc, "cannot find mesh " + quoteForMessage(file.string()) +
                                       (file.is_relative() ? " beside the scene (" + quoteForMessage(resolved.string()) +
                                                                 ") or in the working directory"
-                                                          : ""));
+                                                          : ""),
+                         ExitCode::Io);
     origin.meshPath = resolved.string();
     const auto identity = fileIdentity(resolved);
     if (identity)
@@ -604,7 +605,7 @@ SceneParser::LoadedMesh SceneParser::parseMesh(const Token& keyword, ObjectOrigi
         obj = loadObj(resolved.string(), threads_);
         meshFiles_.push_back(resolved.string());
     } catch (const IoError& e) {
-        throw InputError(fileLoc, e.reason());
+        throw InputError(fileLoc, e.reason(), ExitCode::Io);
     }
     if (obj.degenerateFaces > 0)
         warn(fileLoc, "skipped " + std::to_string(obj.degenerateFaces) + " degenerate (zero-area) faces in " +

@@ -37,7 +37,18 @@ expect 2 "--depth takes finite numbers, not 'nan'" -- --depth d.bmp 5 nan "$scen
 expect 2 "--depth takes finite numbers, not 'inf'" -- --depth d.bmp inf 10 "$scene" out.bmp
 # A value is shown as an input word is: control bytes escaped.
 expect 2 "--accel takes auto, bvh, lbvh, screen or none, not '\x1b]0;t\x07'" -- --accel $'\e]0;t\a' "$scene" out.bmp
+# A tile file has no image format; numbers beyond a range say the range.
+expect 2 "--tile writes a tile file, which has no image format" -- --tile 0/2 --format png "$scene" out.bmp
+expect 2 "--tile takes K/N, whole numbers with 0 <= K < N (N at most the image's rows), not '0/2147483648'" -- \
+    --tile 0/2147483648 "$scene" out.bmp
+expect 2 "--seed takes a whole number from 0 to 18446744073709551615, not '18446744073709551616'" -- \
+    --seed 18446744073709551616 "$scene" out.bmp
+expect 2 "merge needs OUT (.bmp, .png, .ppm or -) and at least one tile" -- merge out.png
 [ ! -e "$work/out.bmp" ] || { echo "FAIL: a refused command wrote out.bmp"; status=1; }
+# --seed takes a leading + as the other whole numbers do (--tile +1/+4).
+(cd "$work" && "$raycast" --quiet --spp 3 --seed +7 "$scene" plus.bmp && "$raycast" --quiet --spp 3 --seed 7 "$scene" seven.bmp) \
+    && cmp -s "$work/plus.bmp" "$work/seven.bmp" && echo "ok: --seed +7 is --seed 7" \
+    || { echo "FAIL: --seed +7 is not --seed 7"; status=1; }
 # --stats prints its figures with --quiet too (--quiet silences warnings only).
 stats=$(cd "$work" && "$raycast" --quiet --stats "$testcases/scene08_triangles.txt" out.bmp 2>&1)
 if [[ "$stats" != *"rays: "* ]] || [[ "$stats" == *warning* ]]; then

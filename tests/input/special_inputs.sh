@@ -55,7 +55,7 @@ for special in fifo socket folder /dev/zero /dev/urandom; do
     if ! tail -n +2 "$work/stderr" | grep -q '^usage: raycast '; then fail "scene $path: no usage after the message"; fi
     # An obj_file.
     mesh_scene "$path" >"$work/mesh.txt"
-    run 3 "$work/mesh.txt:5:25: error: cannot read '$path': $reason" "$work/mesh.txt" "$work/out.bmp"
+    run 4 "$work/mesh.txt:5:25: error: cannot read '$path': $reason" "$work/mesh.txt" "$work/out.bmp"
     # A tile to merge, and an image to diff (first or second).
     run 4 "raycast: error: cannot read '$path': $reason" merge "$work/merged.bmp" "$path"
     run 2 "raycast diff: error: cannot read '$path': $reason" diff "$path" "$path"

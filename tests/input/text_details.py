@@ -74,7 +74,7 @@ run("OBJ with a BOM, error on line 2", write("bom_obj_bad.txt", scene(b"bom_bad.
 # Line ends: the scene's error is at line 5, column 25 (a missing mesh), the OBJ's at line 4, column 7.
 for end_name, end in (("LF", b"\n"), ("CR", b"\r"), ("CRLF", b"\r\n")):
     path = write(f"ends_{end_name}.txt", scene(b"missing.obj").replace(b"\n", end))
-    run(f"scene with {end_name} line ends", path, 3, f"{path}:5:25: error: cannot find mesh 'missing.obj'")
+    run(f"scene with {end_name} line ends", path, 4, f"{path}:5:25: error: cannot find mesh 'missing.obj'")
     obj = write(f"ends_{end_name}.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n".replace(b"\n", end))
     run(f"OBJ with {end_name} line ends", write(f"ends_obj_{end_name}.txt", scene(os.path.basename(obj).encode())),
         3, f"{obj}:4:7: error: face vertex index 9 out of range")

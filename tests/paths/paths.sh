@@ -171,10 +171,46 @@ out_fifo_other_extension)
     # before the render, as a file of that name is; its reader gets nothing.
     mkfifo out.jpg
     start_reader out.jpg got.bin
-    errors=$(timeout 20 "$raycast" scene.txt out.jpg 2>&1); code=$?; wait
+    errors=$(timeout 20 "$raycast" scene.txt out.jpg 2>&1); code=$?
+    kill $(jobs -p) 2> /dev/null; wait  # (raycast never opened it: the reader waits for a writer)
     expect_code 2; expect_message "cannot tell the image format of 'out.jpg'"
     [ -p out.jpg ] || fail "the FIFO was replaced"
     [ ! -s got.bin ] || fail "the reader got $(wc -c < got.bin) bytes" ;;
+out_fifo_other_extension_no_reader)
+    # The name is refused before the FIFO is opened (which would wait for a
+    # reader, or report none): the same refusal as with a reader.
+    mkfifo out.jpg
+    errors=$(timeout 20 "$raycast" scene.txt out.jpg 2>&1); code=$?
+    [ "$code" -ne 124 ] || fail "waited for a reader"
+    expect_code 2; expect_message "cannot tell the image format of 'out.jpg'"; [ -p out.jpg ] || fail "the FIFO was replaced" ;;
+aux_stream_takes_format)
+    # --depth, --normals and --samples-map on a stream without an extension
+    # take --format's format, as OUT does; a file keeps its extension's.
+    "$raycast" --quiet --format png scene.txt ref.png --depth ref_depth.png || fail "the reference render"
+    "$raycast" --quiet --format png --depth - scene.txt out.png > piped || fail "exit $?"
+    cmp -s piped ref_depth.png || fail "--depth - is not the PNG depth image: $(head -c 4 piped | od -An -c)"
+    mkfifo pipe; start_reader pipe got
+    run --format png --normals pipe scene.txt out2.png; wait; expect_code 0
+    [ "$(head -c 4 got | od -An -tx1 | tr -d ' ')" = 89504e47 ] || fail "the --normals FIFO got no PNG"
+    run --format png --depth d.bmp scene.txt out3.png; expect_code 0
+    [ "$(head -c 2 d.bmp)" = BM ] || fail "d.bmp is not a BMP" ;;
+out_symlink_other_format)
+    # A link whose name says another format than its target's is refused:
+    # the target would hold bytes its name does not promise.
+    printf precious > frame.bmp; ln -s frame.bmp latest.png; ln -s missing.png dangling.bmp
+    run scene.txt latest.png
+    expect_code 2; expect_message "OUT 'latest.png' is a link to"; expect_message "frame.bmp"
+    [ "$(cat frame.bmp)" = precious ] || fail "frame.bmp changed"
+    run scene.txt dangling.bmp
+    expect_code 2; expect_message "is a link to"; [ ! -e missing.png ] || fail "missing.png was created"
+    "$raycast" --quiet --tile 0/1 scene.txt 0.tile || fail "tile"
+    run merge latest.png 0.tile; expect_code 2; expect_message "is a link to"
+    [ "$(cat frame.bmp)" = precious ] || fail "frame.bmp changed by merge"; no_temporaries ;;
+merge_stream_format)
+    "$raycast" --quiet scene.txt reference.png || fail "the reference render failed"
+    "$raycast" --quiet --tile 0/2 scene.txt 0.tile && "$raycast" --quiet --tile 1/2 scene.txt 1.tile || fail "tiles"
+    "$raycast" merge --format png - 0.tile 1.tile > merged || fail "exit $?"
+    cmp -s merged reference.png || fail "merge --format png - is not the PNG of the render" ;;
 out_char_device)
     [ "$(id -u)" -eq 0 ] || skip "needs root (mknod)"
     mknod null c 1 3 || skip "needs root (mknod failed)"

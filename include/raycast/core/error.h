@@ -35,10 +35,12 @@ private:
 };
 
 // "FILE:LINE:COL: error: MESSAGE"
+// With ExitCode::Io where the input at `loc` names a file that cannot be
+// read (a mesh missing or a folder): exit 4, as for the scene file itself.
 class InputError : public Error {
 public:
-    InputError(const FileLoc& loc, const std::string& message)
-        : Error(ExitCode::Input, loc.str() + ": error: " + message) {}
+    InputError(const FileLoc& loc, const std::string& message, ExitCode code = ExitCode::Input)
+        : Error(code, loc.str() + ": error: " + message) {}
 };
 
 class IoError : public Error {

@@ -27,6 +27,11 @@ ImageFormat requireImageFormat(const std::string& path);
 // than `given`.
 ImageFormat outputFormat(const std::string& path, std::optional<ImageFormat> given, bool stream = false);
 
+// requireImageFormat's refusal, for a name whose extension names no image
+// format (out.jpg) only: checked before a FIFO of that name is opened (which
+// waits for a reader), so that the name is refused first, as a file's is.
+void refuseForeignExtension(const std::string& path);
+
 // The file of `image` in `format`, handed to `sink` a piece at a time.
 void writeImage(const RgbImage& image, ImageFormat format, const ByteSink& sink);
 LargeString encodeImage(const RgbImage& image, ImageFormat format);  // writeImage's bytes in one string

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "raycast/io/byte_sink.h"
+#include "raycast/io/image_format.h"
 #include "raycast/io/signal_cleanup.h"
 
 namespace raycast {
@@ -33,14 +34,22 @@ public:
     // Removes every temporary file that was not committed.
     ~OutputSet();
 
+    // What an output's name must be: an image's (its extension, if any, names
+    // an image format: checked before a FIFO of that name is opened, which
+    // waits for a reader), or any (a tile file).
+    enum class Name { kImage, kAny };
     // Adds an output; `role` names it in messages ("OUT", "--depth"). Returns its index.
-    std::size_t add(const std::string& path, const std::string& role);
+    std::size_t add(const std::string& path, const std::string& role, Name name = Name::kImage);
     // Refuses (UsageError) when an output is the file at `path`, an input of
     // the run that `what` describes ("the scene file").
     void refuseInput(const std::string& path, const std::string& what) const;
 
     // Output k is written into as a stream ("-", a FIFO, a device).
     bool isStream(std::size_t k) const;
+    // Output k's image format: outputFormat of its name, with `given`
+    // (--format). Written through a symlink, the file it lands in must have a
+    // name of that format too (a PNG under frame.bmp opens nowhere).
+    ImageFormat imageFormatOf(std::size_t k, std::optional<ImageFormat> given) const;
 
     // The complete content of output k, which `write` hands the sink it is
     // given a piece at a time: written to its temporary file as it comes, or

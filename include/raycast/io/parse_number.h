@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <string_view>
 
 #include "raycast/core/real.h"
@@ -10,5 +11,6 @@ namespace raycast {
 // beyond Real's range are refused. A leading '+' is accepted, as atof does.
 bool parseReal(std::string_view text, Real& value);
 bool parseInt(std::string_view text, int& value);
+bool parseWhole(std::string_view text, std::uint64_t& value);  // 0 .. 2^64 - 1
 
 }  // namespace raycast
