@@ -23,7 +23,7 @@ std::vector<Option> adaptiveOptions(AdaptiveArgs& a, bool withSamplesMap) {
     if (withSamplesMap)
         rows.push_back({"--samples-map", "FILE", 1, {},
                         "--adaptive: also write the samples each pixel took as grey,\nblack at --min-spp, white at --max-spp",
-                        [&a](const Args& v) { a.samplesMapPath = std::string(v[0]); }});
+                        [&a](const Args& v) { setOutputPath(a.samplesMapPath, v[0], "--samples-map"); }});
     return rows;
 }
 
@@ -48,7 +48,8 @@ std::optional<AdaptiveSampling> adaptiveSettings(const AdaptiveArgs& a) {
         return std::nullopt;
     }
     if (a.sppGiven)
-        throw UsageFailure{"--spp cannot be combined with --adaptive: give the range as --min-spp N and --max-spp N"};
+        throw UsageFailure{"--spp cannot be combined with --adaptive, which places its own jittered samples "
+                           "(--min-spp and --max-spp bound how many): drop one of them"};
     AdaptiveSampling s;
     // One bound alone moves the other's default out of its way.
     s.minSamples = a.minSamples.value_or(std::min(s.minSamples, a.maxSamples.value_or(s.minSamples)));

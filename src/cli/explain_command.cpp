@@ -64,7 +64,8 @@ const Command& explainCommand() {
 int runExplain(const Args& args) {
     ExplainArgs e;
     const Args operands = parseOptions(makeExplainCommand(e), args);
-    if (operands.size() != 3) throw UsageFailure{"explain needs SCENE.txt X Y"};
+    if (operands.size() > 3) throw UsageFailure{"too many arguments: explain takes SCENE.txt X Y"};
+    if (operands.size() < 3) throw UsageFailure{"explain needs SCENE.txt X Y"};
     e.request.adaptive = adaptiveSettings(e.adaptive);
     // Out-of-range positions are reported against the image size by explainPixel.
     e.request.x = intValue("explain X", operands[1], -(1 << 30), 1 << 30, "a pixel column");

@@ -65,7 +65,8 @@ Args parseOptions(const Command& command, const Args& args) {
     bool optionsEnded = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string_view word = args[i];
-        if (optionsEnded || word == "-" || word.size() < 2 || word[0] != '-') {
+        // A negative number is no option: an operand (explain's X and Y).
+        if (optionsEnded || word == "-" || word.size() < 2 || word[0] != '-' || isNumberLike(word)) {
             operands.push_back(word);
         } else if (word == "--") {
             optionsEnded = true;
@@ -131,6 +132,13 @@ Real realValue(std::string_view option, std::string_view value, Real low, Real h
     if (!parseReal(value, x) || x < low || x > high)
         throw UsageFailure{std::string(option) + " takes " + std::string(what) + ", not " + quoteForMessage(value)};
     return x;
+}
+
+void setOutputPath(std::string& path, std::string_view value, std::string_view option) {
+    if (!path.empty())
+        throw UsageFailure{std::string(option) + " given twice (" + quoteForMessage(path) + " and " +
+                           quoteForMessage(value) + "): each writes one file; give it once"};
+    path = std::string(value);
 }
 
 }  // namespace raycast::cli

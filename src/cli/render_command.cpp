@@ -96,7 +96,7 @@ Command makeRenderCommand(RenderRequest& r) {
              [&r](const Args& v) { std::tie(r.width, r.height) = parseSize(v); }},
             {"--depth", "FILE [NEAR FAR]", 1, {"NEAR", "FAR"}, "also write the hit distance as grey, white at NEAR, black\nat FAR and for misses (default: the range of the hits on\nbounded objects: planes only when nothing else is hit)",
              [&r](const Args& v) {
-                 r.depthPath = std::string(v[0]);
+                 setOutputPath(r.depthPath, v[0], "--depth");
                  if (v.size() == 3)
                      r.depthRange.emplace(realValue("--depth", v[1], -std::numeric_limits<Real>::max(),
                                                     std::numeric_limits<Real>::max(), "finite numbers"),
@@ -104,7 +104,7 @@ Command makeRenderCommand(RenderRequest& r) {
                                                     std::numeric_limits<Real>::max(), "finite numbers"));
              }},
             {"--normals", "FILE", 1, {}, "also write |normal| per channel, black for misses",
-             [&r](const Args& v) { r.normalsPath = std::string(v[0]); }},
+             [&r](const Args& v) { setOutputPath(r.normalsPath, v[0], "--normals"); }},
             {"--tile", "K/N", 1, {}, "render only band K (0..N-1, 0 at the top) of N equal row bands,\ninto a tile file for `raycast merge` instead of an image (OUT\nmay then have any name)",
              [&r](const Args& v) { r.tile = parseTile(v[0]); }},
             {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render, --depth and --normals too",
@@ -240,10 +240,11 @@ struct Timings {
     double parse = 0, build = 0, render = 0, write = 0, total = 0;
 };
 
+// `moreRays`: cast besides the image's own (a crop's whole-frame depth range).
 void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh, const PixelSamples& samples,
-                const Timings& t) {
+                std::uint64_t moreRays, const Timings& t) {
     const PrimitiveCounts counts = countPrimitives(*scene.group);
-    const double rays = double(samples.rays);
+    const double rays = double(samples.rays + moreRays);
     std::fprintf(stderr,
                  "triangles: %zu\nobjects: %zu\nbvh_nodes: %zu\nbin_entries: %zu\nparse_s: %.6f\nbuild_s: %.6f\n"
                  "render_s: %.6f\nwrite_s: %.6f\ntotal_s: %.6f\nrays: %.0f\nmrays_per_s: %.3f\n"
@@ -259,13 +260,17 @@ void printStats(const RenderRequest& r, const Scene& scene, const SceneBvh* bvh,
 // --depth's default range for a --crop: the whole frame's, so that the crop's
 // depth image is byte for byte that part of the whole one. It costs the
 // frame's rays once more, and only with --crop --depth FILE and no NEAR FAR.
-std::pair<Real, Real> fullFrameDepthRange(const Scene& scene, const Object3D& objects, RenderOptions options) {
+// `rays` counts what it casts, for --stats.
+std::pair<Real, Real> fullFrameDepthRange(const Scene& scene, const Object3D& objects, RenderOptions options,
+                                          std::uint64_t& rays) {
     options.crop.reset();
     options.progress = nullptr;
     // The first samples' hits are all it needs.
     if (options.adaptive) options.adaptive->minSamples = options.adaptive->maxSamples = 1;
     PixelHits hits;
-    renderBytes(scene, objects, options, &hits);
+    PixelSamples samples;
+    renderBytes(scene, objects, options, &hits, &samples);
+    rays = samples.rays;
     return defaultDepthRange(hits);
 }
 
@@ -390,7 +395,9 @@ int runRender(const Args& args) {
     const auto renderStart = Clock::now();
     ProgressBar bar;
     if (!r.quiet && isatty(fileno(stderr))) options.progress = [&](double done) { bar.update(done); };
-    if (r.crop && !r.depthPath.empty() && !r.depthRange) r.depthRange = fullFrameDepthRange(scene, objects, options);
+    std::uint64_t depthRangeRays = 0;
+    if (r.crop && !r.depthPath.empty() && !r.depthRange)
+        r.depthRange = fullFrameDepthRange(scene, objects, options, depthRangeRays);
     PixelHits hits;
     const bool wantHits = !r.depthPath.empty() || !r.normalsPath.empty();
     // Adaptive counts cost 4 bytes a pixel: kept only when asked for.
@@ -407,7 +414,7 @@ int runRender(const Args& args) {
     writeImages(r, scene, image, hits, samples, outputs);
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
-    if (r.stats) printStats(r, scene, bvh.get(), samples, t);
+    if (r.stats) printStats(r, scene, bvh.get(), samples, depthRangeRays, t);
     return 0;
 }
 

@@ -89,7 +89,8 @@ void adaptiveText(std::ostringstream& out, const PixelExplanation& e) {
         << num(a.threshold) << "\n  the neighbours' first samples differ from its own by up to "
         << num(e.neighbourContrast) << " levels\n";
     for (const AdaptiveRound& r : e.rounds) {
-        out << "  after " << r.samples << " samples: error " << num(r.error) << " levels";
+        out << "  after " << r.samples << (r.samples == 1 ? " sample" : " samples") << ": error " << num(r.error)
+            << " levels";
         if (r.more && r.error > a.threshold)
             out << " > " << num(a.threshold) << ": more\n";
         else if (r.more)

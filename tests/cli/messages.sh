@@ -44,7 +44,20 @@ expect 2 "--tile takes K/N, whole numbers with 0 <= K < N (N at most the image's
 expect 2 "--seed takes a whole number from 0 to 18446744073709551615, not '18446744073709551616'" -- \
     --seed 18446744073709551616 "$scene" out.bmp
 expect 2 "merge needs OUT (.bmp, .png, .ppm or -) and at least one tile" -- merge out.png
+# An output option given twice would leave its first file unwritten.
+expect 2 "--depth given twice ('a.bmp' and 'b.bmp'): each writes one file; give it once" -- \
+    --depth a.bmp --depth b.bmp "$scene" out.bmp
+expect 2 "--normals given twice" -- --normals a.bmp "$scene" out.bmp --normals b.bmp
+expect 2 "--samples-map given twice" -- --adaptive --samples-map a.bmp --samples-map b.bmp "$scene" out.bmp
+expect 2 "--spp cannot be combined with --adaptive, which places its own jittered samples" -- \
+    --spp 4 --adaptive "$scene" out.bmp
+# explain's X and Y: a negative one is outside the image, not an option.
+expect 2 "pixel (-1, 5) is outside the" -- explain "$scene" -1 5
+expect 2 "too many arguments: explain takes SCENE.txt X Y" -- explain "$scene" 1 2 3
 [ ! -e "$work/out.bmp" ] || { echo "FAIL: a refused command wrote out.bmp"; status=1; }
+# A number too small for a double is 0, as strtod has it (1e400 is refused).
+expect 0 "" -- --quiet --adaptive --threshold 1e-400 "$scene" tiny.bmp
+expect 2 "--threshold takes a number of levels from 0 to 255, not '1e400'" -- --adaptive --threshold 1e400 "$scene" x.bmp
 # --seed takes a leading + as the other whole numbers do (--tile +1/+4).
 (cd "$work" && "$raycast" --quiet --spp 3 --seed +7 "$scene" plus.bmp && "$raycast" --quiet --spp 3 --seed 7 "$scene" seven.bmp) \
     && cmp -s "$work/plus.bmp" "$work/seven.bmp" && echo "ok: --seed +7 is --seed 7" \

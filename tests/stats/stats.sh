@@ -57,6 +57,11 @@ check bunny_quiet "$bunny_faces" $((w * h)) 3 yes --threads 3 --quiet scene06_bu
 # Without --threads, every online processor (what std::thread::hardware_concurrency counts).
 check bunny_default_threads "$bunny_faces" $((w * h)) "$(getconf _NPROCESSORS_ONLN)" yes scene06_bunny_1k.txt
 
+# A crop's --depth without NEAR FAR casts the whole frame's rays once more for
+# its range: they count (3 samples a pixel, the frame's and the 5x4 crop's).
+check bunny_crop_depth "$bunny_faces" $((w * h * 3 + 5 * 4 * 3)) 2 yes --threads 2 --spp 3 --crop 2 3 7 7 \
+    --depth "$work/crop_depth.bmp" scene06_bunny_1k.txt
+
 # --stats costs no memory per pixel: a uniform render keeps no sample counts
 # (4 bytes a pixel). From 2048x2048 to 4096x4096 the peak grows by the image
 # and its BMP, 3 bytes a pixel each (6: measured 6.0); the counts made it 10.
