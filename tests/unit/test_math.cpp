@@ -153,6 +153,13 @@ TEST(range_exponent_and_area_at_any_scale) {
         CHECK_EQ(rangeExponentOf(largest), exponent);
         CHECK_EQ(std::ldexp(largest, -rangeExponentOf(largest)), Real(0.625));
     }
+    // At the ends of the range both 2^e and 2^-e stay finite and non-zero.
+    for (const Real end : {std::numeric_limits<Real>::max(), std::numeric_limits<Real>::denorm_min()}) {
+        const int e = rangeExponentOf(end);
+        CHECK(e != 0);
+        CHECK(std::isfinite(std::ldexp(Real(1), e)) && std::isfinite(std::ldexp(Real(1), -e)));
+        CHECK(std::ldexp(Real(1), e) > 0 && std::ldexp(Real(1), -e) > 0);
+    }
     const Real side = std::sqrt(std::numeric_limits<Real>::denorm_min()) / 4;
     CHECK(cross(Vec3{side, 0, 0}, Vec3{0, side, 0}) == Vec3{});
     CHECK(!spansNoArea({side, 0, 0}, {0, side, 0}));

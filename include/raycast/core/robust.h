@@ -118,13 +118,17 @@ inline bool spansNoArea(const Vec3& a, const Vec3& b) {
 // 2^-rangeExponentOf(largest), which brings them into [0.5, 1), under a scale
 // by 2^rangeExponentOf(largest) (exact, so every t and normal is the one an
 // unbounded exponent would give); 0 within the limits, for zero and for
-// non-finite values.
+// non-finite values, and never so far out that 2^e or 2^-e overflows.
 inline constexpr int kCoordinateExponentLimit = std::numeric_limits<Real>::max_exponent / 4;
 inline int rangeExponentOf(Real largest) {
     if (!(largest > 0) || !std::isfinite(largest)) return 0;
     int exponent = 0;
     std::frexp(largest, &exponent);
-    return exponent > kCoordinateExponentLimit || exponent < -kCoordinateExponentLimit ? exponent : 0;
+    if (exponent <= kCoordinateExponentLimit && exponent >= -kCoordinateExponentLimit) return 0;
+    // At the ends of the range, into [0.5, 2) or so: 2^e and 2^-e must both
+    // be numbers (2^1024 is not).
+    constexpr int most = std::numeric_limits<Real>::max_exponent - 1;
+    return std::clamp(exponent, -most, most);
 }
 
 // True when a and b are parallel (or one is zero) up to the rounding of their
