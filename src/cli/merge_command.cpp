@@ -16,10 +16,7 @@ Command makeMergeCommand(std::optional<ImageFormat>& format) {
         "OUT TILE...",
         {{"--format", "bmp|png|ppm", 1, {},
           "the format of OUT when it is -, or a FIFO or device whose name\nhas no extension (default bmp); for any other name it must\nagree with the extension",
-          [&format](const Args& v) {
-              format = parseImageFormat(v[0]);
-              if (!format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(v[0])};
-          }}},
+          [&format](const Args& v) { format = imageFormatValue(v[0]); }}},
         "Assembles the tiles of one render (raycast --tile K/N) into OUT (.bmp, .png, .ppm or -),\n"
         "pixel for pixel the image of the whole render; refuses tiles that are missing, given twice,\n"
         "damaged, or from another scene, size or setting (exit 3).\n"};

@@ -134,6 +134,12 @@ Real realValue(std::string_view option, std::string_view value, Real low, Real h
     return x;
 }
 
+ImageFormat imageFormatValue(std::string_view value) {
+    const std::optional<ImageFormat> format = parseImageFormat(value);
+    if (!format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(value)};
+    return *format;
+}
+
 void setOutputPath(std::string& path, std::string_view value, std::string_view option) {
     if (!path.empty())
         throw UsageFailure{std::string(option) + " given twice (" + quoteForMessage(path) + " and " +

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "raycast/core/real.h"
+#include "raycast/io/image_format.h"
 
 namespace raycast::cli {
 
@@ -52,6 +53,9 @@ std::string optionsHelp(const Command& command);
 // "OPTION takes WHAT, not 'VALUE'".
 int intValue(std::string_view option, std::string_view value, int low, int high, std::string_view what);
 Real realValue(std::string_view option, std::string_view value, Real low, Real high, std::string_view what);
+// The value of --format (bmp, png or ppm), or a usage error naming the three.
+ImageFormat imageFormatValue(std::string_view value);
+
 // Sets `path` to the FILE of an output option (--depth FILE): given twice,
 // the first file would be left unwritten without a word, so it is refused.
 void setOutputPath(std::string& path, std::string_view value, std::string_view option);

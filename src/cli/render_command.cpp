@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -110,10 +109,7 @@ Command makeRenderCommand(RenderRequest& r) {
             {"--crop", "X0 Y0 X1 Y1", 4, {}, "render only pixels X0 <= x < X1, Y0 <= y < Y1 (y = 0 the bottom\nrow) into an image of that size: the same bytes as that part of\nthe whole render, --depth and --normals too",
              [&r](const Args& v) { r.crop = parseCrop(v); }},
             {"--format", "bmp|png|ppm", 1, {}, "the format of OUT (and of --depth, --normals, --samples-map)\nwhen it is -, or a FIFO or device whose name has no extension\n(default bmp); for any other OUT it must agree with the extension",
-             [&r](const Args& v) {
-                 r.format = parseImageFormat(v[0]);
-                 if (!r.format) throw UsageFailure{"--format takes bmp, png or ppm, not " + quoteForMessage(v[0])};
-             }},
+             [&r](const Args& v) { r.format = imageFormatValue(v[0]); }},
             {"--stats", "", 0, {}, "print timings and counts to stderr, one 'key: value' per line\n(also with --quiet)",
              [&r](const Args&) { r.stats = true; }},
             {"--quiet", "", 0, {}, "print no warnings and no progress bar (errors, and the figures\nof --stats, still)",

@@ -143,7 +143,7 @@ bool fastVertex(const char* p, const char* end, LargeVector<Vec3>& vertices, Rea
     skipBlanks(p, end);
     if (p != end) return false;
     vertices.push_back({xyz[0], xyz[1], xyz[2]});
-    largest = std::max({largest, std::abs(xyz[0]), std::abs(xyz[1]), std::abs(xyz[2])});
+    largest = std::max(largest, maxMagnitudeOf(vertices.back()));
     return true;
 }
 
@@ -359,8 +359,7 @@ void ObjParser::parseGeneral(std::string_view line, int lineNumber) {
             if (!parseReal(extra, ignored)) reader.fail("unexpected " + quoteForMessage(extra) + " after vertex");
         }
         vertices.push_back({xyz[0], xyz[1], xyz[2]});
-        result_.largestCoordinate =
-            std::max({result_.largestCoordinate, std::abs(xyz[0]), std::abs(xyz[1]), std::abs(xyz[2])});
+        result_.largestCoordinate = std::max(result_.largestCoordinate, maxMagnitudeOf(vertices.back()));
     } else if (keyword == "f") {
         corners_.clear();
         for (std::string_view word = reader.word(); !word.empty(); word = reader.word())
